@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(afsd_feeder VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Every executable lands in <build>/bin so the README's commands find them in one place.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(AFSD_WERROR "Treat compiler warnings as errors" OFF)
+option(AFSD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AFSD_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(AFSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(AFSD_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(AFSD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# All dependencies come from Debian 12 packages (scripts/install-deps.sh installs them).
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+if(AFSD_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(AFSD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# The shipped configuration; tools default to it so they run straight from the build tree.
+set(AFSD_CONFIG_DIR "${CMAKE_SOURCE_DIR}/config" CACHE PATH "Directory holding afsd-feeder.yaml and powders/")
+
+add_subdirectory(models)
+add_subdirectory(config)
+add_subdirectory(tools)
+
+if(AFSD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(AFSD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

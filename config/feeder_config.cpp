@@ -1,0 +1,147 @@
+#include "config/feeder_config.hpp"
+
+#include <sstream>
+
+#include "config/yaml_reader.hpp"
+
+namespace afsd::config {
+
+namespace {
+
+// Physical bounds that catch typos (a diameter in m, a speed in mm/min) without limiting real rigs.
+constexpr Range kDiameterMm{0.0, 500.0, "mm", true};
+constexpr Range kLengthMm{0.0, 200.0, "mm", true};
+constexpr Range kFraction{0.0, 1.0, "", true};
+
+std::string number_text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+feeder::ScrewGeometry read_geometry(YamlMap& rig) {
+  feeder::ScrewGeometry g;
+  g.funnel_inner_diameter_mm = rig.number("funnel_inner_diameter_mm", kDiameterMm);
+  g.blade_diameter_mm = rig.number("blade_diameter_mm", kDiameterMm);
+  g.shaft_diameter_mm = rig.number("shaft_diameter_mm", kDiameterMm);
+  g.pitch_mm = rig.number("pitch_mm", kLengthMm);
+  g.blade_thickness_mm = rig.number("blade_thickness_mm", kLengthMm);
+  if (g.shaft_diameter_mm >= g.blade_diameter_mm) {
+    throw rig.error("shaft_diameter_mm", number_text(g.shaft_diameter_mm) +
+                                             " mm must be smaller than blade_diameter_mm " +
+                                             number_text(g.blade_diameter_mm) + " mm");
+  }
+  if (g.blade_diameter_mm > g.funnel_inner_diameter_mm) {
+    throw rig.error("blade_diameter_mm", number_text(g.blade_diameter_mm) +
+                                             " mm must not exceed funnel_inner_diameter_mm " +
+                                             number_text(g.funnel_inner_diameter_mm) + " mm");
+  }
+  if (g.blade_thickness_mm >= g.pitch_mm) {
+    throw rig.error("blade_thickness_mm", number_text(g.blade_thickness_mm) + " mm must be smaller than pitch_mm " +
+                                              number_text(g.pitch_mm) + " mm (the effective pitch p - t_s > 0)");
+  }
+  return g;
+}
+
+}  // namespace
+
+std::filesystem::path default_config_path() {
+  return std::filesystem::path(AFSD_CONFIG_DIR) / "afsd-feeder.yaml";
+}
+
+PowderConfig load_powder(const std::filesystem::path& path) {
+  YamlMap root = YamlMap::load_file(path.string());
+  PowderConfig p;
+  p.source_file = path.string();
+  p.name = root.text("name");
+  p.material = root.text("material");
+  p.physics.density_kg_m3 = root.number("density_kg_m3", {1.0, 25000.0, "kg/m^3"});
+  p.d10_mm = root.number("d10_mm", {0.0, 20.0, "mm", true});
+  p.physics.particle_size_mm = root.number("d50_mm", {0.0, 20.0, "mm", true});
+  p.d90_mm = root.number("d90_mm", {0.0, 20.0, "mm", true});
+  if (!(p.d10_mm <= p.physics.particle_size_mm && p.physics.particle_size_mm <= p.d90_mm)) {
+    throw root.error("d50_mm", "sizes must satisfy d10_mm <= d50_mm <= d90_mm (got " + number_text(p.d10_mm) +
+                                   ", " + number_text(p.physics.particle_size_mm) + ", " + number_text(p.d90_mm) +
+                                   ")");
+  }
+  p.physics.rf_crit = root.number("rf_crit", {0.0, 1000.0, "", true});
+  p.rf_crit_confidence_percent = root.number("rf_crit_confidence_percent", {0.0, 100.0, "%"});
+  YamlMap mfr = root.map("mfr_model");
+  p.mfr.phi_gap = mfr.number("phi_gap", kFraction);
+  p.mfr.phi_screw_eta = mfr.number("phi_screw_eta", kFraction);
+  p.mfr.knee_smoothing = mfr.number("knee_smoothing", {0.0, 2.0, ""});
+  mfr.finish();
+  root.finish();
+  return p;
+}
+
+std::filesystem::path resolve_powder(const std::filesystem::path& config_file, const std::string& name_or_path) {
+  const std::filesystem::path given(name_or_path);
+  if (name_or_path.find('/') != std::string::npos || given.extension() == ".yaml") return given;
+  return config_file.parent_path() / "powders" / (name_or_path + ".yaml");
+}
+
+void check_gap_passes_particles(double gap_mm, const PowderConfig& powder, const std::string& file, int line,
+                                const std::string& gap_key) {
+  if (gap_mm <= powder.physics.particle_size_mm) {
+    throw ConfigError(file, line, gap_key,
+                      number_text(gap_mm) + " mm must exceed the particle size d50_mm " +
+                          number_text(powder.physics.particle_size_mm) + " mm of powder " + powder.name + " (" +
+                          powder.source_file + "): no powder passes a smaller gap");
+  }
+}
+
+FeederConfig load_feeder_config(const std::filesystem::path& path) {
+  YamlMap root = YamlMap::load_file(path.string());
+  FeederConfig c;
+  c.source_file = path.string();
+
+  YamlMap rig = root.map("rig");
+  c.geometry = read_geometry(rig);
+  c.gap_mm = rig.number("gap_mm", {0.0, 50.0, "mm", true});
+  rig.finish();
+
+  const std::string powder_name = root.text("powder");
+  const std::filesystem::path powder_path = resolve_powder(path, powder_name);
+  try {
+    c.powder = load_powder(powder_path);
+  } catch (const ConfigError& e) {
+    throw root.error("powder", "powder '" + powder_name + "' (" + powder_path.string() + ") does not load: " + e.what());
+  }
+  const ConfigError gap_location = rig.error("gap_mm", "");
+  check_gap_passes_particles(c.gap_mm, c.powder, gap_location.file(), gap_location.line(), gap_location.key());
+
+  YamlMap control = root.map("control");
+  c.control.jam_margin_fraction = control.number("jam_margin_fraction", {0.0, 0.9, ""});
+  c.control.omega_max_rpm = control.number("omega_max_rpm", {0.0, 3000.0, "rpm", true});
+  c.control.u_max_mm_s = control.number("u_max_mm_s", {0.0, 1000.0, "mm/s", true});
+  c.control.omega_ramp_rpm_s = control.number("omega_ramp_rpm_s", {0.0, 100000.0, "rpm/s", true});
+  c.control.loop_rate_hz = control.number("loop_rate_hz", {10.0, 1000.0, "Hz"});
+  control.finish();
+
+  YamlMap can = root.map("can");
+  c.can.interface = can.text("interface");
+  c.can.bitrate_kbit_s = can.integer("bitrate_kbit_s", 125, 1000);
+  can.finish();
+
+  YamlMap drives = root.map("drives");
+  YamlMap screw = drives.map("screw");
+  c.screw_drive.node_id = screw.integer("node_id", 1, 127);
+  c.screw_drive.gear_ratio = screw.number("gear_ratio", {0.0, 1000.0, "", true});
+  screw.finish();
+  YamlMap traverse = drives.map("traverse");
+  c.traverse_drive.node_id = traverse.integer("node_id", 1, 127);
+  c.traverse_drive.gear_ratio = traverse.number("gear_ratio", {0.0, 1000.0, "", true});
+  c.traverse_drive.lead_mm_per_rev = traverse.number("lead_mm_per_rev", {0.0, 1000.0, "mm", true});
+  traverse.finish();
+  if (c.traverse_drive.node_id == c.screw_drive.node_id) {
+    throw traverse.error("node_id", std::to_string(c.traverse_drive.node_id) +
+                                        " is already the screw drive's node_id; the two drives need distinct IDs");
+  }
+  drives.finish();
+
+  root.finish();
+  return c;
+}
+
+}  // namespace afsd::config

@@ -1,0 +1,76 @@
+// The daemon's and tools' configuration: config/afsd-feeder.yaml and config/powders/*.yaml.
+// Loading validates everything (see yaml_reader.hpp for the error format); a config that loads is
+// consistent: shaft < blade < funnel, blade thickness < pitch, gap > particle size.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "models/feeder/feeder_model.hpp"
+
+namespace afsd::config {
+
+struct PowderConfig {
+  std::string name;
+  std::string material;
+  std::string source_file;
+  double d10_mm = 0.0;
+  double d90_mm = 0.0;
+  double rf_crit_confidence_percent = 0.0;  // as the paper reports it for Table 4
+  feeder::PowderPhysics physics;            // density, D50, RF_crit
+  feeder::MfrCoefficients mfr;
+};
+
+struct ControlConfig {
+  double jam_margin_fraction = 0.2;  // omega_cmd <= (1 - margin) * omega_jam
+  double omega_max_rpm = 120.0;
+  double u_max_mm_s = 30.0;
+  double omega_ramp_rpm_s = 60.0;    // rate limit on increases; decreases are immediate
+  double loop_rate_hz = 500.0;
+};
+
+struct DriveConfig {
+  long node_id = 0;
+  double gear_ratio = 1.0;   // motor revolutions per output revolution
+};
+
+struct TraverseDriveConfig : DriveConfig {
+  double lead_mm_per_rev = 5.0;  // traverse travel per output revolution
+};
+
+struct CanConfig {
+  std::string interface = "sim";  // sim (in-process simulated drives), vcan0, can0, ...
+  long bitrate_kbit_s = 1000;
+};
+
+struct FeederConfig {
+  std::string source_file;
+  feeder::ScrewGeometry geometry;
+  double gap_mm = 3.0;
+  PowderConfig powder;
+  ControlConfig control;
+  CanConfig can;
+  DriveConfig screw_drive;
+  TraverseDriveConfig traverse_drive;
+
+  feeder::FeederModel model() const { return {geometry, powder.physics, powder.mfr}; }
+};
+
+// Default location of the shipped config (set at build time).
+std::filesystem::path default_config_path();
+
+// Loads and validates a powder file.
+PowderConfig load_powder(const std::filesystem::path& path);
+
+// A powder given by name ("A") is looked up as powders/<name>.yaml beside the config file; anything
+// with a '/' or a .yaml suffix is a path.
+std::filesystem::path resolve_powder(const std::filesystem::path& config_file, const std::string& name_or_path);
+
+// Loads and validates the feeder config and the powder it names.
+FeederConfig load_feeder_config(const std::filesystem::path& path);
+
+// Throws ConfigError (located at `gap_key` in `config_file`) unless the gap passes the particles.
+void check_gap_passes_particles(double gap_mm, const PowderConfig& powder, const std::string& file, int line,
+                                const std::string& gap_key);
+
+}  // namespace afsd::config

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages afsd-feeder needs to build, test and run.
+# Idempotent: when everything is present it only checks and returns (no apt-get update).
+set -euo pipefail
+
+packages=(
+  # toolchain
+  cmake ninja-build g++ pkg-config git
+  # libraries (DESIGN.md section 2)
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  libeigen3-dev libspdlog-dev libyaml-cpp-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libsystemd-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
+  # CAN and hardware-in-the-loop on machines without kernel CAN (DESIGN.md section 5)
+  can-utils iproute2 user-mode-linux kmod
+  # measurement peers: cyclictest (rt-tests) and LIGGGHTS; systemd-analyze for the unit check
+  rt-tests liggghts systemd
+)
+
+missing=()
+for pkg in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$pkg")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

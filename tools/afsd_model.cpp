@@ -1,0 +1,314 @@
+// afsd-model: the reduced-order feeder model at the command line (jam check, operating window,
+// inversion of a target mass flow, RF_crit fit from labelled observations).
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "config/feeder_config.hpp"
+#include "config/yaml_reader.hpp"
+#include "models/feeder/feeder_model.hpp"
+#include "models/feeder/rf_fit.hpp"
+
+namespace {
+
+using afsd::config::FeederConfig;
+using afsd::config::PowderConfig;
+using afsd::feeder::FeederModel;
+using afsd::feeder::OperatingPoint;
+
+// A bad argument: reported as one line naming it, exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Options {
+  std::string config_path = afsd::config::default_config_path().string();
+  std::string powder;
+  std::optional<double> gap_mm;
+  double u_mm_s = 0.0;
+  double omega_rpm = 0.0;
+  double mfr_g_s = 0.0;
+  std::string csv_path;
+  bool json = false;
+};
+
+std::string fmt(double v, int precision = 4) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream out;
+  out.precision(precision);
+  out << v;
+  return out.str();
+}
+
+// JSON has no infinity; a non-finite value (RF with nothing taken away) is written as null.
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+void require_non_negative(const char* name, double v) {
+  if (!std::isfinite(v) || v < 0.0) throw UsageError(std::string(name) + ": " + fmt(v) + " must be >= 0");
+}
+
+struct Setup {
+  FeederConfig config;
+  PowderConfig powder;
+  double gap_mm;
+  FeederModel model() const { return {config.geometry, powder.physics, powder.mfr}; }
+};
+
+Setup load(const Options& opt) {
+  Setup s{afsd::config::load_feeder_config(opt.config_path), {}, 0.0};
+  s.powder = s.config.powder;
+  if (!opt.powder.empty()) {
+    const auto path = afsd::config::resolve_powder(opt.config_path, opt.powder);
+    std::ifstream probe(path);
+    if (!probe) throw UsageError("--powder: no powder '" + opt.powder + "' (looked for " + path.string() + ")");
+    s.powder = afsd::config::load_powder(path);
+  }
+  s.gap_mm = opt.gap_mm.value_or(s.config.gap_mm);
+  if (!std::isfinite(s.gap_mm) || s.gap_mm <= s.powder.physics.particle_size_mm) {
+    throw UsageError("--gap-mm: " + fmt(s.gap_mm) + " mm must exceed the particle size d50 " +
+                     fmt(s.powder.physics.particle_size_mm) + " mm of powder " + s.powder.name);
+  }
+  return s;
+}
+
+int run_jam(const Options& opt) {
+  require_non_negative("--u-mm-s", opt.u_mm_s);
+  require_non_negative("--omega-rpm", opt.omega_rpm);
+  const Setup s = load(opt);
+  const auto e = s.model().evaluate({opt.u_mm_s, opt.omega_rpm, s.gap_mm});
+  if (opt.json) {
+    nlohmann::json j{{"rf", number(e.rf)},
+                     {"rf_crit", e.rf_crit},
+                     {"omega_jam_rpm", e.omega_jam_rpm},
+                     {"omega_knee_rpm", e.omega_knee_rpm},
+                     {"mfr_g_s", e.mfr_g_s},
+                     {"nmfr_mm_s", e.nmfr_mm_s},
+                     {"jammed", e.jammed}};
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "powder " << s.powder.name << " (" << s.powder.material << "), gap " << fmt(s.gap_mm) << " mm, U "
+            << fmt(opt.u_mm_s) << " mm/s, omega " << fmt(opt.omega_rpm) << " rpm\n"
+            << "  RF        " << fmt(e.rf) << "  (RF_crit " << fmt(e.rf_crit) << ")\n"
+            << "  omega_jam " << fmt(e.omega_jam_rpm) << " rpm\n"
+            << "  omega_c   " << fmt(e.omega_knee_rpm) << " rpm (knee: flat below, linear above)\n"
+            << "  MFR       " << fmt(e.mfr_g_s) << " g/s\n"
+            << "  NMFR      " << fmt(e.nmfr_mm_s) << " mm/s\n"
+            << "  verdict   " << (e.jammed ? "JAMMED" : "free") << ", margin " << fmt(100.0 * e.margin, 3)
+            << " % of the boundary\n";
+  return 0;
+}
+
+int run_window(const Options& opt) {
+  require_non_negative("--u-mm-s", opt.u_mm_s);
+  const Setup s = load(opt);
+  const FeederModel model = s.model();
+  const double margin = s.config.control.jam_margin_fraction;
+  const double omega_jam = model.omega_jam_rpm(opt.u_mm_s, s.gap_mm);
+  const double omega_knee = model.omega_knee_rpm(opt.u_mm_s, s.gap_mm);
+  const double omega_high = std::min((1.0 - margin) * omega_jam, s.config.control.omega_max_rpm);
+  const bool open = omega_high > omega_knee;
+  const double mfr_low = model.mfr_g_s({opt.u_mm_s, omega_knee, s.gap_mm});
+  const double mfr_high = model.mfr_g_s({opt.u_mm_s, omega_high, s.gap_mm});
+  if (opt.json) {
+    nlohmann::json j{{"powder", s.powder.name},         {"gap_mm", s.gap_mm},
+                     {"u_mm_s", opt.u_mm_s},             {"jam_margin_fraction", margin},
+                     {"omega_jam_rpm", omega_jam},       {"omega_knee_rpm", omega_knee},
+                     {"omega_min_rpm", omega_knee},      {"omega_max_rpm", omega_high},
+                     {"mfr_min_g_s", mfr_low},           {"mfr_max_g_s", mfr_high},
+                     {"open", open}};
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "powder " << s.powder.name << ", gap " << fmt(s.gap_mm) << " mm, U " << fmt(opt.u_mm_s)
+            << " mm/s, jam margin " << fmt(100.0 * margin, 3) << " %\n"
+            << "  jam speed omega_jam  " << fmt(omega_jam) << " rpm\n"
+            << "  knee omega_c         " << fmt(omega_knee) << " rpm\n";
+  if (open) {
+    std::cout << "  usable omega         " << fmt(omega_knee) << " .. " << fmt(omega_high) << " rpm\n"
+              << "  MFR over that range  " << fmt(mfr_low) << " .. " << fmt(mfr_high) << " g/s\n";
+  } else {
+    std::cout << "  no linear window: the limit " << fmt(omega_high)
+              << " rpm is below the knee; raise U or the gap\n";
+  }
+  return 0;
+}
+
+int run_invert(const Options& opt) {
+  require_non_negative("--u-mm-s", opt.u_mm_s);
+  require_non_negative("--mfr-g-s", opt.mfr_g_s);
+  const Setup s = load(opt);
+  const FeederModel model = s.model();
+  const double margin = s.config.control.jam_margin_fraction;
+  const double omega_limit =
+      std::min((1.0 - margin) * model.omega_jam_rpm(opt.u_mm_s, s.gap_mm), s.config.control.omega_max_rpm);
+  const auto inv = model.invert(opt.mfr_g_s, opt.u_mm_s, s.gap_mm, omega_limit);
+  const bool ok = inv.status == afsd::feeder::InversionStatus::kOk;
+  if (opt.json) {
+    nlohmann::json j{{"status", afsd::feeder::to_string(inv.status)},
+                     {"omega_rpm", ok ? nlohmann::json(inv.omega_rpm) : nlohmann::json(nullptr)},
+                     {"omega_limit_rpm", omega_limit},
+                     {"mfr_min_g_s", inv.mfr_min_g_s},
+                     {"mfr_max_g_s", inv.mfr_max_g_s}};
+    std::cout << j.dump() << "\n";
+  } else if (ok) {
+    std::cout << "command omega " << fmt(inv.omega_rpm) << " rpm for " << fmt(opt.mfr_g_s) << " g/s (powder "
+              << s.powder.name << ", gap " << fmt(s.gap_mm) << " mm, U " << fmt(opt.u_mm_s) << " mm/s)\n";
+  } else {
+    std::cout << fmt(opt.mfr_g_s) << " g/s: " << afsd::feeder::to_string(inv.status) << "; reachable "
+              << fmt(inv.mfr_min_g_s) << " .. " << fmt(inv.mfr_max_g_s) << " g/s at U " << fmt(opt.u_mm_s)
+              << " mm/s (omega limit " << fmt(omega_limit) << " rpm)\n";
+  }
+  return ok ? 0 : 3;
+}
+
+bool parse_bool(const std::string& text, bool& value) {
+  if (text == "1" || text == "true" || text == "yes" || text == "jam" || text == "jammed") return value = true, true;
+  if (text == "0" || text == "false" || text == "no" || text == "free") return value = false, true;
+  return false;
+}
+
+double parse_field(const std::string& text, const std::string& where, const char* column) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v) || v < 0.0) {
+    throw UsageError(where + ": " + column + " '" + text + "' is not a number >= 0");
+  }
+  return v;
+}
+
+std::vector<afsd::feeder::JamObservation> read_observations(const std::string& path, double particle_size_mm) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("--csv: cannot open " + path);
+  std::string line;
+  if (!std::getline(in, line)) throw UsageError(path + ": empty file; expected header u_mm_s,omega_rpm,gap_mm,jammed");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "u_mm_s,omega_rpm,gap_mm,jammed") {
+    throw UsageError(path + ":1: header '" + line + "' must be u_mm_s,omega_rpm,gap_mm,jammed");
+  }
+  std::vector<afsd::feeder::JamObservation> rows;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::string where = path + ":" + std::to_string(number);
+    std::vector<std::string> fields;
+    std::stringstream split(line);
+    for (std::string f; std::getline(split, f, ',');) fields.push_back(f);
+    if (fields.size() != 4) {
+      throw UsageError(where + ": expected 4 fields u_mm_s,omega_rpm,gap_mm,jammed, got " + std::to_string(fields.size()));
+    }
+    afsd::feeder::JamObservation o;
+    o.point.u_mm_s = parse_field(fields[0], where, "u_mm_s");
+    o.point.omega_rpm = parse_field(fields[1], where, "omega_rpm");
+    o.point.gap_mm = parse_field(fields[2], where, "gap_mm");
+    if (o.point.gap_mm <= particle_size_mm) {
+      throw UsageError(where + ": gap_mm " + fmt(o.point.gap_mm) + " must exceed the particle size " +
+                       fmt(particle_size_mm) + " mm");
+    }
+    if (!parse_bool(fields[3], o.jammed)) {
+      throw UsageError(where + ": jammed '" + fields[3] + "' must be 1/0, true/false or yes/no");
+    }
+    rows.push_back(o);
+  }
+  if (rows.empty()) throw UsageError(path + ": no observations after the header");
+  return rows;
+}
+
+int run_fit(const Options& opt) {
+  Options with_gap = opt;
+  const Setup s = load(with_gap);
+  const auto rows = read_observations(opt.csv_path, s.powder.physics.particle_size_mm);
+  const auto fit = afsd::feeder::fit_rf_crit(s.model(), rows);
+  if (opt.json) {
+    nlohmann::json miss = nlohmann::json::array();
+    for (const auto& m : fit.misclassified) {
+      const auto& p = rows[m.index].point;
+      miss.push_back({{"row", m.index + 2}, {"u_mm_s", p.u_mm_s}, {"omega_rpm", p.omega_rpm},
+                      {"gap_mm", p.gap_mm}, {"jammed", m.jammed}, {"rf", number(m.rf)}});
+    }
+    nlohmann::json j{{"powder", s.powder.name},         {"rf_crit", fit.rf_crit},
+                     {"rf_crit_lower", fit.rf_lower},   {"rf_crit_upper", number(fit.rf_upper)},
+                     {"confidence_percent", 100.0 * fit.confidence},
+                     {"points", fit.total},             {"misclassified", miss}};
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "RF_crit " << fmt(fit.rf_crit) << " (any value in " << fmt(fit.rf_lower) << " .. " << fmt(fit.rf_upper)
+            << " separates equally well)\n"
+            << "confidence " << fmt(100.0 * fit.confidence, 3) << " % (" << fit.total - fit.misclassified.size()
+            << " of " << fit.total << " points on the right side)\n";
+  for (const auto& m : fit.misclassified) {
+    const auto& p = rows[m.index].point;
+    std::cout << "  wrong side: row " << m.index + 2 << " U " << fmt(p.u_mm_s) << " mm/s, omega " << fmt(p.omega_rpm)
+              << " rpm, gap " << fmt(p.gap_mm) << " mm, RF " << fmt(m.rf) << ", observed "
+              << (m.jammed ? "jammed" : "free") << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"afsd-model: the reduced-order screw feeder model (jam boundary, MFR, inversion, RF_crit fit)"};
+  app.require_subcommand(1);
+  Options opt;
+  app.add_option("--config", opt.config_path, "feeder config YAML")->capture_default_str();
+  app.add_flag("--json", opt.json, "print one JSON object instead of text");
+
+  auto add_common = [&](CLI::App* sub) {
+    sub->add_option("--powder", opt.powder, "powder name (A, B, C) or path to a powder YAML; default: the config's");
+    sub->add_option("--gap-mm", opt.gap_mm, "gap between funnel outlet and base, mm; default: the config's");
+    sub->add_flag("--json", opt.json, "print one JSON object instead of text");
+  };
+  CLI::App* jam = app.add_subcommand("jam", "RF, RF_crit, jam speed, knee, MFR and verdict at one operating point");
+  add_common(jam);
+  jam->add_option("--u-mm-s", opt.u_mm_s, "traverse speed U, mm/s")->required();
+  jam->add_option("--omega-rpm", opt.omega_rpm, "screw speed, rpm")->required();
+  CLI::App* window = app.add_subcommand("window", "usable screw speed range (knee to jam margin) and its MFR range");
+  add_common(window);
+  window->add_option("--u-mm-s", opt.u_mm_s, "traverse speed U, mm/s")->required();
+  CLI::App* invert = app.add_subcommand("invert", "screw speed that delivers a target mass flow rate");
+  add_common(invert);
+  invert->add_option("--u-mm-s", opt.u_mm_s, "traverse speed U, mm/s")->required();
+  invert->add_option("--mfr-g-s", opt.mfr_g_s, "target mass flow rate, g/s")->required();
+  CLI::App* fit = app.add_subcommand("fit", "fit RF_crit to labelled observations (CSV u_mm_s,omega_rpm,gap_mm,jammed)");
+  add_common(fit);
+  fit->add_option("--csv", opt.csv_path, "observations CSV")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "afsd-model: " << e.what() << "\n";
+    return 2;
+  }
+  try {
+    if (jam->parsed()) return run_jam(opt);
+    if (window->parsed()) return run_window(opt);
+    if (invert->parsed()) return run_invert(opt);
+    return run_fit(opt);
+  } catch (const UsageError& e) {
+    std::cerr << "afsd-model: " << e.what() << "\n";
+    return 2;
+  } catch (const afsd::config::ConfigError& e) {
+    std::cerr << "afsd-model: " << e.what() << "\n";
+    return 2;
+  }
+}
