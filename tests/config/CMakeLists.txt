@@ -1,1 +1,3 @@
-
+afsd_add_gtest(test_config LABEL unit
+  SOURCES test_config.cpp
+  LIBS afsd_config)

@@ -1,0 +1,239 @@
+// Loading and validating the YAML configuration: the shipped files load, and each kind of bad file
+// is refused with its own error naming the file, the line, the key and the allowed range.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "config/feeder_config.hpp"
+#include "config/yaml_reader.hpp"
+
+namespace afsd::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p);
+  out << text;
+}
+
+// A private copy of the shipped config directory that each test may edit.
+class ConfigFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("afsd-config-test-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "powders");
+    const fs::path shipped = fs::path(AFSD_SOURCE_DIR) / "config";
+    fs::copy_file(shipped / "afsd-feeder.yaml", config());
+    for (const char* p : {"A", "B", "C"}) fs::copy_file(shipped / "powders" / (std::string(p) + ".yaml"), powder(p));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path config() const { return dir_ / "afsd-feeder.yaml"; }
+  fs::path powder(const std::string& name) const { return dir_ / "powders" / (name + ".yaml"); }
+
+  // Replaces the first occurrence of `from` in a file; the test fails if it is not there.
+  void edit(const fs::path& file, const std::string& from, const std::string& to) {
+    std::string text = read_text(file);
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    write_text(file, text);
+  }
+
+  // Loads the config expecting a ConfigError; returns it.
+  ConfigError expect_error() {
+    try {
+      load_feeder_config(config());
+    } catch (const ConfigError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "config loaded but should have been refused";
+    return ConfigError("", 0, "", "");
+  }
+
+  fs::path dir_;
+};
+
+int line_of(const fs::path& file, const std::string& needle) {
+  std::ifstream in(file);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.find(needle) != std::string::npos) return n;
+  }
+  return -1;
+}
+
+TEST_F(ConfigFiles, ShippedConfigLoads) {
+  const FeederConfig c = load_feeder_config(config());
+  EXPECT_DOUBLE_EQ(c.geometry.funnel_inner_diameter_mm, 20.0);
+  EXPECT_DOUBLE_EQ(c.geometry.blade_diameter_mm, 16.0);
+  EXPECT_DOUBLE_EQ(c.geometry.shaft_diameter_mm, 8.0);
+  EXPECT_DOUBLE_EQ(c.geometry.pitch_mm, 8.0);
+  EXPECT_DOUBLE_EQ(c.geometry.blade_thickness_mm, 2.0);
+  EXPECT_DOUBLE_EQ(c.gap_mm, 3.0);
+  EXPECT_EQ(c.powder.name, "A");
+  EXPECT_EQ(c.can.interface, "sim");
+  EXPECT_DOUBLE_EQ(c.control.loop_rate_hz, 500.0);
+}
+
+TEST_F(ConfigFiles, ShippedPowdersMatchTables1And4) {
+  const PowderConfig a = load_powder(powder("A"));
+  const PowderConfig b = load_powder(powder("B"));
+  const PowderConfig c = load_powder(powder("C"));
+  EXPECT_DOUBLE_EQ(a.physics.particle_size_mm, 0.91);
+  EXPECT_DOUBLE_EQ(b.physics.particle_size_mm, 1.25);
+  EXPECT_DOUBLE_EQ(c.physics.particle_size_mm, 0.098);
+  EXPECT_DOUBLE_EQ(a.physics.density_kg_m3, 2700.0);
+  EXPECT_DOUBLE_EQ(b.physics.density_kg_m3, 950.0);
+  EXPECT_DOUBLE_EQ(c.physics.density_kg_m3, 2810.0);
+  EXPECT_DOUBLE_EQ(a.physics.rf_crit, 5.0);
+  EXPECT_DOUBLE_EQ(b.physics.rf_crit, 15.1);
+  EXPECT_DOUBLE_EQ(c.physics.rf_crit, 8.8);
+}
+
+TEST_F(ConfigFiles, UnknownKeyNamesFileLineAndKey) {
+  edit(config(), "  gap_mm: 3.0", "  gap_mm: 3.0\n  gap_in: 3.0");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.file(), config().string());
+  EXPECT_EQ(e.key(), "rig.gap_in");
+  EXPECT_EQ(e.line(), line_of(config(), "gap_in"));
+  EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, MissingKey) {
+  edit(config(), "  pitch_mm: 8.0", "");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "rig.pitch_mm");
+  EXPECT_NE(std::string(e.what()).find("missing key"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, WrongType) {
+  edit(config(), "gap_mm: 3.0", "gap_mm: three");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "rig.gap_mm");
+  EXPECT_EQ(e.line(), line_of(config(), "gap_mm: three"));
+  EXPECT_NE(std::string(e.what()).find("not a number"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, ListWhereValueExpected) {
+  edit(config(), "omega_max_rpm: 120.0", "omega_max_rpm: [1, 2]");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "control.omega_max_rpm");
+  EXPECT_NE(std::string(e.what()).find("single value"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, OutOfRangeGivesTheAllowedRange) {
+  edit(config(), "loop_rate_hz: 500.0", "loop_rate_hz: 5000");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "control.loop_rate_hz");
+  EXPECT_EQ(e.line(), line_of(config(), "loop_rate_hz"));
+  EXPECT_NE(std::string(e.what()).find("allowed 10 <= value <= 1000 Hz"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, IntegerOutOfRange) {
+  edit(config(), "node_id: 1 ", "node_id: 128 ");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "drives.screw.node_id");
+  EXPECT_NE(std::string(e.what()).find("1 <= value <= 127"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, DuplicateNodeIds) {
+  edit(config(), "node_id: 2 ", "node_id: 1 ");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "drives.traverse.node_id");
+  EXPECT_NE(std::string(e.what()).find("distinct"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, ShaftWiderThanBlade) {
+  edit(config(), "shaft_diameter_mm: 8.0", "shaft_diameter_mm: 17.0");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "rig.shaft_diameter_mm");
+  EXPECT_EQ(e.line(), line_of(config(), "shaft_diameter_mm"));
+  EXPECT_NE(std::string(e.what()).find("smaller than blade_diameter_mm"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, BladeWiderThanFunnel) {
+  edit(config(), "blade_diameter_mm: 16.0", "blade_diameter_mm: 21.0");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "rig.blade_diameter_mm");
+  EXPECT_NE(std::string(e.what()).find("must not exceed funnel_inner_diameter_mm"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, BladeThickerThanPitch) {
+  edit(config(), "blade_thickness_mm: 2.0", "blade_thickness_mm: 8.0");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "rig.blade_thickness_mm");
+}
+
+TEST_F(ConfigFiles, GapAtOrBelowParticleSize) {
+  edit(config(), "gap_mm: 3.0", "gap_mm: 0.91");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "rig.gap_mm");
+  EXPECT_EQ(e.file(), config().string());
+  EXPECT_EQ(e.line(), line_of(config(), "gap_mm"));
+  EXPECT_NE(std::string(e.what()).find("must exceed the particle size d50_mm 0.91"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, UnknownPowder) {
+  edit(config(), "powder: A", "powder: Q");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "powder");
+  EXPECT_NE(std::string(e.what()).find("Q.yaml"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, BadPowderFileIsReportedThroughTheConfig) {
+  edit(powder("A"), "rf_crit: 5.0", "rf_crit: -1");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "powder");
+  EXPECT_NE(std::string(e.what()).find("rf_crit: -1 is out of range"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, PowderSizesOutOfOrder) {
+  edit(powder("B"), "d10_mm: 1.04", "d10_mm: 1.3");
+  try {
+    load_powder(powder("B"));
+    FAIL() << "loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "d50_mm");
+    EXPECT_EQ(e.file(), powder("B").string());
+  }
+}
+
+TEST_F(ConfigFiles, YamlSyntaxErrorHasALine) {
+  edit(config(), "rig:", "rig: [");
+  const ConfigError e = expect_error();
+  EXPECT_GT(e.line(), 0);
+  EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, MissingFile) {
+  fs::remove(config());
+  const ConfigError e = expect_error();
+  EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos) << e.what();
+}
+
+TEST(PowderLookup, NamesResolveBesideTheConfigAndPathsStayPaths) {
+  EXPECT_EQ(resolve_powder("/etc/afsd/afsd-feeder.yaml", "B"), fs::path("/etc/afsd/powders/B.yaml"));
+  EXPECT_EQ(resolve_powder("/etc/afsd/afsd-feeder.yaml", "./mine.yaml"), fs::path("./mine.yaml"));
+  EXPECT_EQ(resolve_powder("/etc/afsd/afsd-feeder.yaml", "mine.yaml"), fs::path("mine.yaml"));
+}
+
+}  // namespace
+}  // namespace afsd::config
