@@ -1,0 +1,169 @@
+// afsd-model run as a process: output, JSON keys and exit codes.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "models/feeder/feeder_model.hpp"
+#include "tests/support/process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using afsd::test::run_process;
+
+const std::string kTool = std::string(AFSD_BIN_DIR) + "/afsd-model";
+
+afsd::test::ProcessResult model(std::vector<std::string> args) {
+  args.insert(args.begin(), kTool);
+  return run_process(args);
+}
+
+TEST(AfsdModelCli, JamJsonHasExactlyTheDocumentedKeys) {
+  const auto r = model({"jam", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10", "--omega-rpm", "100", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::set<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.insert(k);
+  EXPECT_EQ(keys, (std::set<std::string>{"rf", "rf_crit", "omega_jam_rpm", "omega_knee_rpm", "mfr_g_s", "nmfr_mm_s",
+                                         "jammed"}));
+  EXPECT_TRUE(j["jammed"].is_boolean());
+  EXPECT_TRUE(j["jammed"].get<bool>());  // paper 3.1.1: powder A jams at U 10 mm/s, 100 rpm
+  EXPECT_DOUBLE_EQ(j["rf_crit"].get<double>(), 5.0);
+  // Same numbers as the library.
+  const afsd::feeder::FeederModel lib({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
+  const auto e = lib.evaluate({10.0, 100.0, 3.0});
+  EXPECT_NEAR(j["rf"].get<double>(), e.rf, 1e-9);
+  EXPECT_NEAR(j["omega_jam_rpm"].get<double>(), e.omega_jam_rpm, 1e-9);
+  EXPECT_NEAR(j["mfr_g_s"].get<double>(), e.mfr_g_s, 1e-9);
+}
+
+TEST(AfsdModelCli, JamTextShowsVerdict) {
+  const auto r = model({"jam", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10", "--omega-rpm", "30"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("verdict   free"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("omega_jam"), std::string::npos);
+}
+
+TEST(AfsdModelCli, TrafficStoppedGivesNullRfAndJammed) {
+  const auto r = model({"jam", "--u-mm-s", "0", "--omega-rpm", "10", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["rf"].is_null());
+  EXPECT_TRUE(j["jammed"].get<bool>());
+}
+
+TEST(AfsdModelCli, PowderByPath) {
+  const std::string path = std::string(AFSD_SOURCE_DIR) + "/config/powders/B.yaml";
+  const auto r = model({"jam", "--powder", path, "--u-mm-s", "10", "--omega-rpm", "100", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["rf_crit"].get<double>(), 15.1);
+}
+
+TEST(AfsdModelCli, WindowSpansKneeToMarginBelowJam) {
+  const auto r = model({"window", "--powder", "B", "--gap-mm", "3", "--u-mm-s", "10", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["omega_min_rpm"].get<double>(), 30.0, 1.0);
+  const double high = std::min(0.8 * j["omega_jam_rpm"].get<double>(), 120.0);
+  EXPECT_NEAR(j["omega_max_rpm"].get<double>(), high, 1e-9);
+  EXPECT_LT(j["mfr_min_g_s"].get<double>(), j["mfr_max_g_s"].get<double>());
+  EXPECT_TRUE(j["open"].get<bool>());
+}
+
+TEST(AfsdModelCli, InvertRoundTripsThroughJam) {
+  const auto r = model({"invert", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "20", "--mfr-g-s", "1.6", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const double omega = nlohmann::json::parse(r.out)["omega_rpm"].get<double>();
+  const auto back = model({"jam", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm",
+                           std::to_string(omega), "--json"});
+  ASSERT_EQ(back.exit_code, 0);
+  EXPECT_NEAR(nlohmann::json::parse(back.out)["mfr_g_s"].get<double>(), 1.6, 1e-4);
+}
+
+TEST(AfsdModelCli, InvertBelowFloorSaysSoAndFails) {
+  const auto r = model({"invert", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "20", "--mfr-g-s", "0.5"});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("below the drag-out floor"), std::string::npos) << r.out;
+}
+
+TEST(AfsdModelCli, InvertAboveJamBoundarySaysSo) {
+  const auto r = model({"invert", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10", "--mfr-g-s", "5"});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("not reachable below the jam boundary"), std::string::npos) << r.out;
+}
+
+class FitCsv : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = fs::temp_directory_path() / ("afsd-fit-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".csv");
+  }
+  void TearDown() override { fs::remove(path_); }
+  void write(const std::string& text) { std::ofstream(path_) << text; }
+  fs::path path_;
+};
+
+TEST_F(FitCsv, FitsAndListsWrongSide) {
+  // Free below the powder A boundary, jammed above, one free point high up on the wrong side.
+  write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,0\n10,30,3,0\n10,60,3,0\n10,100,3,1\n10,120,3,1\n5,100,3,1\n"
+        "20,30,3,0\n3,120,3,0\n");
+  const auto r = model({"fit", "--powder", "A", "--csv", path_.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["points"].get<int>(), 8);
+  ASSERT_EQ(j["misclassified"].size(), 1u);
+  EXPECT_EQ(j["misclassified"][0]["row"].get<int>(), 9);
+  EXPECT_NEAR(j["confidence_percent"].get<double>(), 87.5, 1e-9);
+}
+
+TEST_F(FitCsv, MalformedRowNamesTheRow) {
+  write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,0\n10,abc,3,1\n");
+  const auto r = model({"fit", "--csv", path_.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(":3: omega_rpm 'abc'"), std::string::npos) << r.err;
+}
+
+TEST_F(FitCsv, BadHeaderAndBadLabel) {
+  write("u,omega,gap,jam\n10,10,3,0\n");
+  EXPECT_NE(model({"fit", "--csv", path_.string()}).err.find("header"), std::string::npos);
+  write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,maybe\n");
+  const auto r = model({"fit", "--csv", path_.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(":2: jammed 'maybe'"), std::string::npos) << r.err;
+}
+
+TEST(AfsdModelCliErrors, BadArgumentsExitNonZeroWithOneLine) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string needle;
+  };
+  const std::vector<Case> cases{
+      {{"jam", "--powder", "Z", "--u-mm-s", "10", "--omega-rpm", "10"}, "--powder"},
+      {{"jam", "--u-mm-s", "-1", "--omega-rpm", "10"}, "--u-mm-s"},
+      {{"jam", "--u-mm-s", "10", "--omega-rpm", "-5"}, "--omega-rpm"},
+      {{"jam", "--gap-mm", "0.9", "--u-mm-s", "10", "--omega-rpm", "10"}, "--gap-mm"},
+      {{"jam", "--u-mm-s", "10"}, "--omega-rpm"},
+      {{"fit", "--csv", "/nonexistent/obs.csv"}, "--csv"},
+      {{"--config", "/nonexistent/afsd.yaml", "window", "--u-mm-s", "10"}, "/nonexistent/afsd.yaml"},
+      {{"window", "--u-mm-s", "fast"}, "--u-mm-s"},
+  };
+  for (const auto& c : cases) {
+    const auto r = model(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args[0] << " " << c.needle;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
+TEST(AfsdModelCliErrors, HelpWorks) {
+  const auto r = model({"--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("jam"), std::string::npos);
+  EXPECT_NE(r.out.find("window"), std::string::npos);
+}
+
+}  // namespace
