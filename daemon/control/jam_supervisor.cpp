@@ -1,0 +1,157 @@
+#include "daemon/control/jam_supervisor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace afsd::control {
+
+const char* to_string(JamPhase phase) {
+  switch (phase) {
+    case JamPhase::kMonitoring: return "monitoring";
+    case JamPhase::kStopping: return "stopping";
+    case JamPhase::kReversing: return "reversing";
+    case JamPhase::kForwarding: return "forwarding";
+    case JamPhase::kLockedOut: return "locked_out";
+  }
+  return "unknown";
+}
+
+JamOutputs JamSupervisor::output(JamEvent event) const {
+  JamOutputs out;
+  out.phase = phase_;
+  out.event = event;
+  out.tries = tries_;
+  out.cause = cause_;
+  out.omega_cap_rpm = omega_cap_rpm_;
+  switch (phase_) {
+    case JamPhase::kMonitoring: break;
+    case JamPhase::kStopping: out.screw_owned = true; break;
+    case JamPhase::kReversing:
+      out.screw_owned = true;
+      out.screw_omega_rpm = -config_.reverse_rpm;
+      break;
+    case JamPhase::kForwarding:
+      out.screw_owned = true;
+      out.screw_omega_rpm = config_.forward_rpm;
+      break;
+    case JamPhase::kLockedOut: out.safe_stop = true; break;
+  }
+  return out;
+}
+
+void JamSupervisor::declare_jam(const JamInputs& in, const char* cause) {
+  cause_ = cause;
+  ++tries_;
+  omega_at_jam_rpm_ = std::max(in.omega_cmd_rpm, std::abs(in.screw_omega_rpm));
+  phase_ = tries_ > config_.max_tries ? JamPhase::kLockedOut : JamPhase::kStopping;
+  phase_time_s_ = 0.0;
+  above_limit_s_ = 0.0;
+  history_count_ = 0;
+}
+
+void JamSupervisor::operator_clear() {
+  const bool was_locked = phase_ == JamPhase::kLockedOut;
+  phase_ = JamPhase::kMonitoring;
+  tries_ = 0;
+  omega_cap_rpm_ = 1e300;
+  phase_time_s_ = 0.0;
+  above_limit_s_ = 0.0;
+  history_count_ = 0;
+  if (was_locked) cause_ = "";
+}
+
+JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
+  time_s_ += dt_s;
+  phase_time_s_ += dt_s;
+  const double degrees_per_s = std::abs(in.screw_omega_rpm) * 6.0;  // 1 rpm = 6 deg/s
+
+  switch (phase_) {
+    case JamPhase::kMonitoring: {
+      // Torque history for the slope: a fixed ring, oldest sample within the window is the base.
+      torque_history_[history_head_] = in.screw_torque_percent;
+      time_history_[history_head_] = time_s_;
+      history_head_ = (history_head_ + 1) % kHistory;
+      history_count_ = std::min(history_count_ + 1, kHistory);
+      // Walk back from the newest sample to the oldest one still inside the window.
+      double slope_percent_s = 0.0;
+      const double window_s = config_.slope_window_ms / 1000.0;
+      for (std::size_t back = 2; back <= history_count_; ++back) {
+        const std::size_t idx = (history_head_ + kHistory - back) % kHistory;
+        const double age_s = time_s_ - time_history_[idx];
+        if (age_s > window_s + 1e-12) break;
+        if (age_s > 0.0) slope_percent_s = (in.screw_torque_percent - torque_history_[idx]) / age_s;
+      }
+      above_limit_s_ = in.screw_torque_percent > config_.torque_limit_percent ? above_limit_s_ + dt_s : 0.0;
+
+      if (in.feeding) {
+        feeding_clean_s_ += dt_s;
+        if (feeding_clean_s_ >= config_.clean_interval_s) tries_ = 0;
+      }
+      const char* cause = nullptr;
+      if (in.overload_alarm) {
+        cause = "drive overload alarm";
+      } else if (above_limit_s_ * 1000.0 >= config_.torque_hold_ms) {
+        cause = "torque above limit";
+      } else if (in.feeding && slope_percent_s > config_.torque_slope_percent_s &&
+                 in.screw_torque_percent > 0.5 * config_.torque_limit_percent) {
+        cause = "torque rising too fast";
+      }
+      if (cause == nullptr) return output(JamEvent::kNone);
+      feeding_clean_s_ = 0.0;
+      declare_jam(in, cause);
+      return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);
+    }
+    case JamPhase::kStopping: {
+      JamOutputs out = output(JamEvent::kNone);
+      out.request_fault_reset = in.drive_faulted;
+      if (!in.drive_faulted && std::abs(in.screw_omega_rpm) < config_.stopped_omega_rpm) {
+        phase_ = JamPhase::kReversing;
+        phase_time_s_ = 0.0;
+        angle_deg_ = 0.0;
+      } else if (phase_time_s_ * 1000.0 > config_.stop_timeout_ms) {
+        phase_ = JamPhase::kLockedOut;
+        cause_ = "screw did not stop after a jam";
+        return output(JamEvent::kLockedOut);
+      }
+      return out;
+    }
+    case JamPhase::kReversing:
+    case JamPhase::kForwarding: {
+      if (in.drive_faulted) {
+        // Tripped again while clearing: back to stopping (counts as a further try).
+        declare_jam(in, "drive fault during clearing");
+        return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);
+      }
+      // Angle from the measured speed in the commanded direction only.
+      const bool reversing = phase_ == JamPhase::kReversing;
+      if ((reversing && in.screw_omega_rpm < 0.0) || (!reversing && in.screw_omega_rpm > 0.0)) {
+        angle_deg_ += degrees_per_s * dt_s;
+      }
+      const double target_deg = reversing ? config_.reverse_angle_deg : config_.forward_angle_deg;
+      // A screw that cannot make the angle in four times the nominal time is still jammed.
+      const double nominal_s = target_deg / (6.0 * (reversing ? config_.reverse_rpm : config_.forward_rpm));
+      if (angle_deg_ >= target_deg) {
+        if (reversing) {
+          phase_ = JamPhase::kForwarding;
+          phase_time_s_ = 0.0;
+          angle_deg_ = 0.0;
+          return output(JamEvent::kNone);
+        }
+        phase_ = JamPhase::kMonitoring;
+        omega_cap_rpm_ = config_.resume_factor * omega_at_jam_rpm_;
+        feeding_clean_s_ = 0.0;
+        history_count_ = 0;
+        return output(JamEvent::kCleared);
+      }
+      if (phase_time_s_ > 4.0 * nominal_s + 1.0) {
+        declare_jam(in, "clearing manoeuvre did not turn the screw");
+        return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);
+      }
+      return output(JamEvent::kNone);
+    }
+    case JamPhase::kLockedOut: return output(JamEvent::kNone);
+  }
+  return output(JamEvent::kNone);
+}
+
+}  // namespace afsd::control

@@ -1,0 +1,3 @@
+afsd_add_gtest(test_control LABEL unit
+  SOURCES test_control_policy.cpp test_jam_supervisor.cpp
+  LIBS afsd_control)

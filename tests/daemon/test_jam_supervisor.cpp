@@ -1,0 +1,165 @@
+// Jam detection (level, slope, alarm), the clearing manoeuvre and the lock-out after too many tries.
+#include <gtest/gtest.h>
+
+#include "daemon/control/jam_supervisor.hpp"
+
+namespace afsd::control {
+namespace {
+
+constexpr double kDt = 0.002;
+
+JamConfig config() {
+  JamConfig c;
+  c.torque_limit_percent = 80.0;
+  c.torque_hold_ms = 100.0;
+  c.torque_slope_percent_s = 800.0;
+  c.slope_window_ms = 50.0;
+  c.reverse_rpm = 30.0;
+  c.reverse_angle_deg = 180.0;
+  c.forward_rpm = 30.0;
+  c.forward_angle_deg = 180.0;
+  c.resume_factor = 0.7;
+  c.max_tries = 2;
+  return c;
+}
+
+JamInputs feeding(double torque_percent, double omega_rpm = 60.0) {
+  JamInputs in;
+  in.screw_torque_percent = torque_percent;
+  in.screw_omega_rpm = omega_rpm;
+  in.omega_cmd_rpm = omega_rpm;
+  in.feeding = true;
+  return in;
+}
+
+TEST(JamSupervisor, NormalTorqueIsNoJam) {
+  JamSupervisor jam(config());
+  for (int i = 0; i < 5000; ++i) EXPECT_EQ(jam.update(feeding(40.0), kDt).phase, JamPhase::kMonitoring);
+}
+
+TEST(JamSupervisor, LevelAboveLimitForHoldTime) {
+  JamSupervisor jam(config());
+  int cycles = 0;
+  JamOutputs out;
+  do {
+    out = jam.update(feeding(85.0), kDt);
+    ++cycles;
+  } while (out.event == JamEvent::kNone && cycles < 1000);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_EQ(cycles, 50);  // 100 ms at 2 ms
+  EXPECT_STREQ(out.cause, "torque above limit");
+  EXPECT_TRUE(out.screw_owned);
+  EXPECT_EQ(out.screw_omega_rpm, 0.0);
+}
+
+TEST(JamSupervisor, ShortSpikeBelowHoldTimeIsNoJam) {
+  JamSupervisor jam(config());
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(jam.update(feeding(85.0), kDt).event, JamEvent::kNone);
+  for (int i = 0; i < 500; ++i) EXPECT_EQ(jam.update(feeding(40.0), kDt).event, JamEvent::kNone);
+}
+
+TEST(JamSupervisor, FastRiseIsAJamBeforeTheLevel) {
+  JamSupervisor jam(config());
+  for (int i = 0; i < 100; ++i) jam.update(feeding(30.0), kDt);
+  JamOutputs out;
+  double torque = 30.0;
+  int cycles = 0;
+  do {
+    torque += 2000.0 * kDt;  // 2000 %/s
+    out = jam.update(feeding(torque), kDt);
+    ++cycles;
+  } while (out.event == JamEvent::kNone && cycles < 100);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_STREQ(out.cause, "torque rising too fast");
+  EXPECT_LT(torque, 80.0);
+}
+
+TEST(JamSupervisor, OverloadAlarmIsAJam) {
+  JamSupervisor jam(config());
+  JamInputs in = feeding(40.0);
+  in.overload_alarm = true;
+  const JamOutputs out = jam.update(in, kDt);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_STREQ(out.cause, "drive overload alarm");
+}
+
+// Drives the manoeuvre with a screw that follows the command exactly; returns the final outputs.
+JamOutputs run_clearing(JamSupervisor& jam, bool faulted_first, int* reverse_cycles) {
+  JamOutputs out = jam.update([] { JamInputs in = feeding(40.0); in.overload_alarm = true; return in; }(), kDt);
+  double omega = 60.0;
+  bool faulted = faulted_first;
+  *reverse_cycles = 0;
+  for (int i = 0; i < 10000 && out.event != JamEvent::kCleared; ++i) {
+    JamInputs in;
+    in.screw_omega_rpm = omega;
+    in.drive_faulted = faulted;
+    in.feeding = true;
+    out = jam.update(in, kDt);
+    if (out.request_fault_reset) faulted = false;
+    if (out.screw_owned) omega = out.screw_omega_rpm;
+    if (out.phase == JamPhase::kReversing) ++*reverse_cycles;
+  }
+  return out;
+}
+
+TEST(JamSupervisor, ClearingStopsResetsReversesForwardsAndResumesLower) {
+  JamSupervisor jam(config());
+  int reverse_cycles = 0;
+  const JamOutputs out = run_clearing(jam, true, &reverse_cycles);
+  EXPECT_EQ(out.event, JamEvent::kCleared);
+  EXPECT_EQ(out.phase, JamPhase::kMonitoring);
+  EXPECT_FALSE(out.screw_owned);
+  EXPECT_NEAR(out.omega_cap_rpm, 0.7 * 60.0, 1e-9);
+  // 180 deg at 30 rpm = 1 s = 500 cycles (+1 for the first cycle at the previous speed).
+  EXPECT_NEAR(reverse_cycles, 500, 2);
+}
+
+TEST(JamSupervisor, TooManyTriesLocksOutUntilTheOperatorClears) {
+  JamSupervisor jam(config());
+  int reverse_cycles = 0;
+  EXPECT_EQ(run_clearing(jam, false, &reverse_cycles).event, JamEvent::kCleared);
+  EXPECT_EQ(run_clearing(jam, false, &reverse_cycles).event, JamEvent::kCleared);
+  JamInputs in = feeding(40.0);
+  in.overload_alarm = true;
+  const JamOutputs third = jam.update(in, kDt);
+  EXPECT_EQ(third.event, JamEvent::kLockedOut);
+  EXPECT_TRUE(third.safe_stop);
+  for (int i = 0; i < 1000; ++i) EXPECT_TRUE(jam.update(feeding(0.0, 0.0), kDt).safe_stop);
+  jam.operator_clear();
+  const JamOutputs after = jam.update(feeding(0.0, 0.0), kDt);
+  EXPECT_FALSE(after.safe_stop);
+  EXPECT_EQ(after.tries, 0);
+  EXPECT_GT(after.omega_cap_rpm, 1e100);
+}
+
+TEST(JamSupervisor, ScrewThatWillNotTurnBackIsAFurtherTry) {
+  JamSupervisor jam(config());
+  JamInputs in = feeding(40.0);
+  in.overload_alarm = true;
+  jam.update(in, kDt);
+  JamOutputs out;
+  JamInputs stuck;  // never moves
+  for (int i = 0; i < 5000; ++i) {
+    out = jam.update(stuck, kDt);
+    if (out.event != JamEvent::kNone) break;
+  }
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_STREQ(out.cause, "clearing manoeuvre did not turn the screw");
+  EXPECT_EQ(out.tries, 2);
+}
+
+TEST(JamSupervisor, CleanIntervalResetsTheTryCount) {
+  JamConfig c = config();
+  c.clean_interval_s = 1.0;
+  JamSupervisor jam(c);
+  int reverse_cycles = 0;
+  run_clearing(jam, false, &reverse_cycles);
+  run_clearing(jam, false, &reverse_cycles);
+  for (int i = 0; i < 600; ++i) jam.update(feeding(40.0), kDt);  // 1.2 s clean
+  JamInputs in = feeding(40.0);
+  in.overload_alarm = true;
+  EXPECT_EQ(jam.update(in, kDt).event, JamEvent::kDetected);
+}
+
+}  // namespace
+}  // namespace afsd::control
