@@ -1,0 +1,34 @@
+// Process and thread set-up for real-time work: lock memory (mlockall), prefault the stack, and
+// SCHED_FIFO when the process is allowed it. Each step reports what it achieved so the daemon can
+// say so, and falls back instead of failing (a laptop without RT rights still runs the loop).
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace afsd::rt {
+
+struct RealtimeReport {
+  bool memory_locked = false;
+  bool fifo = false;
+  int priority = 0;
+  std::string warnings;  // empty when everything was granted
+  const char* policy_name() const { return fifo ? "SCHED_FIFO" : "SCHED_OTHER"; }
+};
+
+// Locks current and future pages in RAM (call once, before starting threads).
+bool lock_memory(std::string& warning);
+
+// Stack the loop may use without a page fault once prefault_stack() has run on its thread.
+inline constexpr std::size_t kPrefaultStackBytes = 256 * 1024;
+
+// Touches kPrefaultStackBytes of the calling thread's stack (with memory locked, they stay).
+void prefault_stack();
+
+// Moves the calling thread to SCHED_FIFO at `priority` (1..99) if permitted.
+bool make_thread_fifo(int priority, std::string& warning);
+
+// Lowest priority for background work (the DEM thread): SCHED_IDLE, else nice 19.
+void make_thread_background();
+
+}  // namespace afsd::rt

@@ -1,0 +1,93 @@
+// Real-time primitives: latency statistics, the absolute-time cycle timer's overrun accounting, and
+// the seqlock hand-off under a concurrent writer.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+
+#include "daemon/rt/cycle_timer.hpp"
+#include "daemon/rt/latency_stats.hpp"
+#include "daemon/rt/seqlock.hpp"
+
+namespace afsd::rt {
+namespace {
+
+TEST(LatencyHistogram, SummaryByHand) {
+  LatencyHistogram h;
+  for (int i = 1; i <= 100; ++i) h.record(i * 1000);  // 1..100 us
+  const LatencySummary s = h.summary();
+  EXPECT_EQ(s.samples, 100u);
+  EXPECT_DOUBLE_EQ(s.min_us, 1.0);
+  EXPECT_DOUBLE_EQ(s.max_us, 100.0);
+  EXPECT_DOUBLE_EQ(s.mean_us, 50.5);
+  EXPECT_NEAR(s.p99_us, 100.0, 1.0);  // bin upper edge
+}
+
+TEST(LatencyHistogram, OverflowKeepsTheExactMax) {
+  LatencyHistogram h;
+  for (int i = 0; i < 98; ++i) h.record(2000);
+  h.record(20'000'000);  // 20 ms, beyond the bins
+  h.record(30'000'000);
+  const LatencySummary s = h.summary();
+  EXPECT_DOUBLE_EQ(s.max_us, 30000.0);
+  EXPECT_DOUBLE_EQ(s.p99_us, 30000.0);
+  EXPECT_NEAR(h.percentile_us(0.5), 3.0, 1e-9);
+}
+
+TEST(LatencyHistogram, NegativeIsClampedAndEmptyIsZero) {
+  LatencyHistogram h;
+  EXPECT_EQ(h.summary().samples, 0u);
+  h.record(-5);
+  EXPECT_DOUBLE_EQ(h.summary().min_us, 0.0);
+}
+
+TEST(CycleTimer, OverrunsAreCountedAndSkipped) {
+  CycleTimer timer(1'000'000);  // 1 ms
+  timer.start(0);
+  // A cycle that ends 3.5 ms after start missed the deadlines at 1, 2 and 3 ms.
+  timer.end_of_cycle(3'500'000);
+  EXPECT_EQ(timer.overruns(), 3u);
+  timer.end_of_cycle(3'600'000);  // before the next deadline (4 ms): no overrun
+  EXPECT_EQ(timer.overruns(), 3u);
+}
+
+TEST(CycleTimer, WaitsOnAnAbsoluteSchedule) {
+  CycleTimer timer(2'000'000);
+  const std::int64_t t0 = monotonic_ns();
+  timer.start(t0);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_GE(timer.wait(), 0);
+    timer.end_of_cycle(monotonic_ns());
+  }
+  EXPECT_EQ(timer.scheduled_ns(), t0 + 5 * 2'000'000);
+  EXPECT_GE(monotonic_ns(), t0 + 10'000'000);
+}
+
+struct Pair {
+  long a;
+  long b;  // always -a
+};
+
+TEST(Seqlock, ReadersNeverSeeATornValue) {
+  Seqlock<Pair> lock;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (long i = 1; i <= 200000; ++i) lock.store({i, -i});
+    done = true;
+  });
+  long torn = 0;
+  long last = 0;
+  while (!done) {
+    const Pair p = lock.load();
+    torn += p.a != -p.b;
+    EXPECT_GE(p.a, last);
+    last = p.a;
+  }
+  writer.join();
+  EXPECT_EQ(torn, 0);
+  EXPECT_EQ(lock.load().a, 200000);
+  EXPECT_EQ(lock.version(), 400000u);
+}
+
+}  // namespace
+}  // namespace afsd::rt
