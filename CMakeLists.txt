@@ -50,6 +50,7 @@ set(AFSD_CONFIG_DIR "${CMAKE_SOURCE_DIR}/config" CACHE PATH "Directory holding a
 
 add_subdirectory(models)
 add_subdirectory(config)
+add_subdirectory(drivers)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 

@@ -1,0 +1,79 @@
+// The Delta ASD-A2 servo drive as a CANopen slave (ASD-A2-M in CANopen mode, P1-01 = 0x0C):
+// parameter-to-object mapping, unit conversions, the PDO layout this master configures, and the
+// alarm table (0x603F / EMCY codes). DESIGN.md section 5 lists the sources; whatever it marks
+// unconfirmed is a Profile field with the documented default, set from the config file.
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "drivers/ds402/cia402_drive.hpp"
+
+namespace afsd::asda_a2 {
+
+// Pg-nn is object 0x2000 + (g << 8) + nn, sub-index 0 (P3-00 = 0x2300).
+constexpr std::uint16_t parameter_index(unsigned group, unsigned number) {
+  return static_cast<std::uint16_t>(0x2000u + (group << 8) + number);
+}
+namespace parameter {
+inline constexpr std::uint16_t kControlMode = parameter_index(1, 1);  // P1-01, 0x0C = CANopen
+inline constexpr std::uint16_t kNodeId = parameter_index(3, 0);       // P3-00
+inline constexpr std::uint16_t kBaudRate = parameter_index(3, 1);     // P3-01
+inline constexpr std::uint16_t kCanopenModeValue = 0x0C;
+}  // namespace parameter
+
+// P3-01 code of a bit rate (4 = 1 Mbit/s ... 0 = 125 kbit/s); -1 when the drive has none.
+int baud_code(long bitrate_kbit_s);
+
+struct Alarm {
+  const char* id;        // as the drive's panel shows it: "AL006"
+  std::uint16_t code;    // 0x603F / EMCY error code
+  const char* name;
+  bool jam_signature;    // the overload pair: what a jammed screw trips
+};
+// Codes seen for the ASD-A2-E (DESIGN.md section 5).
+std::span<const Alarm> alarm_table();
+const Alarm* find_alarm(std::uint16_t code);  // nullptr when the code is not in the table
+inline constexpr std::uint16_t kOverloadCode = 0x3230;  // AL006
+
+struct Profile {
+  double gear_ratio = 1.0;           // motor revolutions per output revolution
+  double lead_mm_per_rev = 0.0;      // travel per output revolution (traverse); 0 for a rotary axis
+  double velocity_unit_rpm = 0.1;    // 0x606C / 0x60FF unit (seen for the A2-E; unconfirmed for -M)
+  double torque_unit_percent = 0.1;  // 0x6077 unit, % of rated torque
+  std::uint32_t profile_acceleration = 200;  // 0x6083, drive units (unconfirmed)
+  std::uint32_t profile_deceleration = 200;  // 0x6084, drive units (unconfirmed)
+};
+
+// Conversions between output quantities and drive units, through gear ratio (and lead).
+std::int32_t output_rpm_to_units(const Profile& p, double output_rpm);
+double units_to_output_rpm(const Profile& p, std::int32_t units);
+double output_rpm_to_mm_s(const Profile& p, double output_rpm);  // lead / 60 per rpm
+double mm_s_to_output_rpm(const Profile& p, double speed_mm_s);
+double units_to_torque_percent(const Profile& p, std::int16_t units);
+
+// RPDO1: controlword (16) + target velocity (32); TPDO1: statusword (16) + actual velocity (32);
+// TPDO2: actual torque (16) + error code (16) + mode display (8); all synchronous, every SYNC.
+// RPDO2-4 and TPDO3-4 are configured disabled so nothing stale goes out.
+ds402::Cia402Layout pdo_layout(const Profile& profile);
+
+class AsdaA2Drive : public ds402::Cia402Drive {
+ public:
+  AsdaA2Drive(canopen::NodeId node, const Profile& profile);
+
+  const Profile& profile() const { return profile_; }
+  // Rotary output (screw): rpm at the gearbox output.
+  void set_target_output_rpm(double output_rpm) { set_target_velocity(output_rpm_to_units(profile_, output_rpm)); }
+  double actual_output_rpm() const { return units_to_output_rpm(profile_, feedback().velocity_actual); }
+  // Linear output (traverse, needs a lead): mm/s.
+  void set_target_speed_mm_s(double speed_mm_s) { set_target_output_rpm(mm_s_to_output_rpm(profile_, speed_mm_s)); }
+  double actual_speed_mm_s() const { return output_rpm_to_mm_s(profile_, actual_output_rpm()); }
+  double actual_torque_percent() const { return units_to_torque_percent(profile_, feedback().torque_actual); }
+  // The alarm 0x603F names now; nullptr when none or unknown (then see feedback().error_code).
+  const Alarm* alarm() const { return feedback().error_code == 0 ? nullptr : find_alarm(feedback().error_code); }
+
+ private:
+  Profile profile_;
+};
+
+}  // namespace afsd::asda_a2

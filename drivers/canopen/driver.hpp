@@ -1,0 +1,93 @@
+// The per-node driver interface of the CANopen master, in the manner of Lely's BasicDriver: the
+// master owns the protocol (boot, SDO, heartbeat, SYNC), a Driver owns what one slave means, and
+// every bus event reaches the driver through exactly one handler.
+//
+// All handlers run inside Master::poll() / Master::sync_and_write(), i.e. on the caller's
+// (real-time) thread: they must not block or allocate. Default implementations ignore the event.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "drivers/can/can_bus.hpp"
+#include "drivers/canopen/pdo.hpp"
+#include "drivers/canopen/protocol.hpp"
+
+namespace afsd::canopen {
+
+using Clock = std::chrono::steady_clock;
+using TimePoint = Clock::time_point;
+
+enum class BootStatus : std::uint8_t {
+  kOk,
+  kNoBootUp,             // no boot-up message within boot timeout, after all retries
+  kConfigurationFailed,  // a boot-script SDO write aborted or timed out (see index/sub/abort_code)
+  kNotOperational,       // NMT start sent, but no heartbeat said "operational" in time
+};
+const char* to_string(BootStatus status);
+
+struct BootResult {
+  BootStatus status = BootStatus::kOk;
+  int attempts = 0;                 // boot-up waits used (1 = first try)
+  std::uint16_t index = 0;          // failed SDO write (kConfigurationFailed)
+  std::uint8_t sub = 0;
+  std::uint32_t abort_code = 0;
+  bool ok() const { return status == BootStatus::kOk; }
+};
+
+struct SdoResult {
+  std::uint32_t tag = 0;        // the caller's tag from sdo_download()/sdo_upload()
+  std::uint16_t index = 0;
+  std::uint8_t sub = 0;
+  bool upload = false;
+  std::uint32_t abort_code = 0; // 0: success; else CiA 301 abort code (sdo_abort_text())
+  std::uint32_t value = 0;      // uploaded value (LE) of an expedited upload or the first 4 bytes
+  const std::uint8_t* data = nullptr;  // uploaded bytes, valid only during the handler
+  std::size_t size = 0;
+  int attempts = 0;             // requests sent (1 + retries used)
+  bool ok() const { return abort_code == 0; }
+};
+
+class Driver {
+ public:
+  explicit Driver(NodeId node) : node_(node) {}
+  virtual ~Driver() = default;
+  Driver(const Driver&) = delete;
+  Driver& operator=(const Driver&) = delete;
+
+  NodeId node_id() const { return node_; }
+
+  // The SDO writes the master performs after boot-up, before NMT start (PDO configuration, mode of
+  // operation...). Read once by Master::add_driver(); build it in the constructor.
+  virtual std::vector<SdoWrite> boot_script() const { return {}; }
+
+  // Fills up to out.size() RPDO frames for this SYNC period; returns how many. Called once per
+  // SYNC by Master::sync_and_write() while the node is booted.
+  virtual std::size_t write_rpdos(std::span<can::Frame> out) {
+    (void)out;
+    return 0;
+  }
+
+  // A TPDO (number 1..4) from this node arrived.
+  virtual void on_tpdo(std::uint8_t number, const can::Frame& frame, TimePoint now) {
+    (void)number, (void)frame, (void)now;
+  }
+
+  virtual void on_boot(const BootResult& result) { (void)result; }
+  // Every NMT state the node's heartbeat reports when it differs from the last one.
+  virtual void on_nmt_state(NmtState state) { (void)state; }
+  // No heartbeat for heartbeat_consumer_timeout: `last_seen` is when the last one arrived.
+  virtual void on_heartbeat_lost(TimePoint last_seen, TimePoint now) { (void)last_seen, (void)now; }
+  virtual void on_heartbeat_regained(TimePoint now) { (void)now; }
+  virtual void on_emcy(const Emcy& emcy, TimePoint now) { (void)emcy, (void)now; }
+  virtual void on_sdo_result(const SdoResult& result) { (void)result; }
+  virtual void on_bus_state(can::BusState previous, can::BusState current) { (void)previous, (void)current; }
+
+ private:
+  NodeId node_;
+};
+
+}  // namespace afsd::canopen

@@ -1,0 +1,157 @@
+// CANopen master (CiA 301 client side) for a handful of slaves on one CanBus.
+//
+// Use (the daemon's loop, 500 Hz, all calls non-blocking and allocation-free after setup):
+//
+//   can::SocketCanBus bus({"can0"});                 // or an InProcessBus endpoint
+//   canopen::Master master(bus, config);
+//   master.add_driver(screw);  master.add_driver(traverse);   // setup: Driver subclasses
+//   master.boot(now);                                  // starts boot of every node, returns at once
+//   loop every period:
+//     master.poll(now);            // receive: TPDOs -> drivers, heartbeats, EMCY, SDO; timers
+//     ... read drivers, decide, set targets on the drivers ...
+//     master.sync_and_write(now);  // when SYNC is due: every booted driver's RPDOs, then SYNC
+//
+// Boot of one node: NMT reset communication, wait for its boot-up (boot_timeout, boot_retries more
+// tries), write 0x1017 (heartbeat producer time) and the driver's boot script by SDO, NMT start,
+// wait for a heartbeat saying "operational"; the result goes to Driver::on_boot(). A boot-up
+// message from a booted node (it reset itself) reports on_nmt_state(kBootUp) and un-boots it: the
+// owner calls boot_node() again when it wants it back.
+//
+// SYNC runs on an absolute schedule: the n-th SYNC is due at first + n * sync_period however late
+// the calls come; periods that pass without a call are counted in statistics().missed_syncs.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "drivers/can/can_bus.hpp"
+#include "drivers/canopen/driver.hpp"
+
+namespace afsd::canopen {
+
+struct MasterConfig {
+  std::chrono::microseconds sync_period{2000};
+  std::chrono::milliseconds sdo_timeout{100};
+  int sdo_retries = 2;                         // re-sends after a timeout (aborts are final)
+  std::chrono::milliseconds boot_timeout{2000};  // per boot-up wait; slow drives need seconds
+  int boot_retries = 2;
+  std::chrono::milliseconds heartbeat_producer_period{100};  // written to 0x1017; 0 disables
+  std::chrono::milliseconds heartbeat_consumer_timeout{250};
+};
+
+struct MasterStatistics {
+  std::uint64_t syncs_sent = 0;
+  std::uint64_t missed_syncs = 0;
+  std::uint64_t rpdos_sent = 0;
+  std::uint64_t tpdos_received = 0;
+  std::uint64_t send_failures = 0;
+  std::uint64_t sdo_timeouts = 0;
+  std::uint64_t emcy_received = 0;
+  std::uint64_t unhandled_frames = 0;
+};
+
+class Master {
+ public:
+  static constexpr std::size_t kSdoQueueDepth = 16;
+  static constexpr std::size_t kSdoUploadCapacity = 256;  // bytes a segmented upload may bring
+  static constexpr std::size_t kMaxFramesPerPoll = 512;   // bounds the time one poll() can take
+
+  Master(can::CanBus& bus, const MasterConfig& config);
+
+  // Setup: registers a driver for its node_id() and takes its boot script. Throws
+  // std::invalid_argument for a node ID outside 1..127 or one already taken.
+  void add_driver(Driver& driver);
+
+  // Starts booting every registered node / one node. Non-blocking; the result arrives in
+  // Driver::on_boot() during later poll() calls.
+  void boot(TimePoint now);
+  void boot_node(NodeId node, TimePoint now);
+
+  // Processes every received frame and every timer (boot, SDO, heartbeat) due at `now`.
+  void poll(TimePoint now);
+
+  // When a SYNC is due at `now`: sends the RPDOs of every booted driver, then the SYNC, so the
+  // targets of all drives take effect on the same SYNC. Returns true when it sent a SYNC.
+  bool sync_and_write(TimePoint now);
+
+  bool nmt(NmtCommand command, NodeId node);  // node 0: all nodes
+
+  // Queues an SDO transfer; false when the node is unknown or its queue (kSdoQueueDepth) is full.
+  // The result arrives in Driver::on_sdo_result() with the given tag.
+  bool sdo_download(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
+                    std::uint32_t tag = 0);
+  bool sdo_upload(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t tag = 0);
+
+  bool booted(NodeId node) const;
+  bool all_booted() const;
+  bool heartbeat_lost(NodeId node) const;
+  TimePoint last_heartbeat(NodeId node) const;
+  NmtState nmt_state(NodeId node) const;
+  TimePoint next_sync() const { return next_sync_; }
+  can::BusState bus_state() const { return bus_state_; }
+  const MasterStatistics& statistics() const { return stats_; }
+  const MasterConfig& config() const { return config_; }
+
+ private:
+  enum class BootPhase : std::uint8_t { kIdle, kWaitBootUp, kConfiguring, kWaitOperational, kBooted, kFailed };
+  enum class SdoPhase : std::uint8_t { kIdle, kDownload, kUploadInit, kUploadSegment };
+  struct SdoRequest {
+    bool upload = false;
+    bool boot = false;  // part of the boot script: the result goes to the boot sequence
+    std::uint16_t index = 0;
+    std::uint8_t sub = 0;
+    std::uint32_t value = 0;
+    std::uint8_t size = 0;
+    std::uint32_t tag = 0;
+  };
+  struct Node {
+    Driver* driver = nullptr;
+    std::vector<SdoWrite> script;  // 0x1017 + the driver's boot script, built at add_driver()
+    BootPhase boot = BootPhase::kIdle;
+    int boot_attempts = 0;
+    std::size_t script_step = 0;
+    TimePoint boot_deadline{};
+    bool heartbeat_seen = false;
+    bool heartbeat_lost = false;
+    TimePoint last_heartbeat{};
+    NmtState nmt = NmtState::kBootUp;
+    std::array<SdoRequest, kSdoQueueDepth> queue{};
+    std::size_t queue_head = 0;
+    std::size_t queue_size = 0;
+    SdoPhase sdo = SdoPhase::kIdle;
+    SdoRequest active{};
+    int sdo_attempts = 0;
+    TimePoint sdo_deadline{};
+    bool toggle = false;
+    std::array<std::uint8_t, kSdoUploadCapacity> upload{};
+    std::size_t upload_size = 0;
+  };
+
+  void send(const can::Frame& frame);
+  void handle(const can::Frame& frame, TimePoint now);
+  void handle_heartbeat(Node& n, NmtState state, TimePoint now);
+  void handle_sdo(Node& n, const can::Frame& frame, TimePoint now);
+  bool enqueue(Node& n, const SdoRequest& request);
+  void start_next_sdo(Node& n, TimePoint now);
+  void send_active_sdo(Node& n, TimePoint now);
+  void finish_sdo(Node& n, std::uint32_t abort_code, std::uint32_t value, TimePoint now);
+  void abort_sdo(Node& n, std::uint32_t code, TimePoint now);
+  void boot_step(Node& n, TimePoint now);
+  void start_boot_attempt(Node& n, TimePoint now);
+  void boot_failed(Node& n, BootResult result);
+  void timers(Node& n, TimePoint now);
+
+  can::CanBus& bus_;
+  MasterConfig config_;
+  std::array<Node, kMaxNodeId + 1> nodes_{};
+  std::vector<NodeId> registered_;
+  std::array<can::Frame, 4> rpdo_frames_{};
+  TimePoint next_sync_{};
+  bool sync_started_ = false;
+  can::BusState bus_state_ = can::BusState::kErrorActive;
+  MasterStatistics stats_;
+};
+
+}  // namespace afsd::canopen

@@ -1,0 +1,150 @@
+// A simulated Delta ASD-A2 as a CANopen slave on any CanBus (SocketCAN or in-process): NMT with
+// boot-up after a configurable boot delay, heartbeat producer (0x1017), an SDO server over the
+// object dictionary the master uses (expedited both ways, segmented upload; aborts for unknown
+// objects, read-only writes, bad sizes, mapping changes on an enabled PDO), PDOs as the master
+// configures them (synchronous RPDOs take effect on the next SYNC, synchronous TPDOs go out after
+// it), EMCY, the full CiA 402 state machine, a velocity loop with acceleration limit, actual torque
+// from a Load, and an overload alarm (AL006) after the overload time.
+//
+// Faults on command for tests: mute the heartbeat, stop answering SDO, raise a given alarm, drop a
+// share of the TPDOs. step() is the only entry point that touches the bus; call it from one thread.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "drivers/can/can_bus.hpp"
+#include "drivers/canopen/pdo.hpp"
+#include "drivers/canopen/protocol.hpp"
+#include "drivers/ds402/cia402.hpp"
+
+namespace afsd::sim {
+
+using TimePoint = std::chrono::steady_clock::time_point;
+
+// The mechanical load on the motor shaft.
+class Load {
+ public:
+  struct State {
+    double torque_percent = 0.0;   // magnitude, % of rated; the drive applies the sign of motion
+    bool blocks_forward = false;   // the output cannot turn forward (a jammed screw)
+  };
+  virtual ~Load() = default;
+  // Advances the load by dt_s at the given motor speed.
+  virtual State update(double motor_rpm, double dt_s) = 0;
+};
+
+// A constant friction torque (the traverse).
+class FrictionLoad final : public Load {
+ public:
+  explicit FrictionLoad(double torque_percent) : torque_percent_(torque_percent) {}
+  State update(double motor_rpm, double dt_s) override;
+
+ private:
+  double torque_percent_;
+};
+
+struct SimDriveConfig {
+  canopen::NodeId node_id = 1;
+  std::string device_name = "ASDA-A2 (simulated)";  // 0x1008, read by segmented upload
+  double velocity_unit_rpm = 0.1;     // 0x606C / 0x60FF unit
+  double torque_unit_percent = 0.1;   // 0x6077 unit
+  double acceleration_limit_rpm_s = 6000.0;     // motor side, profile velocity ramps
+  double quick_stop_deceleration_rpm_s = 20000.0;
+  std::chrono::milliseconds boot_delay{300};    // power-on / NMT reset to boot-up message
+  double torque_limit_percent = 300.0;          // the drive's torque saturation
+  double overload_torque_percent = 200.0;       // above this for overload_time: AL006
+  std::chrono::milliseconds overload_time{500};
+};
+
+class SimDrive {
+ public:
+  // The drive powers on at the first step() and sends its boot-up message after boot_delay.
+  SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load);
+
+  void step(TimePoint now);
+
+  // Faults on command.
+  void set_heartbeat_muted(bool muted) { heartbeat_muted_ = muted; }
+  void set_sdo_muted(bool muted) { sdo_muted_ = muted; }
+  void set_pdo_drop_share(double share) { pdo_drop_share_ = share; }
+  void raise_alarm(std::uint16_t code) { pending_alarm_ = code; }
+
+  const SimDriveConfig& config() const { return config_; }
+  canopen::NmtState nmt_state() const { return nmt_; }
+  ds402::State state() const { return state_; }
+  double motor_rpm() const { return motor_rpm_; }
+  double torque_percent() const { return torque_percent_; }
+  std::uint16_t error_code() const { return error_code_; }
+  std::uint64_t syncs_seen() const { return syncs_; }
+  std::uint64_t tpdos_dropped() const { return tpdos_dropped_; }
+
+ private:
+  struct Entry {
+    std::uint16_t index;
+    std::uint8_t sub;
+    std::uint8_t size;  // bytes; 0 for the string object
+    bool writable;
+    bool mappable;
+    std::uint32_t value;
+    std::uint32_t default_value;
+  };
+  struct UploadTransfer {
+    bool active = false;
+    bool toggle = false;
+    std::size_t offset = 0;
+  };
+
+  Entry* find(std::uint16_t index, std::uint8_t sub);
+  std::uint32_t get(std::uint16_t index, std::uint8_t sub);
+  void set(std::uint16_t index, std::uint8_t sub, std::uint32_t value);
+  void add(std::uint16_t index, std::uint8_t sub, std::uint8_t size, bool writable, bool mappable, std::uint32_t value);
+  void send(const can::Frame& frame);
+  void power_on(TimePoint now);
+  void reset_communication();
+  void handle(const can::Frame& frame, TimePoint now);
+  void handle_sdo(const can::Frame& frame);
+  std::uint32_t check_write(const Entry& e, std::uint32_t value, std::uint8_t size);
+  void on_sync();
+  void apply_rpdo(int number, const can::Frame& frame);
+  void apply_controlword(std::uint16_t controlword);
+  void send_tpdos(bool sync);
+  canopen::PdoMapping mapping(canopen::PdoDirection direction, int number);
+  void physics(double dt_s);
+  void raise(std::uint16_t code);
+  void publish_objects();
+
+  can::CanBus& bus_;
+  SimDriveConfig config_;
+  Load& load_;
+  std::vector<Entry> od_;
+  canopen::NmtState nmt_ = canopen::NmtState::kBootUp;
+  bool powered_ = false;
+  bool booted_ = false;
+  TimePoint boot_at_{};
+  TimePoint last_step_{};
+  TimePoint next_heartbeat_{};
+  UploadTransfer upload_;
+  std::array<can::Frame, 4> rpdo_buffer_{};
+  std::array<bool, 4> rpdo_pending_{};
+  std::array<std::uint32_t, 4> tpdo_sync_count_{};
+  std::array<std::array<std::uint8_t, 8>, 4> tpdo_last_{};
+  ds402::State state_ = ds402::State::kNotReadyToSwitchOn;
+  std::uint16_t controlword_ = 0;
+  std::uint16_t previous_controlword_ = 0;
+  double motor_rpm_ = 0.0;
+  double torque_percent_ = 0.0;
+  double overload_s_ = 0.0;
+  std::uint16_t error_code_ = 0;
+  std::uint16_t pending_alarm_ = 0;
+  std::uint64_t syncs_ = 0;
+  bool heartbeat_muted_ = false;
+  bool sdo_muted_ = false;
+  double pdo_drop_share_ = 0.0;
+  std::uint64_t drop_rng_ = 0x9E3779B97F4A7C15ull;
+  std::uint64_t tpdos_dropped_ = 0;
+};
+
+}  // namespace afsd::sim
