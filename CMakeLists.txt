@@ -51,6 +51,7 @@ set(AFSD_CONFIG_DIR "${CMAKE_SOURCE_DIR}/config" CACHE PATH "Directory holding a
 add_subdirectory(models)
 add_subdirectory(config)
 add_subdirectory(drivers)
+add_subdirectory(idl)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 

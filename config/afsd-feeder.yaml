@@ -32,3 +32,10 @@ drives:
     node_id: 2                     # P3-00 on the traverse drive
     gear_ratio: 1.0                # motor revolutions per output revolution
     lead_mm_per_rev: 5.0           # traverse travel per output revolution
+
+dds:
+  domain_id: 0                     # DDS domain, 0..232; monitors and afsd-cmd must use the same one
+  profile_file: fastdds-profile.xml  # Fast DDS XML profile (transports, security), relative to this file; omit for defaults
+  telemetry_rate_hz: 50.0          # drive state, setpoint, prediction decimated to this rate (<= loop_rate_hz)
+  health_rate_hz: 2.0              # loop health (transient-local)
+  clean_shm_on_start: true         # remove Fast DDS shared-memory files left in /dev/shm by crashed processes

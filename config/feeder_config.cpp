@@ -140,6 +140,24 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   }
   drives.finish();
 
+  YamlMap dds = root.map("dds");
+  c.dds.domain_id = dds.integer("domain_id", 0, 232);  // 232: the highest ID the RTPS UDP port formula allows
+  if (dds.has("profile_file")) {
+    // Relative to the config file, so a config directory can be moved as a whole. Its content is
+    // Fast DDS's to judge: the bridge reports a file that does not load, by name.
+    const std::filesystem::path profile(dds.text("profile_file"));
+    c.dds.profile_file = (profile.is_absolute() ? profile : path.parent_path() / profile).lexically_normal().string();
+  }
+  c.dds.telemetry_rate_hz = dds.number("telemetry_rate_hz", {0.0, 1000.0, "Hz", true});
+  if (c.dds.telemetry_rate_hz > c.control.loop_rate_hz) {
+    throw dds.error("telemetry_rate_hz", number_text(c.dds.telemetry_rate_hz) +
+                                             " Hz must not exceed control.loop_rate_hz " +
+                                             number_text(c.control.loop_rate_hz) + " Hz: no sample is newer");
+  }
+  c.dds.health_rate_hz = dds.number("health_rate_hz", {0.0, 100.0, "Hz", true});
+  c.dds.clean_shm_on_start = dds.boolean("clean_shm_on_start");
+  dds.finish();
+
   root.finish();
   return c;
 }

@@ -43,6 +43,15 @@ struct CanConfig {
   long bitrate_kbit_s = 1000;
 };
 
+// DDS bridge (daemon/dds) and the tools that talk to it.
+struct DdsConfig {
+  long domain_id = 0;
+  std::string profile_file;           // Fast DDS XML profile, absolute; empty = Fast DDS defaults
+  double telemetry_rate_hz = 50.0;    // drive state, setpoint, prediction: decimated to this rate
+  double health_rate_hz = 2.0;        // loop health
+  bool clean_shm_on_start = true;     // remove shared-memory files left by crashed participants
+};
+
 struct FeederConfig {
   std::string source_file;
   feeder::ScrewGeometry geometry;
@@ -52,6 +61,7 @@ struct FeederConfig {
   CanConfig can;
   DriveConfig screw_drive;
   TraverseDriveConfig traverse_drive;
+  DdsConfig dds;
 
   feeder::FeederModel model() const { return {geometry, powder.physics, powder.mfr}; }
 };

@@ -1,0 +1,83 @@
+// Topic names, their QoS (DESIGN.md section 7) and participant creation, shared by the daemon's
+// bridge and the tools (afsd-monitor, afsd-cmd) so that both ends always agree.
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <string>
+
+namespace afsd::dds {
+
+enum class TopicQos {
+  kTelemetry,  // best-effort, volatile, keep-last: only the newest value matters
+  kCommand,    // reliable, volatile: commands and their replies must arrive, but not to late joiners
+  kAlarm,      // reliable, transient-local keep-last 32: a late monitor sees the recent alarms
+  kState,      // reliable, transient-local keep-last 1: health, configuration, DEM result
+};
+
+inline constexpr const char* kDriveStateTopic = "afsd/drive_state";
+inline constexpr const char* kSetpointTopic = "afsd/setpoint";
+inline constexpr const char* kPredictionTopic = "afsd/prediction";
+inline constexpr const char* kDemResultTopic = "afsd/dem_result";
+inline constexpr const char* kAlarmTopic = "afsd/alarm";
+inline constexpr const char* kLoopHealthTopic = "afsd/loop_health";
+inline constexpr const char* kConfigurationTopic = "afsd/configuration";
+inline constexpr const char* kCommandTopic = "afsd/command";
+inline constexpr const char* kCommandReplyTopic = "afsd/command_reply";
+
+// The participant profile every afsd program looks up in its XML profile file.
+inline constexpr const char* kParticipantProfile = "afsd_participant";
+
+inline constexpr int kAlarmHistoryDepth = 32;
+inline constexpr int kCommandHistoryDepth = 32;
+
+eprosima::fastdds::dds::DataWriterQos writer_qos(TopicQos qos);
+eprosima::fastdds::dds::DataReaderQos reader_qos(TopicQos qos);
+
+// One DomainParticipant with a publisher and a subscriber, and the topics created on it. Not for the
+// real-time thread: creation allocates and talks to the network.
+class Participant {
+ public:
+  // Loads `profile_file` (if not empty) and takes the participant QoS from its "afsd_participant"
+  // profile; the domain ID from the argument wins over the file. Throws std::runtime_error on failure.
+  Participant(long domain_id, const std::string& profile_file, const std::string& participant_name);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  // PubSubType is a fastddsgen-generated TopicDataType (e.g. afsd::msg::FeederSetpointPubSubType).
+  template <typename PubSubType>
+  eprosima::fastdds::dds::DataWriter* make_writer(const char* topic_name, TopicQos qos) {
+    return make_writer(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())), qos);
+  }
+  template <typename PubSubType>
+  eprosima::fastdds::dds::DataReader* make_reader(const char* topic_name, TopicQos qos,
+                                                  eprosima::fastdds::dds::DataReaderListener* listener = nullptr) {
+    return make_reader(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())), qos, listener);
+  }
+
+  eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
+
+ private:
+  eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TypeSupport type);
+  eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, TopicQos qos);
+  eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, TopicQos qos,
+                                                  eprosima::fastdds::dds::DataReaderListener* listener);
+
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+};
+
+// Current CLOCK_REALTIME in ns since the Unix epoch (the samples' time_unix_ns).
+std::uint64_t now_unix_ns() noexcept;
+
+}  // namespace afsd::dds

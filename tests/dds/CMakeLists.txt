@@ -1,0 +1,12 @@
+# DDS layer: the hand-off queue, decimation, shm cleanup and config (unit), and real Fast DDS
+# participants in-process and the tools as processes (integration). Each test uses its own domain ID.
+afsd_add_gtest(test_dds_units LABEL unit
+  SOURCES test_spsc_queue.cpp test_decimator.cpp test_shm_cleaner.cpp test_dds_config.cpp
+  LIBS afsd_dds)
+afsd_add_gtest(test_dds_bridge LABEL integration
+  SOURCES test_dds_bridge.cpp
+  LIBS afsd_dds)
+afsd_add_gtest(test_dds_tools LABEL integration
+  SOURCES test_dds_tools.cpp
+  LIBS afsd_dds nlohmann_json::nlohmann_json)
+add_dependencies(test_dds_tools afsd-monitor afsd-cmd)

@@ -1,0 +1,103 @@
+// The dds section of the config: shipped values, the optional profile resolved beside the config,
+// and each kind of bad value refused with its key.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/feeder_config.hpp"
+#include "config/yaml_reader.hpp"
+
+namespace afsd::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+class DdsConfigFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("afsd-dds-config-test-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir_, fs::copy_options::recursive);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path config() const { return dir_ / "afsd-feeder.yaml"; }
+
+  void edit(const std::string& from, const std::string& to) {
+    std::ifstream in(config());
+    std::stringstream s;
+    s << in.rdbuf();
+    std::string text = s.str();
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    std::ofstream(config()) << text;
+  }
+
+  // The key the error names, or "" when the config loaded.
+  std::string error_key() {
+    try {
+      load_feeder_config(config());
+    } catch (const ConfigError& e) {
+      return e.key();
+    }
+    return "";
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(DdsConfigFiles, ShippedValues) {
+  const FeederConfig c = load_feeder_config(config());
+  EXPECT_EQ(c.dds.domain_id, 0);
+  EXPECT_EQ(fs::path(c.dds.profile_file), dir_ / "fastdds-profile.xml");
+  EXPECT_TRUE(fs::is_regular_file(c.dds.profile_file));
+  EXPECT_DOUBLE_EQ(c.dds.telemetry_rate_hz, 50.0);
+  EXPECT_DOUBLE_EQ(c.dds.health_rate_hz, 2.0);
+  EXPECT_TRUE(c.dds.clean_shm_on_start);
+}
+
+TEST_F(DdsConfigFiles, ProfileIsOptionalAndAbsolutePathsStay) {
+  edit("  profile_file: fastdds-profile.xml", "  profile_file: /etc/afsd/secure.xml");
+  EXPECT_EQ(load_feeder_config(config()).dds.profile_file, "/etc/afsd/secure.xml");
+  edit("  profile_file: /etc/afsd/secure.xml", "");
+  EXPECT_EQ(load_feeder_config(config()).dds.profile_file, "");
+}
+
+TEST_F(DdsConfigFiles, DomainIdOutOfRange) {
+  edit("domain_id: 0", "domain_id: 233");
+  EXPECT_EQ(error_key(), "dds.domain_id");
+}
+
+TEST_F(DdsConfigFiles, TelemetryFasterThanTheLoopIsRefused) {
+  edit("telemetry_rate_hz: 50.0", "telemetry_rate_hz: 600.0");
+  EXPECT_EQ(error_key(), "dds.telemetry_rate_hz");
+}
+
+TEST_F(DdsConfigFiles, ZeroHealthRateIsRefused) {
+  edit("health_rate_hz: 2.0", "health_rate_hz: 0");
+  EXPECT_EQ(error_key(), "dds.health_rate_hz");
+}
+
+TEST_F(DdsConfigFiles, NonBooleanCleanFlagIsRefused) {
+  edit("clean_shm_on_start: true", "clean_shm_on_start: sometimes");
+  EXPECT_EQ(error_key(), "dds.clean_shm_on_start");
+}
+
+TEST_F(DdsConfigFiles, UnknownKeyIsRefused) {
+  edit("  health_rate_hz: 2.0", "  health_rate_hz: 2.0\n  telemetry_rate: 10");
+  EXPECT_EQ(error_key(), "dds.telemetry_rate");
+}
+
+TEST_F(DdsConfigFiles, MissingSectionIsRefused) {
+  edit("dds:", "unused_dds:");
+  // The renamed section is unknown at the top level; the missing one is reported first.
+  EXPECT_EQ(error_key(), "dds");
+}
+
+}  // namespace
+}  // namespace afsd::config

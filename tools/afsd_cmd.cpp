@@ -1,0 +1,181 @@
+// afsd-cmd: sends one command to afsd-feederd over DDS and waits for its reply.
+// Exit status: 0 accepted, 1 rejected (the reason on stderr), 2 no daemon or no reply in time,
+// 3 DDS or config failure.
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <chrono>
+#include <iostream>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "daemon/dds/topics.hpp"
+#include "idl/commandPubSubTypes.h"
+#include "tools/dds_cli.hpp"
+
+namespace afsd {
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+std::string default_sender() {
+  char host[64] = "host";
+  ::gethostname(host, sizeof host - 1);
+  return "afsd-cmd@" + std::string(host) + ":" + std::to_string(::getpid());
+}
+
+// Unique per sender without coordination: the reply is matched by (sender, command_id).
+std::uint64_t new_command_id() {
+  std::random_device entropy;
+  std::mt19937_64 generator((static_cast<std::uint64_t>(entropy()) << 32) ^ entropy());
+  return generator() | 1U;  // never 0, which reads as "unset"
+}
+
+using Clock = std::chrono::steady_clock;
+
+bool wait_until(Clock::time_point deadline, const std::function<bool()>& condition) {
+  while (!condition()) {
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+}  // namespace
+
+// Inside namespace afsd so that dds:: means afsd::dds, not Fast DDS's global ::dds.
+int run(int argc, char** argv) {
+  CLI::App app{"afsd-cmd: send one command to afsd-feederd and report whether it was accepted"};
+  tools::DdsCliOptions dds_options;
+  tools::add_dds_options(app, dds_options);
+  double timeout_s = 5.0;
+  std::string sender = default_sender();
+  app.add_option("--timeout-s", timeout_s, "how long to wait for the daemon and its reply")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--sender", sender, "name the daemon sees and echoes in its reply")->capture_default_str();
+  app.require_subcommand(1);
+
+  msg::FeederCommand command;
+  app.add_subcommand("enable", "enable the feeder (drives to Operation Enabled)")->callback([&] {
+    command.kind(msg::COMMAND_ENABLE);
+  });
+  app.add_subcommand("disable", "stop in sequence (omega, then U) and disable the drives")->callback([&] {
+    command.kind(msg::COMMAND_DISABLE);
+  });
+
+  CLI::App* set = app.add_subcommand("set", "set the target: screw speed or mass flow rate, and/or traverse speed");
+  std::optional<double> omega_rpm, mfr_g_s, u_mm_s;
+  CLI::Option* omega_option = set->add_option("--omega-rpm", omega_rpm, "target screw speed, rpm");
+  CLI::Option* mfr_option = set->add_option("--mfr-g-s", mfr_g_s, "target mass flow rate, g/s (inverted through the model)");
+  omega_option->excludes(mfr_option);
+  set->add_option("--u-mm-s", u_mm_s, "target traverse speed, mm/s");
+  set->callback([&] {
+    if (!omega_rpm && !mfr_g_s && !u_mm_s) throw CLI::ValidationError("set", "give --omega-rpm, --mfr-g-s and/or --u-mm-s");
+    command.kind(msg::COMMAND_SET);
+    command.target_mode(omega_rpm ? msg::TARGET_OMEGA : mfr_g_s ? msg::TARGET_MFR : msg::TARGET_NONE);
+    command.omega_target_rpm(omega_rpm.value_or(0.0));
+    command.mfr_target_g_s(mfr_g_s.value_or(0.0));
+    command.u_target_given(u_mm_s.has_value());
+    command.u_target_mm_s(u_mm_s.value_or(0.0));
+  });
+
+  CLI::App* gap = app.add_subcommand("gap", "set the gap between funnel outlet and base");
+  double gap_mm = 0.0;
+  gap->add_option("--gap-mm", gap_mm, "gap, mm")->required();
+  gap->callback([&] {
+    command.kind(msg::COMMAND_SET_GAP);
+    command.gap_mm(gap_mm);
+  });
+
+  CLI::App* powder = app.add_subcommand("powder", "switch to a powder by name (config/powders/<name>.yaml)");
+  std::string powder_name;
+  powder->add_option("name", powder_name, "powder name, e.g. B")->required();
+  powder->callback([&] {
+    command.kind(msg::COMMAND_SET_POWDER);
+    command.powder_name(powder_name);
+  });
+
+  app.add_subcommand("clear-jam", "run the jam-clearing manoeuvre and resume")->callback([&] {
+    command.kind(msg::COMMAND_CLEAR_JAM);
+  });
+  CLI::App* ack = app.add_subcommand("ack-alarm", "acknowledge an alarm");
+  std::uint32_t alarm_code = 0;
+  ack->add_option("--code", alarm_code, "alarm code to acknowledge (0 = all)")->capture_default_str();
+  ack->callback([&] {
+    command.kind(msg::COMMAND_ACK_ALARM);
+    command.alarm_code(alarm_code);
+  });
+
+  CLI11_PARSE(app, argc, argv);
+  if (powder_name.size() > 32 || sender.size() > 64) {
+    std::cerr << "afsd-cmd: the powder name is limited to 32 characters and --sender to 64\n";
+    return 3;
+  }
+
+  try {
+    const tools::DdsTarget target = tools::resolve_dds_target(dds_options);
+    dds::Participant participant(target.domain_id, target.profile_file, "afsd-cmd");
+    fdds::DataWriter* writer =
+        participant.make_writer<msg::FeederCommandPubSubType>(dds::kCommandTopic, dds::TopicQos::kCommand);
+    fdds::DataReader* reader =
+        participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, dds::TopicQos::kCommand);
+
+    const auto deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+    // Both directions must be matched first: the topics are volatile, so a command sent before the
+    // daemon's reader is known, or a reply sent before ours is, would be lost.
+    const bool matched = wait_until(deadline, [&] {
+      fdds::PublicationMatchedStatus pub;
+      fdds::SubscriptionMatchedStatus sub;
+      writer->get_publication_matched_status(pub);
+      reader->get_subscription_matched_status(sub);
+      return pub.current_count > 0 && sub.current_count > 0;
+    });
+    if (!matched) {
+      std::cerr << "afsd-cmd: no afsd-feederd on domain " << target.domain_id << " within " << timeout_s << " s\n";
+      return 2;
+    }
+
+    command.command_id(new_command_id());
+    command.sender(sender);
+    command.time_unix_ns(dds::now_unix_ns());
+    if (!writer->write(&command)) {
+      std::cerr << "afsd-cmd: DDS refused to send the command\n";
+      return 3;
+    }
+
+    std::optional<msg::CommandReply> reply;
+    wait_until(deadline, [&] {
+      msg::CommandReply candidate;
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&candidate, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && candidate.command_id() == command.command_id() &&
+            candidate.sender() == command.sender()) {
+          reply = candidate;
+        }
+      }
+      return reply.has_value();
+    });
+    if (!reply) {
+      std::cerr << "afsd-cmd: no reply to command " << command.command_id() << " within " << timeout_s << " s\n";
+      return 2;
+    }
+    if (!reply->accepted()) {
+      std::cerr << "afsd-cmd: rejected: " << reply->field().c_str() << (reply->field().size() > 0 ? ": " : "")
+                << reply->reason().c_str() << '\n';
+      return 1;
+    }
+    std::cout << "accepted\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "afsd-cmd: " << e.what() << '\n';
+    return 3;
+  }
+}
+
+}  // namespace afsd
+
+int main(int argc, char** argv) { return afsd::run(argc, argv); }
