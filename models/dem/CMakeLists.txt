@@ -1,0 +1,21 @@
+# afsd_dem: the DEM engine core (pure computation; its only threads are the engine's own workers).
+add_library(afsd_dem
+  material.cpp
+  size_distribution.cpp
+  walls.cpp
+  thread_pool.cpp
+  engine.cpp
+  insertion.cpp
+  scenarios.cpp
+)
+target_include_directories(afsd_dem PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_dem PUBLIC Threads::Threads)
+
+# afsd_dem_io: files in and out (STL, VTK, checkpoints, case files). Never called from the step loop.
+add_library(afsd_dem_io
+  io/stl.cpp
+  io/vtk.cpp
+  io/checkpoint.cpp
+  io/case_file.cpp
+)
+target_link_libraries(afsd_dem_io PUBLIC afsd_dem afsd_config)

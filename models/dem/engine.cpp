@@ -1,0 +1,715 @@
+#include "models/dem/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace afsd::dem {
+
+namespace {
+
+// Wall contacts of one particle in one step; a sphere cannot touch more primitives of a sane
+// tessellation than this, and any beyond it are ignored.
+constexpr std::size_t kMaxWallContactsPerParticle = 64;
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& old_of_new) {
+  std::vector<T> out(old_of_new.size());
+  for (std::size_t a = 0; a < old_of_new.size(); ++a) out[a] = v[old_of_new[a]];
+  v.swap(out);
+}
+
+ContactHistory negated(const ContactHistory& h) {
+  ContactHistory n;
+  for (int k = 0; k < 3; ++k) {
+    n.xi_m[k] = -h.xi_m[k];
+    n.rolling_torque_nm[k] = -h.rolling_torque_nm[k];
+  }
+  return n;
+}
+
+}  // namespace
+
+Engine::Engine(EngineConfig config) : config_(std::move(config)) {
+  if (config_.materials.empty()) throw std::invalid_argument("engine: at least one material is needed");
+  if (config_.materials.size() > 255) throw std::invalid_argument("engine: at most 255 materials");
+  if (config_.threads < 1) throw std::invalid_argument("engine: threads must be >= 1");
+  if (!(config_.skin_m > 0.0)) throw std::invalid_argument("engine: skin must be > 0");
+  if (config_.dt_s <= 0.0 && !(config_.min_particle_radius_m > 0.0)) {
+    throw std::invalid_argument("engine: give dt_s or min_particle_radius_m for the Rayleigh time step");
+  }
+  const std::size_t n = config_.materials.size();
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = 0; b < n; ++b) coeffs_.push_back(pair_coefficients(config_.materials[a], config_.materials[b]));
+  }
+  if (config_.min_particle_radius_m > 0.0) {
+    rayleigh_time_s_ = std::numeric_limits<double>::infinity();
+    for (const auto& m : config_.materials) {
+      rayleigh_time_s_ = std::min(rayleigh_time_s_, afsd::dem::rayleigh_time_s(m, config_.min_particle_radius_m));
+    }
+  }
+  dt_s_ = config_.dt_s > 0.0 ? config_.dt_s : config_.rayleigh_fraction * rayleigh_time_s_;
+  pool_ = std::make_unique<ThreadPool>(config_.threads);
+  scratch_.resize(static_cast<std::size_t>(config_.threads));
+  row_begin_.assign(static_cast<std::size_t>(config_.threads) + 1, 0);
+}
+
+Engine::~Engine() = default;
+
+std::size_t Engine::add_wall(Wall wall) {
+  if (wall.material() < 0 || static_cast<std::size_t>(wall.material()) >= config_.materials.size()) {
+    throw std::invalid_argument("wall '" + wall.name() + "': material index out of range");
+  }
+  double reach_m = 0.0;
+  if (const auto* mesh = std::get_if<TriangleMesh>(&wall.geometry())) {
+    const auto& mo = wall.motion();
+    for (const auto& v : mesh->vertices_m) {
+      const Vec3 d = v - mo.rotation_center_m;
+      reach_m = std::max(reach_m, norm(d - dot(d, mo.rotation_axis) * mo.rotation_axis));
+    }
+    for (const auto& t : mesh->triangles) {
+      for (auto k : t) {
+        if (k >= mesh->vertices_m.size()) throw std::invalid_argument("wall '" + wall.name() + "': bad vertex index");
+      }
+    }
+  }
+  // Planes and cylinders are taken to turn about their own normal or axis, which leaves the surface
+  // where it is (only its velocity matters), so only their translation counts as displacement.
+  walls_.push_back(std::move(wall));
+  wall_reach_m_.push_back(reach_m);
+  for (auto& s : scratch_) {
+    s.wall_force.assign(walls_.size(), {});
+    s.wall_torque.assign(walls_.size(), {});
+  }
+  rebuild_pending_ = true;
+  return walls_.size() - 1;
+}
+
+std::uint64_t Engine::add_particle(const ParticleState& p) {
+  if (!(p.radius_m > 0.0)) throw std::invalid_argument("particle radius must be > 0");
+  if (p.material < 0 || static_cast<std::size_t>(p.material) >= config_.materials.size()) {
+    throw std::invalid_argument("particle material index out of range");
+  }
+  const double mass_kg = config_.materials[static_cast<std::size_t>(p.material)].density_kg_m3 * 4.0 / 3.0 * kPi *
+                         p.radius_m * p.radius_m * p.radius_m;
+  x_.push_back(p.position_m.x); y_.push_back(p.position_m.y); z_.push_back(p.position_m.z);
+  vx_.push_back(p.velocity_m_s.x); vy_.push_back(p.velocity_m_s.y); vz_.push_back(p.velocity_m_s.z);
+  wx_.push_back(p.angular_velocity_rad_s.x); wy_.push_back(p.angular_velocity_rad_s.y);
+  wz_.push_back(p.angular_velocity_rad_s.z);
+  for (auto* f : {&fx_, &fy_, &fz_, &tx_, &ty_, &tz_}) f->push_back(0.0);
+  r_.push_back(p.radius_m);
+  m_.push_back(mass_kg);
+  inv_m_.push_back(1.0 / mass_kg);
+  inv_i_.push_back(1.0 / (0.4 * mass_kg * p.radius_m * p.radius_m));  // solid sphere, I = 2/5 m r^2
+  x_build_.push_back(p.position_m.x); y_build_.push_back(p.position_m.y); z_build_.push_back(p.position_m.z);
+  mat_.push_back(static_cast<std::uint8_t>(p.material));
+  removed_.push_back(0);
+  id_.push_back(next_id_);
+  rebuild_pending_ = true;
+  return next_id_++;
+}
+
+Engine::Removed Engine::remove_particles_if(const std::function<bool(std::size_t)>& pred) {
+  Removed out;
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (removed_[i] == 0 && pred(i)) {
+      removed_[i] = 1;
+      ++out.count;
+      out.mass_kg += m_[i];
+    }
+  }
+  if (out.count > 0) rebuild_pending_ = true;
+  return out;
+}
+
+std::pair<std::size_t, std::size_t> Engine::chunk(int thread) const {
+  const std::size_t n = size(), t = static_cast<std::size_t>(thread), nt = static_cast<std::size_t>(threads());
+  return {n * t / nt, n * (t + 1) / nt};
+}
+
+// Velocity Verlet: v(t+dt/2) = v(t) + dt/2 a(t); x(t+dt) = x(t) + dt v(t+dt/2). With
+// finish_previous, the previous step's second half kick (with the just-reduced forces) comes first.
+// The two half kicks stay separate additions so that a run split by a checkpoint rounds the same.
+void Engine::kick_drift(int thread, bool finish_previous) {
+  const auto [b, e] = chunk(thread);
+  const double h = 0.5 * dt_s_, dt = dt_s_;
+  const Vec3 g = config_.gravity_m_s2;
+  double max_d2 = 0.0;
+  if (finish_previous) finish_step(thread);
+  for (std::size_t i = b; i < e; ++i) {
+    const double im = inv_m_[i], ii = inv_i_[i];
+    vx_[i] += h * (fx_[i] * im + g.x);
+    vy_[i] += h * (fy_[i] * im + g.y);
+    vz_[i] += h * (fz_[i] * im + g.z);
+    wx_[i] += h * tx_[i] * ii;
+    wy_[i] += h * ty_[i] * ii;
+    wz_[i] += h * tz_[i] * ii;
+    x_[i] += dt * vx_[i];
+    y_[i] += dt * vy_[i];
+    z_[i] += dt * vz_[i];
+    fx_[i] = fy_[i] = fz_[i] = tx_[i] = ty_[i] = tz_[i] = 0.0;
+    const double dx = x_[i] - x_build_[i], dy = y_[i] - y_build_[i], dz = z_[i] - z_build_[i];
+    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
+  }
+  scratch_[static_cast<std::size_t>(thread)].max_disp2 = max_d2;
+}
+
+// Sums the per-thread force buffers in thread order, then the second half kick.
+void Engine::finish_step(int thread) {
+  const auto [b, e] = chunk(thread);
+  const double h = 0.5 * dt_s_;
+  const Vec3 g = config_.gravity_m_s2;
+  for (std::size_t t = 1; t < scratch_.size(); ++t) {
+    auto& s = scratch_[t];
+    for (std::size_t i = b; i < e; ++i) {
+      fx_[i] += s.fx[i]; fy_[i] += s.fy[i]; fz_[i] += s.fz[i];
+      tx_[i] += s.tx[i]; ty_[i] += s.ty[i]; tz_[i] += s.tz[i];
+      s.fx[i] = s.fy[i] = s.fz[i] = s.tx[i] = s.ty[i] = s.tz[i] = 0.0;
+    }
+  }
+  for (std::size_t i = b; i < e; ++i) {
+    const double im = inv_m_[i], ii = inv_i_[i];
+    vx_[i] += h * (fx_[i] * im + g.x);
+    vy_[i] += h * (fy_[i] * im + g.y);
+    vz_[i] += h * (fz_[i] * im + g.z);
+    wx_[i] += h * tx_[i] * ii;
+    wy_[i] += h * ty_[i] * ii;
+    wz_[i] += h * tz_[i] * ii;
+  }
+}
+
+void Engine::run(std::uint64_t steps) {
+  if (steps == 0) return;
+  if (!(dt_s_ > 0.0)) throw std::logic_error("engine: no time step");
+  for (std::uint64_t s = 0; s < steps; ++s) {
+    const bool finish_previous = s > 0;
+    pool_->run([this, finish_previous](int t) { kick_drift(t, finish_previous); });
+    double max_d2 = 0.0;
+    for (const auto& sc : scratch_) max_d2 = std::max(max_d2, sc.max_disp2);
+    double wall_step_m = 0.0;
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      wall_step_m = std::max(wall_step_m, walls_[w].step_displacement_m(dt_s_, wall_reach_m_[w]));
+      walls_[w].advance(dt_s_);
+    }
+    wall_disp_since_build_m_ += wall_step_m;
+    const double max_d = std::sqrt(max_d2);
+    // A pair's gap shrinks by at most twice the largest particle displacement; a particle-wall gap by
+    // the particle's plus the wall's.
+    if (rebuild_pending_ || 2.0 * max_d > config_.skin_m || max_d + wall_disp_since_build_m_ > config_.skin_m) {
+      rebuild();
+    }
+    pool_->run([this](int t) { compute_forces(t); });
+    reduce_wall_loads();
+    ++step_;
+  }
+  pool_->run([this](int t) { finish_step(t); });
+}
+
+void Engine::reduce_wall_loads() {
+  std::size_t pairs = 0, wall_contacts = 0;
+  for (const auto& s : scratch_) {
+    pairs += s.pair_contacts;
+    wall_contacts += s.wall_contacts;
+  }
+  pair_contacts_ = pairs;
+  wall_contacts_ = wall_contacts;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Vec3 f, t;
+    for (const auto& s : scratch_) {
+      f += s.wall_force[w];
+      t += s.wall_torque[w];
+    }
+    walls_[w].add_step_load(f, t);
+  }
+}
+
+bool Engine::wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, double& overlap, Vec3& point,
+                          bool& face) const {
+  const Wall& w = walls_[e.wall];
+  const Vec3 p{x_[i], y_[i], z_[i]};
+  const Vec3 p_ref = w.to_reference(p);
+  const double r = r_[i];
+  Vec3 d;  // from the closest wall point to the centre, reference frame
+  face = true;
+  switch (w.geometry().index()) {
+    case 0: {
+      const auto& pl = std::get<PlaneGeometry>(w.geometry());
+      const double dist = dot(p_ref - pl.point_m, pl.normal);
+      overlap = r - dist;
+      if (overlap <= 0.0) return false;
+      normal = w.vector_to_world(-pl.normal);
+      point = p + normal * (r - 0.5 * overlap);
+      return true;
+    }
+    case 1: {
+      const auto& cy = std::get<CylinderGeometry>(w.geometry());
+      const Vec3 rel = p_ref - cy.axis_point_m;
+      const double s = dot(rel, cy.axis);
+      const Vec3 radial = rel - s * cy.axis;
+      const double rho = norm(radial);
+      if (rho < 1e-12 * cy.radius_m) return false;  // on the axis: no defined closest point
+      const double s_clamped = std::clamp(s, cy.axial_min_m, cy.axial_max_m);
+      d = rel - (s_clamped * cy.axis + radial * (cy.radius_m / rho));
+      break;
+    }
+    default: {
+      const auto& mesh = std::get<TriangleMesh>(w.geometry());
+      const auto& t = mesh.triangles[e.primitive];
+      const ClosestPoint cp =
+          closest_point_on_triangle(p_ref, mesh.vertices_m[t[0]], mesh.vertices_m[t[1]], mesh.vertices_m[t[2]]);
+      d = p_ref - cp.point;
+      face = cp.feature == Feature::kFace;
+      break;
+    }
+  }
+  const double dist2 = dot(d, d);
+  if (dist2 >= r * r || dist2 == 0.0) return false;
+  const double dist = std::sqrt(dist2);
+  overlap = r - dist;
+  normal = w.vector_to_world(d * (-1.0 / dist));
+  point = p + normal * (r - 0.5 * overlap);
+  return true;
+}
+
+void Engine::compute_forces(int thread) {
+  ThreadScratch& sc = scratch_[static_cast<std::size_t>(thread)];
+  const bool own_buffer = thread > 0;
+  double* fx = own_buffer ? sc.fx.data() : fx_.data();
+  double* fy = own_buffer ? sc.fy.data() : fy_.data();
+  double* fz = own_buffer ? sc.fz.data() : fz_.data();
+  double* tx = own_buffer ? sc.tx.data() : tx_.data();
+  double* ty = own_buffer ? sc.ty.data() : ty_.data();
+  double* tz = own_buffer ? sc.tz.data() : tz_.data();
+  const double* px = x_.data(); const double* py = y_.data(); const double* pz = z_.data();
+  const double* pvx = vx_.data(); const double* pvy = vy_.data(); const double* pvz = vz_.data();
+  const double* pwx = wx_.data(); const double* pwy = wy_.data(); const double* pwz = wz_.data();
+  const double* pr = r_.data(); const double* pm = m_.data();
+  const std::uint32_t* off = nb_offset_.data();
+  const std::uint32_t* nbj = nb_j_.data();
+  ContactHistory* hist = nb_hist_.data();
+  std::uint8_t* active = nb_active_.data();
+  const std::size_t nmat = config_.materials.size();
+  const double dt = dt_s_;
+  std::size_t pair_contacts = 0, wall_contacts = 0;
+  for (auto& f : sc.wall_force) f = {};
+  for (auto& t : sc.wall_torque) t = {};
+
+  struct Pending {
+    std::uint32_t entry;
+    Vec3 normal, point;
+    double overlap;
+    bool face;
+  };
+  Pending pending[kMaxWallContactsPerParticle];
+
+  const std::size_t row_b = row_begin_[static_cast<std::size_t>(thread)];
+  const std::size_t row_e = row_begin_[static_cast<std::size_t>(thread) + 1];
+  for (std::size_t i = row_b; i < row_e; ++i) {
+    const Vec3 xi{px[i], py[i], pz[i]};
+    const Vec3 vi{pvx[i], pvy[i], pvz[i]};
+    const Vec3 wi{pwx[i], pwy[i], pwz[i]};
+    const double ri = pr[i], mi = pm[i];
+    const double ii_roll = 1.4 * mi * ri * ri;  // I + m r^2 of a sphere about its contact point
+    const PairCoefficients* crow = &coeffs_[mat_[i] * nmat];
+    Vec3 fi, ti;
+    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+      const std::uint32_t j = nbj[k];
+      const Vec3 dxyz{px[j] - xi.x, py[j] - xi.y, pz[j] - xi.z};
+      const double rj = pr[j];
+      const double rsum = ri + rj;
+      const double d2 = dot(dxyz, dxyz);
+      if (d2 >= rsum * rsum) {
+        if (active[k]) {
+          hist[k] = ContactHistory{};
+          active[k] = 0;
+        }
+        continue;
+      }
+      active[k] = 1;
+      ++pair_contacts;
+      const double dist = std::sqrt(d2);
+      const Vec3 n = dxyz * (1.0 / dist);
+      const double overlap = rsum - dist;
+      const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+      const Vec3 wj{pwx[j], pwy[j], pwz[j]};
+      const Vec3 vj{pvx[j], pvy[j], pvz[j]};
+      const double mj = pm[j];
+      const double ij_roll = 1.4 * mj * rj * rj;
+      ContactInput in;
+      in.normal = n;
+      in.overlap_m = overlap;
+      in.r_eff_m = ri * rj / rsum;
+      in.m_eff_kg = mi * mj / (mi + mj);
+      in.rolling_inertia_kg_m2 = ii_roll * ij_roll / (ii_roll + ij_roll);
+      in.v_rel_m_s = vi - vj + cross(ci * wi + cj * wj, n);
+      in.w_rel_rad_s = wi - wj;
+      in.dt_s = dt;
+      const ContactResult res = hertz_mindlin_epsd(in, crow[mat_[j]], hist[k]);
+      const Vec3 lever_torque = cross(n, res.force_on_i_n);  // n x F, times the lever arms below
+      fi += res.force_on_i_n;
+      ti += ci * lever_torque + res.rolling_torque_on_i_nm;
+      fx[j] -= res.force_on_i_n.x;
+      fy[j] -= res.force_on_i_n.y;
+      fz[j] -= res.force_on_i_n.z;
+      tx[j] += cj * lever_torque.x - res.rolling_torque_on_i_nm.x;
+      ty[j] += cj * lever_torque.y - res.rolling_torque_on_i_nm.y;
+      tz[j] += cj * lever_torque.z - res.rolling_torque_on_i_nm.z;
+    }
+
+    // Walls: gather this particle's touching primitives first, so that edge and vertex contacts of a
+    // mesh that duplicate a face contact (flat tessellation) or each other (shared edge) count once.
+    std::size_t np = 0;
+    bool any_edge = false;
+    for (std::uint32_t k = wc_offset_[i]; k < wc_offset_[i + 1]; ++k) {
+      Vec3 n, point;
+      double overlap = 0.0;
+      bool face = true;
+      if (!wall_contact(i, wc_entry_[k], n, overlap, point, face)) {
+        if (wc_active_[k]) {
+          wc_hist_[k] = ContactHistory{};
+          wc_active_[k] = 0;
+        }
+        continue;
+      }
+      any_edge = any_edge || !face;
+      if (np < kMaxWallContactsPerParticle) pending[np++] = {k, n, point, overlap, face};
+    }
+    for (std::size_t q = 0; q < np; ++q) {
+      const Pending& pc = pending[q];
+      const WallEntry& we = wc_entry_[pc.entry];
+      bool skip = false;
+      if (any_edge && !pc.face) {
+        for (std::size_t o = 0; o < np && !skip; ++o) {
+          if (o == q || wc_entry_[pending[o].entry].wall != we.wall) continue;
+          const Vec3 dp = pending[o].point - pc.point;
+          skip = pending[o].face || (o < q && dot(dp, dp) < 1e-18);
+        }
+      }
+      if (skip) {
+        if (wc_active_[pc.entry]) {
+          wc_hist_[pc.entry] = ContactHistory{};
+          wc_active_[pc.entry] = 0;
+        }
+        continue;
+      }
+      wc_active_[pc.entry] = 1;
+      ++wall_contacts;
+      const Wall& w = walls_[we.wall];
+      const double ci = ri - 0.5 * pc.overlap;
+      ContactInput in;
+      in.normal = pc.normal;
+      in.overlap_m = pc.overlap;
+      in.r_eff_m = ri;
+      in.m_eff_kg = mi;
+      in.rolling_inertia_kg_m2 = ii_roll;
+      in.v_rel_m_s = vi + ci * cross(wi, pc.normal) - w.velocity_at(pc.point);
+      in.w_rel_rad_s = wi - w.angular_velocity_rad_s();
+      in.dt_s = dt;
+      const ContactResult res = hertz_mindlin_epsd(in, crow[w.material()], wc_hist_[pc.entry]);
+      fi += res.force_on_i_n;
+      ti += ci * cross(pc.normal, res.force_on_i_n) + res.rolling_torque_on_i_nm;
+      sc.wall_force[we.wall] -= res.force_on_i_n;
+      const Vec3 arm = pc.point - (w.motion().rotation_center_m + w.offset_m());
+      sc.wall_torque[we.wall] += cross(arm, -res.force_on_i_n) - res.rolling_torque_on_i_nm;
+    }
+
+    fx[i] += fi.x; fy[i] += fi.y; fz[i] += fi.z;
+    tx[i] += ti.x; ty[i] += ti.y; tz[i] += ti.z;
+  }
+  sc.pair_contacts = pair_contacts;
+  sc.wall_contacts = wall_contacts;
+}
+
+void Engine::rebuild() {
+  ++rebuilds_;
+  // Keep the old lists (indexed by the old order) to carry the contact history over.
+  std::vector<std::uint32_t> old_offset, old_j, old_wc_offset;
+  std::vector<ContactHistory> old_hist, old_wc_hist;
+  std::vector<std::uint8_t> old_active, old_wc_active;
+  std::vector<WallEntry> old_wc_entry;
+  old_offset.swap(nb_offset_);
+  old_j.swap(nb_j_);
+  old_hist.swap(nb_hist_);
+  old_active.swap(nb_active_);
+  old_wc_offset.swap(wc_offset_);
+  old_wc_entry.swap(wc_entry_);
+  old_wc_hist.swap(wc_hist_);
+  old_wc_active.swap(wc_active_);
+
+  // Live particles in cell order (removed ones dropped).
+  std::vector<std::uint32_t> live;
+  live.reserve(size());
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (removed_[i] == 0) live.push_back(static_cast<std::uint32_t>(i));
+  }
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  double r_max = 0.0;
+  for (auto i : live) {
+    lo = {std::min(lo.x, x_[i]), std::min(lo.y, y_[i]), std::min(lo.z, z_[i])};
+    hi = {std::max(hi.x, x_[i]), std::max(hi.y, y_[i]), std::max(hi.z, z_[i])};
+    r_max = std::max(r_max, r_[i]);
+  }
+  if (live.empty()) lo = hi = {};
+  cell_m_ = 2.0 * r_max + config_.skin_m;
+  auto dims = [&](double cell, int& nx, int& ny, int& nz) {
+    nx = static_cast<int>(std::min(1e6, std::floor((hi.x - lo.x) / cell))) + 1;
+    ny = static_cast<int>(std::min(1e6, std::floor((hi.y - lo.y) / cell))) + 1;
+    nz = static_cast<int>(std::min(1e6, std::floor((hi.z - lo.z) / cell))) + 1;
+  };
+  dims(cell_m_, nx_, ny_, nz_);
+  // A few escaped particles must not blow the grid up: coarsen until it is at most ~4 cells a particle.
+  const double max_cells = std::max(64.0, 4.0 * static_cast<double>(live.size()));
+  while (static_cast<double>(nx_) * ny_ * nz_ > max_cells) {
+    cell_m_ *= 1.25;
+    dims(cell_m_, nx_, ny_, nz_);
+  }
+  grid_lo_ = lo;
+  const std::size_t ncells = static_cast<std::size_t>(nx_) * ny_ * nz_;
+  const double inv_cell = 1.0 / cell_m_;
+  auto cell_of = [&](double x, double y, double z) {
+    const int cx = std::clamp(static_cast<int>((x - lo.x) * inv_cell), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>((y - lo.y) * inv_cell), 0, ny_ - 1);
+    const int cz = std::clamp(static_cast<int>((z - lo.z) * inv_cell), 0, nz_ - 1);
+    return (static_cast<std::size_t>(cz) * ny_ + cy) * nx_ + cx;
+  };
+  std::vector<std::uint32_t> cell_start(ncells + 1, 0);
+  std::vector<std::size_t> cell_id(live.size());
+  for (std::size_t a = 0; a < live.size(); ++a) {
+    const auto i = live[a];
+    cell_id[a] = cell_of(x_[i], y_[i], z_[i]);
+    ++cell_start[cell_id[a] + 1];
+  }
+  for (std::size_t c = 0; c < ncells; ++c) cell_start[c + 1] += cell_start[c];
+  std::vector<std::uint32_t> old_of_new(live.size());
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t a = 0; a < live.size(); ++a) old_of_new[fill[cell_id[a]]++] = live[a];
+  }
+  for (auto* v : {&x_, &y_, &z_, &vx_, &vy_, &vz_, &wx_, &wy_, &wz_, &fx_, &fy_, &fz_, &tx_, &ty_, &tz_, &r_, &m_,
+                  &inv_m_, &inv_i_}) {
+    permute(*v, old_of_new);
+  }
+  permute(mat_, old_of_new);
+  permute(removed_, old_of_new);
+  permute(id_, old_of_new);
+  x_build_ = x_;
+  y_build_ = y_;
+  z_build_ = z_;
+
+  // Pair list: own cell (j > i) and the 13 cells after it in linear order, whose particles all come
+  // later in the sorted arrays, so each pair is found once.
+  const std::size_t n = size();
+  const std::size_t old_rows = old_offset.empty() ? 0 : old_offset.size() - 1;
+  nb_offset_.assign(n + 1, 0);
+  nb_j_.clear();
+  nb_hist_.clear();
+  nb_active_.clear();
+  auto find_history = [&](std::uint32_t oa, std::uint32_t ob, ContactHistory& h) -> std::uint8_t {
+    if (oa < old_rows) {
+      for (std::uint32_t k = old_offset[oa]; k < old_offset[oa + 1]; ++k) {
+        if (old_j[k] == ob) {
+          h = old_hist[k];
+          return old_active[k];
+        }
+      }
+    }
+    if (ob < old_rows) {
+      for (std::uint32_t k = old_offset[ob]; k < old_offset[ob + 1]; ++k) {
+        if (old_j[k] == oa) {
+          h = negated(old_hist[k]);
+          return old_active[k];
+        }
+      }
+    }
+    h = ContactHistory{};
+    return 0;
+  };
+  for (std::size_t a = 0; a < n; ++a) {
+    const int cx = std::clamp(static_cast<int>((x_[a] - lo.x) * inv_cell), 0, nx_ - 1);
+    const int cy = std::clamp(static_cast<int>((y_[a] - lo.y) * inv_cell), 0, ny_ - 1);
+    const int cz = std::clamp(static_cast<int>((z_[a] - lo.z) * inv_cell), 0, nz_ - 1);
+    for (int dz = 0; dz <= 1; ++dz) {
+      for (int dy = (dz == 0 ? 0 : -1); dy <= 1; ++dy) {
+        for (int dx = (dz == 0 && dy == 0 ? 0 : -1); dx <= 1; ++dx) {
+          const int qx = cx + dx, qy = cy + dy, qz = cz + dz;
+          if (qx < 0 || qy < 0 || qx >= nx_ || qy >= ny_ || qz >= nz_) continue;
+          const std::size_t c = (static_cast<std::size_t>(qz) * ny_ + qy) * nx_ + qx;
+          const std::size_t first = (dx == 0 && dy == 0 && dz == 0) ? a + 1 : cell_start[c];
+          for (std::size_t b = first; b < cell_start[c + 1]; ++b) {
+            const double ddx = x_[b] - x_[a], ddy = y_[b] - y_[a], ddz = z_[b] - z_[a];
+            const double cut = r_[a] + r_[b] + config_.skin_m;
+            if (ddx * ddx + ddy * ddy + ddz * ddz >= cut * cut) continue;
+            ContactHistory h;
+            const std::uint8_t act = find_history(old_of_new[a], old_of_new[b], h);
+            nb_j_.push_back(static_cast<std::uint32_t>(b));
+            nb_hist_.push_back(h);
+            nb_active_.push_back(act);
+          }
+        }
+      }
+    }
+    nb_offset_[a + 1] = static_cast<std::uint32_t>(nb_j_.size());
+  }
+
+  // Mesh triangles binned into the same cells (world pose now, grown by the reach of a particle).
+  std::vector<std::uint32_t> tri_start(ncells + 1, 0);
+  std::vector<WallEntry> tri_bin;
+  {
+    struct Box { WallEntry e; int lo[3], hi[3]; };
+    std::vector<Box> boxes;
+    const double grow = r_max + config_.skin_m;
+    for (std::uint32_t w = 0; w < walls_.size(); ++w) {
+      const auto* mesh = std::get_if<TriangleMesh>(&walls_[w].geometry());
+      if (mesh == nullptr) continue;
+      for (std::uint32_t t = 0; t < mesh->triangles.size(); ++t) {
+        Vec3 blo{1e300, 1e300, 1e300}, bhi{-1e300, -1e300, -1e300};
+        for (auto vi : mesh->triangles[t]) {
+          const Vec3 v = walls_[w].to_world(mesh->vertices_m[vi]);
+          blo = {std::min(blo.x, v.x), std::min(blo.y, v.y), std::min(blo.z, v.z)};
+          bhi = {std::max(bhi.x, v.x), std::max(bhi.y, v.y), std::max(bhi.z, v.z)};
+        }
+        const double l[3] = {blo.x - grow - lo.x, blo.y - grow - lo.y, blo.z - grow - lo.z};
+        const double h[3] = {bhi.x + grow - lo.x, bhi.y + grow - lo.y, bhi.z + grow - lo.z};
+        const int dimv[3] = {nx_, ny_, nz_};
+        Box box{{w, t}, {0, 0, 0}, {0, 0, 0}};
+        bool outside = false;
+        for (int k = 0; k < 3; ++k) {
+          if (h[k] < 0.0 || l[k] * inv_cell >= dimv[k]) outside = true;
+          box.lo[k] = std::clamp(static_cast<int>(std::floor(l[k] * inv_cell)), 0, dimv[k] - 1);
+          box.hi[k] = std::clamp(static_cast<int>(std::floor(h[k] * inv_cell)), 0, dimv[k] - 1);
+        }
+        if (!outside) boxes.push_back(box);
+      }
+    }
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::uint32_t> fill;
+      if (pass == 1) {
+        for (std::size_t c = 0; c < ncells; ++c) tri_start[c + 1] += tri_start[c];
+        tri_bin.resize(tri_start[ncells]);
+        fill.assign(tri_start.begin(), tri_start.end() - 1);
+      }
+      for (const auto& box : boxes) {
+        for (int qz = box.lo[2]; qz <= box.hi[2]; ++qz) {
+          for (int qy = box.lo[1]; qy <= box.hi[1]; ++qy) {
+            for (int qx = box.lo[0]; qx <= box.hi[0]; ++qx) {
+              const std::size_t c = (static_cast<std::size_t>(qz) * ny_ + qy) * nx_ + qx;
+              if (pass == 0) {
+                ++tri_start[c + 1];
+              } else {
+                tri_bin[fill[c]++] = box.e;
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // Wall candidates per particle, history carried over by (wall, primitive).
+  const std::size_t old_wc_rows = old_wc_offset.empty() ? 0 : old_wc_offset.size() - 1;
+  wc_offset_.assign(n + 1, 0);
+  auto add_wall_entry = [&](std::size_t a, WallEntry e) {
+    const std::uint32_t oa = old_of_new[a];
+    ContactHistory h;
+    std::uint8_t act = 0;
+    if (oa < old_wc_rows) {
+      for (std::uint32_t k = old_wc_offset[oa]; k < old_wc_offset[oa + 1]; ++k) {
+        if (old_wc_entry[k].wall == e.wall && old_wc_entry[k].primitive == e.primitive) {
+          h = old_wc_hist[k];
+          act = old_wc_active[k];
+          break;
+        }
+      }
+    }
+    wc_entry_.push_back(e);
+    wc_hist_.push_back(h);
+    wc_active_.push_back(act);
+  };
+  for (std::size_t a = 0; a < n; ++a) {
+    const Vec3 p{x_[a], y_[a], z_[a]};
+    const double reach = r_[a] + config_.skin_m;
+    for (std::uint32_t w = 0; w < walls_.size(); ++w) {
+      const Wall& wall = walls_[w];
+      const Vec3 p_ref = wall.to_reference(p);
+      if (const auto* pl = std::get_if<PlaneGeometry>(&wall.geometry())) {
+        if (dot(p_ref - pl->point_m, pl->normal) < reach) add_wall_entry(a, {w, 0});
+      } else if (const auto* cy = std::get_if<CylinderGeometry>(&wall.geometry())) {
+        const Vec3 rel = p_ref - cy->axis_point_m;
+        const double s = dot(rel, cy->axis);
+        const Vec3 radial = rel - s * cy->axis;
+        const double rho = norm(radial);
+        const double ds = s < cy->axial_min_m ? cy->axial_min_m - s : (s > cy->axial_max_m ? s - cy->axial_max_m : 0.0);
+        const double dr = rho - cy->radius_m;
+        if (ds * ds + dr * dr < reach * reach) add_wall_entry(a, {w, 0});
+      }
+    }
+    const std::size_t c = cell_of(p.x, p.y, p.z);
+    for (std::uint32_t k = tri_start[c]; k < tri_start[c + 1]; ++k) {
+      const WallEntry e = tri_bin[k];
+      const Wall& wall = walls_[e.wall];
+      const auto& mesh = std::get<TriangleMesh>(wall.geometry());
+      const auto& t = mesh.triangles[e.primitive];
+      const Vec3 p_ref = wall.to_reference(p);
+      const ClosestPoint cp =
+          closest_point_on_triangle(p_ref, mesh.vertices_m[t[0]], mesh.vertices_m[t[1]], mesh.vertices_m[t[2]]);
+      const Vec3 d = p_ref - cp.point;
+      if (dot(d, d) < reach * reach) add_wall_entry(a, e);
+    }
+    wc_offset_[a + 1] = static_cast<std::uint32_t>(wc_entry_.size());
+  }
+
+  partition_rows();
+  for (std::size_t t = 1; t < scratch_.size(); ++t) {
+    for (auto* v : {&scratch_[t].fx, &scratch_[t].fy, &scratch_[t].fz, &scratch_[t].tx, &scratch_[t].ty,
+                    &scratch_[t].tz}) {
+      v->assign(n, 0.0);
+    }
+  }
+  rebuild_pending_ = false;
+  wall_disp_since_build_m_ = 0.0;
+}
+
+// Rows split so each thread gets about the same number of neighbour and wall entries.
+void Engine::partition_rows() {
+  const std::size_t n = size(), nt = scratch_.size();
+  const double total = static_cast<double>(nb_offset_[n]) + 2.0 * wc_offset_[n] + static_cast<double>(n);
+  row_begin_.assign(nt + 1, n);
+  row_begin_[0] = 0;
+  std::size_t t = 1;
+  for (std::size_t i = 0; i < n && t < nt; ++i) {
+    const double done = static_cast<double>(nb_offset_[i]) + 2.0 * wc_offset_[i] + static_cast<double>(i);
+    while (t < nt && done >= total * static_cast<double>(t) / static_cast<double>(nt)) row_begin_[t++] = i;
+  }
+}
+
+double Engine::kinetic_energy_j() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (removed_[i]) continue;
+    e += 0.5 * m_[i] * (vx_[i] * vx_[i] + vy_[i] * vy_[i] + vz_[i] * vz_[i]);
+    e += 0.5 / inv_i_[i] * (wx_[i] * wx_[i] + wy_[i] * wy_[i] + wz_[i] * wz_[i]);
+  }
+  return e;
+}
+
+double Engine::mean_coordination() const {
+  return size() == 0 ? 0.0 : 2.0 * static_cast<double>(pair_contacts_) / static_cast<double>(size());
+}
+
+std::size_t Engine::memory_bytes() const {
+  std::size_t bytes = 0;
+  for (const auto* v : {&x_, &y_, &z_, &vx_, &vy_, &vz_, &wx_, &wy_, &wz_, &fx_, &fy_, &fz_, &tx_, &ty_, &tz_, &r_, &m_,
+                        &inv_m_, &inv_i_, &x_build_, &y_build_, &z_build_}) {
+    bytes += v->capacity() * sizeof(double);
+  }
+  bytes += mat_.capacity() + removed_.capacity() + id_.capacity() * sizeof(std::uint64_t);
+  bytes += nb_offset_.capacity() * sizeof(std::uint32_t) + nb_j_.capacity() * sizeof(std::uint32_t) +
+           nb_hist_.capacity() * sizeof(ContactHistory) + nb_active_.capacity();
+  bytes += wc_offset_.capacity() * sizeof(std::uint32_t) + wc_entry_.capacity() * sizeof(WallEntry) +
+           wc_hist_.capacity() * sizeof(ContactHistory) + wc_active_.capacity();
+  for (const auto& s : scratch_) bytes += 6 * s.fx.capacity() * sizeof(double);
+  return bytes;
+}
+
+}  // namespace afsd::dem

@@ -1,0 +1,165 @@
+// The DEM engine: spheres, walls, Hertz-Mindlin + EPSD contacts (contact.hpp), velocity-Verlet time
+// integration, linked cells with a Verlet skin, structure-of-arrays storage, threads.
+//
+// Reproducibility: the particle rows are split among threads by a fixed rule computed at each
+// neighbour-list rebuild from the state alone; each thread adds its pair forces into its own buffer
+// and the buffers are summed in thread order. So a run is bitwise repeatable for a given initial
+// state and thread count, and a restart from a checkpoint continues bitwise identically.
+//
+// Particle indices are valid until the next step, insertion or removal (rebuilds re-sort the
+// particles by cell); ids are stable for a particle's lifetime.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "models/dem/contact.hpp"
+#include "models/dem/material.hpp"
+#include "models/dem/thread_pool.hpp"
+#include "models/dem/vec3.hpp"
+#include "models/dem/walls.hpp"
+
+namespace afsd::dem {
+
+struct EngineConfig {
+  std::vector<Material> materials{table2_material()};
+  Vec3 gravity_m_s2{0.0, 0.0, -9.81};
+  // Either a fixed time step, or (dt_s = 0) rayleigh_fraction of the Rayleigh time of the smallest
+  // particle, min_particle_radius_m, in the softest material.
+  double dt_s = 0.0;
+  double rayleigh_fraction = 0.2;
+  double min_particle_radius_m = 0.0;
+  double skin_m = 0.1e-3;  // Verlet skin; lists are rebuilt when anything moved half of it
+  int threads = 1;
+};
+
+struct ParticleState {
+  Vec3 position_m, velocity_m_s, angular_velocity_rad_s;
+  double radius_m = 0.0;
+  int material = 0;
+};
+
+class Engine {
+ public:
+  explicit Engine(EngineConfig config);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // --- set-up -------------------------------------------------------------------------------
+  std::size_t add_wall(Wall wall);
+  std::size_t wall_count() const { return walls_.size(); }
+  Wall& wall(std::size_t i) { return walls_[i]; }
+  const Wall& wall(std::size_t i) const { return walls_[i]; }
+
+  // Adds a particle (it joins the neighbour lists at the next step); returns its id.
+  std::uint64_t add_particle(const ParticleState& p);
+  // Removes every particle for which pred(index) is true (before the next step); returns how many
+  // and their mass. This is how outflow is counted and taken out.
+  struct Removed {
+    std::size_t count = 0;
+    double mass_kg = 0.0;
+  };
+  Removed remove_particles_if(const std::function<bool(std::size_t index)>& pred);
+
+  // --- running ------------------------------------------------------------------------------
+  void run(std::uint64_t steps);
+  double dt_s() const { return dt_s_; }
+  double rayleigh_time_s() const { return rayleigh_time_s_; }
+  double time_s() const { return static_cast<double>(step_) * dt_s_; }
+  std::uint64_t step_count() const { return step_; }
+  int threads() const { return pool_->size(); }
+
+  // --- particles (index in [0, size())) -------------------------------------------------------
+  std::size_t size() const { return x_.size(); }
+  Vec3 position_m(std::size_t i) const { return {x_[i], y_[i], z_[i]}; }
+  Vec3 velocity_m_s(std::size_t i) const { return {vx_[i], vy_[i], vz_[i]}; }
+  Vec3 angular_velocity_rad_s(std::size_t i) const { return {wx_[i], wy_[i], wz_[i]}; }
+  Vec3 force_n(std::size_t i) const { return {fx_[i], fy_[i], fz_[i]}; }
+  double radius_m(std::size_t i) const { return r_[i]; }
+  double mass_kg(std::size_t i) const { return m_[i]; }
+  int material(std::size_t i) const { return mat_[i]; }
+  std::uint64_t id(std::size_t i) const { return id_[i]; }
+  bool removed(std::size_t i) const { return removed_[i] != 0; }
+
+  // --- diagnostics ----------------------------------------------------------------------------
+  double kinetic_energy_j() const;  // translational + rotational
+  std::size_t particle_contacts() const { return pair_contacts_; }  // at the last step
+  std::size_t wall_contacts() const { return wall_contacts_; }
+  // Particle-particle contacts per particle, 2 C / N.
+  double mean_coordination() const;
+  std::uint64_t rebuilds() const { return rebuilds_; }
+  std::size_t neighbour_pairs() const { return nb_j_.size(); }
+  // Heap bytes held by particle, neighbour and contact-history storage.
+  std::size_t memory_bytes() const;
+  const EngineConfig& config() const { return config_; }
+  const PairCoefficients& coefficients(int material_a, int material_b) const {
+    return coeffs_[static_cast<std::size_t>(material_a) * config_.materials.size() + static_cast<std::size_t>(material_b)];
+  }
+
+ private:
+  friend struct CheckpointAccess;
+
+  struct WallEntry {
+    std::uint32_t wall;
+    std::uint32_t primitive;
+  };
+  struct ThreadScratch {
+    std::vector<double> fx, fy, fz, tx, ty, tz;  // force buffers (thread 0 uses the main arrays)
+    std::vector<Vec3> wall_force, wall_torque;
+    double max_disp2 = 0.0;
+    std::size_t pair_contacts = 0, wall_contacts = 0;
+  };
+
+  void rebuild();
+  void partition_rows();
+  void kick_drift(int thread, bool finish_previous);
+  void finish_step(int thread);
+  void compute_forces(int thread);
+  void reduce_wall_loads();
+  bool wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, double& overlap, Vec3& point, bool& face) const;
+  std::pair<std::size_t, std::size_t> chunk(int thread) const;
+
+  EngineConfig config_;
+  std::vector<PairCoefficients> coeffs_;
+  double dt_s_ = 0.0;
+  double rayleigh_time_s_ = 0.0;
+  std::uint64_t step_ = 0;
+  std::uint64_t next_id_ = 0;
+  std::unique_ptr<ThreadPool> pool_;
+  std::vector<Wall> walls_;
+  std::vector<double> wall_reach_m_;  // radius from the rotation axis that bounds a wall's moving points
+
+  // Particles, structure of arrays.
+  std::vector<double> x_, y_, z_, vx_, vy_, vz_, wx_, wy_, wz_, fx_, fy_, fz_, tx_, ty_, tz_;
+  std::vector<double> r_, m_, inv_m_, inv_i_;
+  std::vector<double> x_build_, y_build_, z_build_;  // positions at the last rebuild
+  std::vector<std::uint8_t> mat_, removed_;
+  std::vector<std::uint64_t> id_;
+
+  // Half neighbour list (j > i), CSR by row i, with the contact history of each pair.
+  std::vector<std::uint32_t> nb_offset_{0}, nb_j_;
+  std::vector<ContactHistory> nb_hist_;
+  std::vector<std::uint8_t> nb_active_;
+  // Wall candidates per particle, with history.
+  std::vector<std::uint32_t> wc_offset_{0};
+  std::vector<WallEntry> wc_entry_;
+  std::vector<ContactHistory> wc_hist_;
+  std::vector<std::uint8_t> wc_active_;
+
+  std::vector<std::size_t> row_begin_;  // thread t owns rows [row_begin_[t], row_begin_[t+1])
+  std::vector<ThreadScratch> scratch_;
+  bool rebuild_pending_ = true;
+  double wall_disp_since_build_m_ = 0.0;
+  std::uint64_t rebuilds_ = 0;
+  std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
+
+  // Cell grid of the last rebuild (also used to bin mesh triangles).
+  Vec3 grid_lo_;
+  double cell_m_ = 0.0;
+  int nx_ = 0, ny_ = 0, nz_ = 0;
+};
+
+}  // namespace afsd::dem

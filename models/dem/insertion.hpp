@@ -1,0 +1,54 @@
+// Regions, particle insertion without overlap, and region probes (Eq. 10). The feeder case tops the
+// funnel up with insert_random() and counts outflow with Engine::remove_particles_if().
+#pragma once
+
+#include <cstddef>
+#include <limits>
+
+#include "models/dem/engine.hpp"
+#include "models/dem/size_distribution.hpp"
+
+namespace afsd::dem {
+
+// A solid cylinder: base centre, unit axis, radius, height along the axis.
+struct CylinderRegion {
+  Vec3 base_center_m;
+  Vec3 axis{0, 0, 1};
+  double radius_m = 0.0;
+  double height_m = 0.0;
+
+  bool contains(const Vec3& p) const {
+    const Vec3 rel = p - base_center_m;
+    const double s = dot(rel, axis);
+    const Vec3 radial = rel - s * axis;
+    return s >= 0.0 && s <= height_m && dot(radial, radial) <= radius_m * radius_m;
+  }
+  double volume_m3() const { return kPi * radius_m * radius_m * height_m; }
+};
+
+struct InsertRequest {
+  std::size_t count = 0;  // stop after this many particles ...
+  double mass_kg = std::numeric_limits<double>::infinity();  // ... or once this mass is inserted
+  int material = 0;
+  Vec3 velocity_m_s;
+  std::size_t attempts_per_particle = 1000;  // random tries before giving up (region full)
+};
+
+struct InsertResult {
+  std::size_t count = 0;
+  double mass_kg = 0.0;
+};
+
+// Random sequential placement of whole spheres inside the region, overlapping neither each other nor
+// the particles already in the engine (as LIGGGHTS' insert/pack with overlapcheck and all_in).
+InsertResult insert_random(Engine& engine, const CylinderRegion& region, const SizeDistribution& sizes,
+                           const InsertRequest& request, Rng& rng);
+
+struct RegionProbe {
+  std::size_t particles = 0;
+  double mass_kg = 0.0;
+  double packing_fraction = 0.0;  // Eq. (10): sum of V_p of particles centred in the cell / V_cell
+};
+RegionProbe probe(const Engine& engine, const CylinderRegion& region);
+
+}  // namespace afsd::dem

@@ -1,0 +1,182 @@
+// Engine-level checks: conservation, a poured bed, reproducibility with threads, checkpoint/restart.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+#include "models/dem/engine.hpp"
+#include "models/dem/insertion.hpp"
+#include "models/dem/io/checkpoint.hpp"
+#include "models/dem/scenarios.hpp"
+#include "tests/dem/dem_test_util.hpp"
+
+namespace afsd::dem {
+namespace {
+
+Vec3 linear_momentum(const Engine& e) {
+  Vec3 p;
+  for (std::size_t i = 0; i < e.size(); ++i) p += e.velocity_m_s(i) * e.mass_kg(i);
+  return p;
+}
+
+Vec3 angular_momentum(const Engine& e) {
+  Vec3 l;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const double inertia = 0.4 * e.mass_kg(i) * e.radius_m(i) * e.radius_m(i);
+    l += cross(e.position_m(i), e.velocity_m_s(i) * e.mass_kg(i)) + e.angular_velocity_rad_s(i) * inertia;
+  }
+  return l;
+}
+
+TEST(DemEngine, ObliqueCollisionWithSpinConservesMomentum) {
+  EngineConfig cfg;
+  cfg.gravity_m_s2 = {0, 0, 0};
+  cfg.min_particle_radius_m = 0.4e-3;
+  Engine e(cfg);
+  e.add_particle({{0, 0, 0}, {0.3, 0.05, 0}, {0, 200, 500}, 0.5e-3, 0});
+  e.add_particle({{1.2e-3, 0.4e-3, 0.1e-3}, {-0.2, 0, 0.02}, {-300, 0, 100}, 0.4e-3, 0});
+  const Vec3 p0 = linear_momentum(e), l0 = angular_momentum(e);
+  bool touched = false;
+  for (int s = 0; s < 20000; ++s) {
+    e.run(1);
+    touched = touched || e.particle_contacts() > 0;
+  }
+  ASSERT_TRUE(touched);
+  const Vec3 dp = linear_momentum(e) - p0, dl = angular_momentum(e) - l0;
+  EXPECT_LT(norm(dp), 1e-12 * norm(p0));
+  EXPECT_LT(norm(dl), 1e-9 * norm(l0));
+  // The collision did something: both spins changed.
+  EXPECT_GT(norm(e.angular_velocity_rad_s(0) - e.angular_velocity_rad_s(1)), 0.0);
+}
+
+// A small bed of powder A poured into a tube on a floor. Young's modulus is a further 1/100 down so
+// the test runs in seconds (dt grows tenfold); the packing of a bed at rest hardly depends on it.
+std::unique_ptr<Engine> small_bed(int threads, std::size_t particles, std::uint64_t seed) {
+  const SizeDistribution sizes = SizeDistribution::powder_a();
+  EngineConfig cfg;
+  cfg.materials[0].youngs_modulus_pa = 6.8e6;
+  cfg.min_particle_radius_m = 0.5 * sizes.min_diameter_m();
+  cfg.threads = threads;
+  auto e = std::make_unique<Engine>(cfg);
+  e->add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  e->add_wall(Wall("tube", CylinderGeometry{{0, 0, 0}, {0, 0, 1}, 5e-3}));
+  Rng rng(seed);
+  InsertRequest req;
+  req.count = particles;
+  const InsertResult got = insert_random(*e, CylinderRegion{{0, 0, 0.2e-3}, {0, 0, 1}, 4.9e-3, 14e-3}, sizes, req, rng);
+  EXPECT_EQ(got.count, particles);
+  return e;
+}
+
+TEST(DemEngine, PouredBedComesToRestAtAPhysicalPackingFraction) {
+  auto e = small_bed(1, 600, 7);
+  const double t_settle = 0.25;
+  double ke_mid = 0.0;
+  const auto steps = static_cast<std::uint64_t>(t_settle / e->dt_s());
+  e->run(steps / 2);
+  ke_mid = e->kinetic_energy_j();
+  e->run(steps - steps / 2);
+  const double ke_end = e->kinetic_energy_j();
+  double z_top = 0.0, weight = 0.0;
+  for (std::size_t i = 0; i < e->size(); ++i) {
+    z_top = std::max(z_top, e->position_m(i).z);
+    weight += e->mass_kg(i) * 9.81;
+  }
+  // At rest: kinetic energy tiny against the energy of a particle-diameter drop of the whole bed.
+  EXPECT_LT(ke_end, 1e-6 * weight * 0.91e-3);
+  EXPECT_LT(ke_end, ke_mid);
+  // Floor and tube carry the weight.
+  EXPECT_NEAR(-(e->wall(0).step_force_n().z + e->wall(1).step_force_n().z), weight, 0.02 * weight);
+  // Core of the bed, a particle diameter away from the tube and the floor, below the surface layer.
+  const double z_lo = 1e-3, z_hi = z_top - 1.5e-3;
+  ASSERT_GT(z_hi - z_lo, 1.5e-3);
+  const RegionProbe core = probe(*e, CylinderRegion{{0, 0, z_lo}, {0, 0, 1}, 3.8e-3, z_hi - z_lo});
+  EXPECT_GT(core.packing_fraction, 0.50);
+  EXPECT_LT(core.packing_fraction, 0.66);
+  EXPECT_GT(e->mean_coordination(), 3.0);
+}
+
+void expect_bitwise_equal(const Engine& a, const Engine& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.step_count(), b.step_count());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id(i), b.id(i));
+    const Vec3 va[4] = {a.position_m(i), a.velocity_m_s(i), a.angular_velocity_rad_s(i), a.force_n(i)};
+    const Vec3 vb[4] = {b.position_m(i), b.velocity_m_s(i), b.angular_velocity_rad_s(i), b.force_n(i)};
+    ASSERT_EQ(std::memcmp(va, vb, sizeof(va)), 0) << "particle " << i;
+  }
+  for (std::size_t w = 0; w < a.wall_count(); ++w) {
+    const Vec3 fa = a.wall(w).force_n(), fb = b.wall(w).force_n();
+    ASSERT_EQ(std::memcmp(&fa, &fb, sizeof(Vec3)), 0);
+  }
+}
+
+TEST(DemEngine, SameSeedAndThreadCountGiveBitwiseIdenticalRuns) {
+  for (int threads : {1, 2, 3}) {
+    auto a = small_bed(threads, 300, 11);
+    auto b = small_bed(threads, 300, 11);
+    a->run(6000);
+    b->run(6000);
+    ASSERT_GT(a->particle_contacts(), 100u);
+    expect_bitwise_equal(*a, *b);
+  }
+}
+
+TEST(DemEngine, ThreadsChangeRoundingOnlyNotPhysics) {
+  auto one = small_bed(1, 300, 11);
+  auto two = small_bed(2, 300, 11);
+  one->run(300);
+  two->run(300);
+  // Summation order differs, so bits may differ, but only at rounding level this early.
+  double max_dx = 0.0;
+  for (std::size_t i = 0; i < one->size(); ++i) max_dx = std::max(max_dx, norm(one->position_m(i) - two->position_m(i)));
+  EXPECT_LT(max_dx, 1e-9);
+}
+
+TEST(DemEngine, CheckpointRestartContinuesBitwiseIdentically) {
+  for (int threads : {1, 2}) {
+    auto a = small_bed(threads, 300, 5);
+    a->run(2500);
+    std::stringstream saved;
+    io::save_checkpoint(*a, saved);
+    a->run(3500);
+
+    auto b = small_bed(threads, 300, 99);  // different particles: the checkpoint must replace them
+    io::load_checkpoint(*b, saved, "memory");
+    b->run(3500);
+    ASSERT_GT(a->rebuilds(), 2u);
+    expect_bitwise_equal(*a, *b);
+  }
+}
+
+TEST(DemEngine, RemovedParticlesLeaveAndInsertedOnesJoin) {
+  auto e = small_bed(2, 200, 3);
+  e->run(2000);
+  const auto removed = e->remove_particles_if([&](std::size_t i) { return e->position_m(i).x > 0.0; });
+  EXPECT_GT(removed.count, 50u);
+  EXPECT_GT(removed.mass_kg, 0.0);
+  e->run(1);
+  EXPECT_EQ(e->size(), 200u - removed.count);
+  for (std::size_t i = 0; i < e->size(); ++i) EXPECT_FALSE(e->removed(i));
+  Rng rng(4);
+  InsertRequest req;
+  req.count = 20;
+  const auto added =
+      insert_random(*e, CylinderRegion{{0, 0, 16e-3}, {0, 0, 1}, 4e-3, 4e-3}, SizeDistribution::powder_a(), req, rng);
+  EXPECT_EQ(added.count, 20u);
+  e->run(100);
+  EXPECT_EQ(e->size(), 220u - removed.count);
+}
+
+TEST(DemEngine, TimeStepIsTheRayleighFraction) {
+  EngineConfig cfg;
+  cfg.min_particle_radius_m = 0.41e-3;
+  Engine e(cfg);
+  EXPECT_DOUBLE_EQ(e.dt_s(), 0.2 * rayleigh_time_s(table2_material(), 0.41e-3));
+  EXPECT_DOUBLE_EQ(e.rayleigh_time_s(), rayleigh_time_s(table2_material(), 0.41e-3));
+}
+
+}  // namespace
+}  // namespace afsd::dem

@@ -1,0 +1,122 @@
+// Files: STL round trips, checkpoint errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "models/dem/engine.hpp"
+#include "models/dem/io/checkpoint.hpp"
+#include "models/dem/io/stl.hpp"
+
+namespace afsd::dem {
+namespace {
+
+std::filesystem::path temp_dir() {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("afsd-dem-io-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
+              ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TriangleMesh tetrahedron() {
+  TriangleMesh m;
+  m.vertices_m = {{0, 0, 0}, {1e-3, 0, 0}, {0, 2e-3, 0}, {0.25e-3, 0.5e-3, 3e-3}};
+  m.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
+  return m;
+}
+
+void expect_same_mesh(const TriangleMesh& a, const TriangleMesh& b, double tol) {
+  ASSERT_EQ(a.triangles.size(), b.triangles.size());
+  ASSERT_EQ(a.vertices_m.size(), b.vertices_m.size());  // shared vertices merged again on reading
+  for (std::size_t t = 0; t < a.triangles.size(); ++t) {
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_LT(norm(a.vertices_m[a.triangles[t][c]] - b.vertices_m[b.triangles[t][c]]), tol);
+    }
+  }
+}
+
+TEST(DemIo, StlBinaryRoundTrip) {
+  const auto path = (temp_dir() / "tet.stl").string();
+  io::write_stl_binary(path, tetrahedron(), 1e3);  // written in mm
+  expect_same_mesh(io::read_stl(path, 1e-3), tetrahedron(), 1e-9);
+  EXPECT_EQ(std::filesystem::file_size(path), 84u + 50u * 4u);
+}
+
+TEST(DemIo, StlAsciiRoundTrip) {
+  const auto path = (temp_dir() / "tet.stl").string();
+  io::write_stl_ascii(path, tetrahedron(), "tet");
+  expect_same_mesh(io::read_stl(path, 1.0), tetrahedron(), 1e-15);
+}
+
+TEST(DemIo, StlErrorsNameTheFile) {
+  const auto path = (temp_dir() / "bad.stl").string();
+  std::ofstream(path) << "solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 1 0 0\n endloop\n endfacet\n";
+  try {
+    io::read_stl(path, 1.0);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("facet 1 has 2 vertices"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(io::read_stl((temp_dir() / "missing.stl").string(), 1.0), std::runtime_error);
+}
+
+TEST(DemIo, WorldMeshFollowsTheWallPose) {
+  WallMotion m;
+  m.rotation_axis = {0, 0, 1};
+  m.omega_rad_s = kPi / 2;
+  Wall w("tet", tetrahedron(), m);
+  w.advance(1.0);  // a quarter turn: x -> y
+  const TriangleMesh world = io::world_mesh(w, 1.0);
+  EXPECT_LT(norm(world.vertices_m[world.triangles[0][2]] - Vec3{0, 1e-3, 0}), 1e-15);  // vertex 1
+}
+
+std::unique_ptr<Engine> engine_with_walls(int walls) {
+  EngineConfig cfg;
+  cfg.min_particle_radius_m = 0.4e-3;
+  auto e = std::make_unique<Engine>(cfg);
+  e->add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  if (walls > 1) e->add_wall(Wall("tube", CylinderGeometry{{0, 0, 0}, {0, 0, 1}, 5e-3}));
+  e->add_particle({{0, 0, 1e-3}, {}, {}, 0.4e-3, 0});
+  return e;
+}
+
+std::string load_error(Engine& e, const std::string& bytes) {
+  std::stringstream in(bytes);
+  try {
+    io::load_checkpoint(e, in, "cp.bin");
+  } catch (const io::CheckpointError& err) {
+    return err.what();
+  }
+  return "";
+}
+
+TEST(DemIo, CheckpointMismatchesAreClearErrors) {
+  auto src = engine_with_walls(2);
+  src->run(10);
+  std::stringstream out;
+  io::save_checkpoint(*src, out);
+  const std::string bytes = out.str();
+
+  auto fewer = engine_with_walls(1);
+  EXPECT_EQ(load_error(*fewer, bytes), "cp.bin: written for 2 walls, the case has 1");
+  EXPECT_EQ(load_error(*fewer, "not a checkpoint at all"), "cp.bin: not an afsd-dem checkpoint (bad magic)");
+  std::string newer = bytes;
+  newer[8] = 2;  // version field
+  EXPECT_EQ(load_error(*fewer, newer), "cp.bin: checkpoint format version 2, this build reads version 1");
+  auto same = engine_with_walls(2);
+  EXPECT_NE(load_error(*same, bytes.substr(0, bytes.size() / 2)).find("truncated"), std::string::npos);
+  EngineConfig other_dt;
+  other_dt.dt_s = 1e-7;
+  Engine e(other_dt);
+  e.add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  e.add_wall(Wall("tube", CylinderGeometry{{0, 0, 0}, {0, 0, 1}, 5e-3}));
+  EXPECT_NE(load_error(e, bytes).find("time step"), std::string::npos);
+  EXPECT_EQ(load_error(*same, bytes), "");
+  EXPECT_EQ(same->size(), 1u);
+}
+
+}  // namespace
+}  // namespace afsd::dem

@@ -1,0 +1,192 @@
+// afsd-dem: the DEM engine at the command line.
+//   afsd-dem run CASE.yaml              run a case file
+//   afsd-dem bench settled-bed ...      the settled-bed benchmark (shared/bench/liggghts/in.settled-bed)
+//   afsd-dem drum --rpm 10 --mu-r 0.4   rotating-drum dynamic repose angle (paper section 2.2.3)
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "config/yaml_reader.hpp"
+#include "models/dem/io/checkpoint.hpp"
+#include "models/dem/io/vtk.hpp"
+#include "models/dem/scenarios.hpp"
+#include "tools/afsd-dem/progress.hpp"
+#include "tools/afsd-dem/run_case.hpp"
+
+namespace {
+
+using namespace afsd::dem;
+using nlohmann::json;
+
+struct BenchOptions {
+  std::size_t particles = 10000;
+  std::uint64_t settle_steps = 150000;
+  std::uint64_t steps = 20000;
+  int threads = 0;
+  bool json = false;
+  std::string save_settled, load_settled;
+};
+
+int bench_settled_bed(const BenchOptions& o) {
+  SettledBedCase c;
+  c.particles = o.particles;
+  c.threads = o.threads > 0 ? o.threads : hardware_threads();
+  auto e = make_settled_bed(c);
+  if (e->size() != o.particles) {
+    std::fprintf(stderr, "afsd-dem: only %zu of %zu particles fit the insertion region\n", e->size(), o.particles);
+    return 1;
+  }
+  if (!o.load_settled.empty()) {
+    io::load_checkpoint(*e, o.load_settled);
+  } else {
+    cli::Progress("settle").run(*e, o.settle_steps);
+    if (!o.save_settled.empty()) io::save_checkpoint(*e, o.save_settled);
+  }
+  const std::uint64_t rebuilds_before = e->rebuilds();
+  const auto start = std::chrono::steady_clock::now();
+  e->run(o.steps);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double rate = static_cast<double>(e->size()) * static_cast<double>(o.steps) / wall_s;
+  json out = {{"case", "settled-bed"},
+              {"particles", e->size()},
+              {"steps", o.steps},
+              {"threads", e->threads()},
+              {"dt_s", e->dt_s()},
+              {"rayleigh_time_s", e->rayleigh_time_s()},
+              {"wall_s", wall_s},
+              {"particle_steps_per_s", rate},
+              {"mean_coordination", e->mean_coordination()},
+              {"packing_fraction", settled_bed_packing_fraction(*e)},
+              {"kinetic_energy_j", e->kinetic_energy_j()},
+              {"neighbour_pairs", e->neighbour_pairs()},
+              {"rebuilds_timed", e->rebuilds() - rebuilds_before},
+              {"memory_bytes_per_particle", static_cast<double>(e->memory_bytes()) / static_cast<double>(e->size())}};
+  if (o.json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    for (const auto& [k, v] : out.items()) std::cout << k << ": " << v << "\n";
+  }
+  return 0;
+}
+
+struct DrumOptions {
+  DrumCase c;
+  double settle_s = 0.3;
+  double rotate_s = 3.0;
+  double average_from_s = 1.0;  // after the drum starts
+  double sample_every_s = 0.02;
+  int threads = 0;
+  bool json = false;
+  std::string csv, vtk;
+};
+
+int drum(DrumOptions o) {
+  o.c.threads = o.threads > 0 ? o.threads : hardware_threads();
+  auto e = make_drum(o.c);
+  double mass = 0.0;
+  for (std::size_t i = 0; i < e->size(); ++i) mass += e->mass_kg(i);
+  cli::Progress("pour").run(*e, static_cast<std::uint64_t>(o.settle_s / e->dt_s()));
+  start_drum(*e, o.c);
+  const double t0 = e->time_s();
+  std::vector<double> angles;
+  std::ofstream csv;
+  if (!o.csv.empty()) {
+    csv.open(o.csv);
+    csv << "time_s,repose_angle_deg,kinetic_energy_j,torque_y_nm\n";
+  }
+  const auto chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(o.sample_every_s / e->dt_s()));
+  cli::Progress("drum").run(*e, static_cast<std::uint64_t>(o.rotate_s / e->dt_s()), chunk, [&] {
+    const double angle = drum_repose_angle_deg(*e);
+    if (e->time_s() - t0 >= o.average_from_s) angles.push_back(angle);
+    if (csv) {
+      double torque = 0.0;
+      for (std::size_t w = 0; w < e->wall_count(); ++w) torque += e->wall(w).step_torque_nm().y;
+      csv << e->time_s() << "," << angle << "," << e->kinetic_energy_j() << "," << torque << "\n";
+    }
+  });
+  if (!o.vtk.empty()) io::write_particles_vtk(o.vtk, *e);
+  double mean = 0.0, var = 0.0;
+  for (double a : angles) mean += a;
+  mean /= std::max<std::size_t>(1, angles.size());
+  for (double a : angles) var += (a - mean) * (a - mean);
+  const double sd = angles.size() > 1 ? std::sqrt(var / static_cast<double>(angles.size() - 1)) : 0.0;
+  json out = {{"case", "drum"},
+              {"rpm", o.c.rpm},
+              {"mu_r", o.c.rolling_friction},
+              {"particles", e->size()},
+              {"mass_g", mass * 1e3},
+              {"dt_s", e->dt_s()},
+              {"rotate_s", o.rotate_s},
+              {"samples", angles.size()},
+              {"repose_angle_deg", mean},
+              {"repose_angle_sd_deg", sd}};
+  if (o.json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    std::printf("dynamic repose angle %.2f deg (sd %.2f over %zu samples), rpm %.1f, mu_r %.2f, %zu particles\n", mean,
+                sd, angles.size(), o.c.rpm, o.c.rolling_friction, e->size());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"afsd-dem: discrete element simulation of the AFSD powder screw feeder"};
+  app.require_subcommand(1);
+
+  std::string case_path;
+  int run_threads = 0;
+  auto* run = app.add_subcommand("run", "run a case file");
+  run->add_option("case", case_path, "case file (YAML)")->required();
+  run->add_option("--threads", run_threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+
+  BenchOptions bench;
+  auto* bench_cmd = app.add_subcommand("bench", "benchmarks");
+  bench_cmd->require_subcommand(1);
+  auto* bed = bench_cmd->add_subcommand("settled-bed", "the settled-bed case of shared/bench/liggghts/in.settled-bed");
+  bed->add_option("--particles", bench.particles, "spheres of 0.91 mm")->check(CLI::Range(1, 100000));
+  bed->add_option("--settle-steps", bench.settle_steps, "untimed pour-and-settle steps");
+  bed->add_option("--steps", bench.steps, "timed steps of the settled bed")->check(CLI::PositiveNumber);
+  bed->add_option("--threads", bench.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  bed->add_flag("--json", bench.json, "print JSON");
+  bed->add_option("--save-settled", bench.save_settled, "write a checkpoint of the settled bed");
+  bed->add_option("--load-settled", bench.load_settled, "start from a settled-bed checkpoint (skips settling)");
+
+  DrumOptions drum_opt;
+  auto* drum_cmd = app.add_subcommand("drum", "rotating drum, dynamic repose angle (section 2.2.3)");
+  drum_cmd->add_option("--rpm", drum_opt.c.rpm, "drum speed")->check(CLI::Range(0.0, 200.0));
+  drum_cmd->add_option("--mu-r", drum_opt.c.rolling_friction, "rolling friction coefficient")->check(CLI::Range(0.0, 2.0));
+  drum_cmd->add_option("--mass-g", drum_opt.c.mass_kg, "powder mass in the drum, g")
+      ->check(CLI::PositiveNumber)
+      ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
+  drum_cmd->add_option("--settle-s", drum_opt.settle_s, "pour and settle before turning, s");
+  drum_cmd->add_option("--rotate-s", drum_opt.rotate_s, "turning time, s");
+  drum_cmd->add_option("--average-from-s", drum_opt.average_from_s, "average the angle from this time after start, s");
+  drum_cmd->add_option("--seed", drum_opt.c.seed, "insertion seed");
+  drum_cmd->add_option("--threads", drum_opt.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  drum_cmd->add_option("--csv", drum_opt.csv, "write the angle time series");
+  drum_cmd->add_option("--vtk", drum_opt.vtk, "write the final particles as VTK");
+  drum_cmd->add_flag("--json", drum_opt.json, "print JSON");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return cli::run_case(case_path, run_threads > 0 ? run_threads : hardware_threads(), std::cout);
+    if (*bed) return bench_settled_bed(bench);
+    if (*drum_cmd) return drum(drum_opt);
+  } catch (const afsd::config::ConfigError& e) {
+    std::fprintf(stderr, "afsd-dem: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "afsd-dem: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
