@@ -23,15 +23,36 @@ control:
 can:
   interface: sim                   # sim: drives simulated in-process; vcan0: afsd-sim-drive; can0: the rig
   bitrate_kbit_s: 1000             # must match P3-01 on both drives (code 4 = 1 Mbit/s)
+  recovery_check_interval_ms: 100  # while the interface is down, re-check it this often
+
+# CANopen master (optional section; these are the defaults).
+canopen:
+  sync_period_us: 2000             # SYNC on an absolute schedule; not shorter than one loop period
+  sdo_timeout_ms: 100              # per SDO request
+  sdo_retries: 2                   # re-sends after a timeout (an abort is final)
+  boot_timeout_ms: 2000            # wait for a drive's boot-up message; ASD-A2s take hundreds of ms
+  boot_retries: 2                  # further NMT resets after a boot timeout
+  heartbeat_producer_period_ms: 100   # written to 0x1017 of each drive; 0 turns heartbeats off
+  heartbeat_consumer_timeout_ms: 250  # no heartbeat this long: heartbeat lost, safe stop
 
 drives:
   screw:
     node_id: 1                     # P3-00 on the screw drive
     gear_ratio: 1.0                # motor revolutions per screw revolution
+    # Unconfirmed for the ASD-A2-M (seen for the A2-E): check against your drive's manual.
+    velocity_unit_rpm: 0.1         # unit of 0x606C / 0x60FF
+    torque_unit_percent: 0.1       # unit of 0x6077, % of rated torque
+    profile_acceleration_drive_units: 200   # 0x6083, written at boot (unit unconfirmed)
+    profile_deceleration_drive_units: 200   # 0x6084, written at boot (unit unconfirmed)
   traverse:
     node_id: 2                     # P3-00 on the traverse drive
     gear_ratio: 1.0                # motor revolutions per output revolution
     lead_mm_per_rev: 5.0           # traverse travel per output revolution
+    # Unconfirmed for the ASD-A2-M (seen for the A2-E): check against your drive's manual.
+    velocity_unit_rpm: 0.1         # unit of 0x606C / 0x60FF
+    torque_unit_percent: 0.1       # unit of 0x6077, % of rated torque
+    profile_acceleration_drive_units: 200   # 0x6083, written at boot (unit unconfirmed)
+    profile_deceleration_drive_units: 200   # 0x6084, written at boot (unit unconfirmed)
 
 dds:
   domain_id: 0                     # DDS domain, 0..232; monitors and afsd-cmd must use the same one
@@ -39,3 +60,16 @@ dds:
   telemetry_rate_hz: 50.0          # drive state, setpoint, prediction decimated to this rate (<= loop_rate_hz)
   health_rate_hz: 2.0              # loop health (transient-local)
   clean_shm_on_start: true         # remove Fast DDS shared-memory files left in /dev/shm by crashed processes
+
+# Simulated drives: afsd-sim-drive and can.interface: sim (optional section; these are the defaults).
+simulation:
+  boot_delay_ms: 300               # power-on / NMT reset to boot-up message
+  acceleration_limit_rpm_s: 6000.0 # motor-side velocity ramp
+  quick_stop_deceleration_rpm_s: 20000.0
+  torque_limit_percent: 300.0      # drive torque saturation (a jammed screw sits here)
+  overload_torque_percent: 200.0   # above this for overload_time_ms the drive raises AL006
+  overload_time_ms: 500
+  idle_torque_percent: 5.0         # screw running empty
+  torque_rise_percent: 10.0        # screw torque above idle at RF = RF_crit / 2; steep towards RF_crit
+  jam_clear_reverse_angle_deg: 180.0  # the screw must turn back this far to clear a jam
+  traverse_friction_torque_percent: 10.0

@@ -43,6 +43,76 @@ feeder::ScrewGeometry read_geometry(YamlMap& rig) {
   return g;
 }
 
+// Keys added with the CAN stack are optional: a file written before them keeps loading, with the
+// documented defaults. When present they are validated like every other key.
+double optional_number(YamlMap& m, const std::string& key, const Range& range, double fallback) {
+  return m.has(key) ? m.number(key, range) : fallback;
+}
+long optional_integer(YamlMap& m, const std::string& key, long min, long max, long fallback) {
+  return m.has(key) ? m.integer(key, min, max) : fallback;
+}
+
+void read_drive_profile(YamlMap& drive, DriveConfig& d) {
+  d.velocity_unit_rpm = optional_number(drive, "velocity_unit_rpm", {0.0, 100.0, "rpm", true}, d.velocity_unit_rpm);
+  d.torque_unit_percent = optional_number(drive, "torque_unit_percent", {0.0, 100.0, "%", true}, d.torque_unit_percent);
+  d.profile_acceleration_drive_units =
+      optional_integer(drive, "profile_acceleration_drive_units", 1, 0xFFFFFFFFL, d.profile_acceleration_drive_units);
+  d.profile_deceleration_drive_units =
+      optional_integer(drive, "profile_deceleration_drive_units", 1, 0xFFFFFFFFL, d.profile_deceleration_drive_units);
+}
+
+CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz) {
+  CanopenConfig c;
+  if (!root.has("canopen")) return c;
+  YamlMap m = root.map("canopen");
+  c.sync_period_us = optional_integer(m, "sync_period_us", 250, 100000, c.sync_period_us);
+  // One SYNC per loop cycle at most: a shorter period would miss SYNCs every cycle.
+  if (static_cast<double>(c.sync_period_us) < 1e6 / loop_rate_hz - 1.0) {
+    throw m.error("sync_period_us", std::to_string(c.sync_period_us) + " us is shorter than one loop period (control.loop_rate_hz " +
+                                        number_text(loop_rate_hz) + " Hz): the loop sends at most one SYNC per cycle");
+  }
+  c.sdo_timeout_ms = optional_integer(m, "sdo_timeout_ms", 1, 60000, c.sdo_timeout_ms);
+  c.sdo_retries = optional_integer(m, "sdo_retries", 0, 100, c.sdo_retries);
+  c.boot_timeout_ms = optional_integer(m, "boot_timeout_ms", 10, 600000, c.boot_timeout_ms);
+  c.boot_retries = optional_integer(m, "boot_retries", 0, 100, c.boot_retries);
+  c.heartbeat_producer_period_ms = optional_integer(m, "heartbeat_producer_period_ms", 0, 65535, c.heartbeat_producer_period_ms);
+  c.heartbeat_consumer_timeout_ms = optional_integer(m, "heartbeat_consumer_timeout_ms", 1, 600000, c.heartbeat_consumer_timeout_ms);
+  if (c.heartbeat_producer_period_ms > 0 && c.heartbeat_consumer_timeout_ms <= c.heartbeat_producer_period_ms) {
+    throw m.error("heartbeat_consumer_timeout_ms",
+                  std::to_string(c.heartbeat_consumer_timeout_ms) + " ms must exceed heartbeat_producer_period_ms " +
+                      std::to_string(c.heartbeat_producer_period_ms) + " ms, or every heartbeat would arrive late");
+  }
+  m.finish();
+  return c;
+}
+
+SimulationConfig read_simulation(YamlMap& root) {
+  SimulationConfig c;
+  if (!root.has("simulation")) return c;
+  YamlMap m = root.map("simulation");
+  constexpr Range kTorquePercent{0.0, 1000.0, "%"};
+  c.boot_delay_ms = optional_integer(m, "boot_delay_ms", 0, 60000, c.boot_delay_ms);
+  c.acceleration_limit_rpm_s = optional_number(m, "acceleration_limit_rpm_s", {0.0, 1e6, "rpm/s", true}, c.acceleration_limit_rpm_s);
+  c.quick_stop_deceleration_rpm_s =
+      optional_number(m, "quick_stop_deceleration_rpm_s", {0.0, 1e6, "rpm/s", true}, c.quick_stop_deceleration_rpm_s);
+  c.torque_limit_percent = optional_number(m, "torque_limit_percent", {0.0, 1000.0, "%", true}, c.torque_limit_percent);
+  c.overload_torque_percent = optional_number(m, "overload_torque_percent", {0.0, 1000.0, "%", true}, c.overload_torque_percent);
+  if (c.overload_torque_percent > c.torque_limit_percent) {
+    throw m.error("overload_torque_percent", number_text(c.overload_torque_percent) +
+                                                 " % exceeds torque_limit_percent " + number_text(c.torque_limit_percent) +
+                                                 " %: the drive could never reach it, so a jam would never trip AL006");
+  }
+  c.overload_time_ms = optional_integer(m, "overload_time_ms", 1, 600000, c.overload_time_ms);
+  c.idle_torque_percent = optional_number(m, "idle_torque_percent", kTorquePercent, c.idle_torque_percent);
+  c.torque_rise_percent = optional_number(m, "torque_rise_percent", kTorquePercent, c.torque_rise_percent);
+  c.jam_clear_reverse_angle_deg =
+      optional_number(m, "jam_clear_reverse_angle_deg", {0.0, 36000.0, "deg", true}, c.jam_clear_reverse_angle_deg);
+  c.traverse_friction_torque_percent =
+      optional_number(m, "traverse_friction_torque_percent", kTorquePercent, c.traverse_friction_torque_percent);
+  m.finish();
+  return c;
+}
+
 }  // namespace
 
 std::filesystem::path default_config_path() {
@@ -122,23 +192,30 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   YamlMap can = root.map("can");
   c.can.interface = can.text("interface");
   c.can.bitrate_kbit_s = can.integer("bitrate_kbit_s", 125, 1000);
+  c.can.recovery_check_interval_ms =
+      optional_integer(can, "recovery_check_interval_ms", 10, 60000, c.can.recovery_check_interval_ms);
   can.finish();
 
   YamlMap drives = root.map("drives");
   YamlMap screw = drives.map("screw");
   c.screw_drive.node_id = screw.integer("node_id", 1, 127);
   c.screw_drive.gear_ratio = screw.number("gear_ratio", {0.0, 1000.0, "", true});
+  read_drive_profile(screw, c.screw_drive);
   screw.finish();
   YamlMap traverse = drives.map("traverse");
   c.traverse_drive.node_id = traverse.integer("node_id", 1, 127);
   c.traverse_drive.gear_ratio = traverse.number("gear_ratio", {0.0, 1000.0, "", true});
   c.traverse_drive.lead_mm_per_rev = traverse.number("lead_mm_per_rev", {0.0, 1000.0, "mm", true});
+  read_drive_profile(traverse, c.traverse_drive);
   traverse.finish();
   if (c.traverse_drive.node_id == c.screw_drive.node_id) {
     throw traverse.error("node_id", std::to_string(c.traverse_drive.node_id) +
                                         " is already the screw drive's node_id; the two drives need distinct IDs");
   }
   drives.finish();
+
+  c.canopen = read_canopen(root, c.control.loop_rate_hz);
+  c.simulation = read_simulation(root);
 
   YamlMap dds = root.map("dds");
   c.dds.domain_id = dds.integer("domain_id", 0, 232);  // 232: the highest ID the RTPS UDP port formula allows

@@ -32,6 +32,11 @@ struct ControlConfig {
 struct DriveConfig {
   long node_id = 0;
   double gear_ratio = 1.0;   // motor revolutions per output revolution
+  // ASD-A2 profile values DESIGN.md section 5 marks unconfirmed (optional keys, these defaults).
+  double velocity_unit_rpm = 0.1;                 // 0x606C / 0x60FF unit (seen for the A2-E)
+  double torque_unit_percent = 0.1;               // 0x6077 unit, % of rated torque
+  long profile_acceleration_drive_units = 200;    // 0x6083, written at boot
+  long profile_deceleration_drive_units = 200;    // 0x6084, written at boot
 };
 
 struct TraverseDriveConfig : DriveConfig {
@@ -41,6 +46,32 @@ struct TraverseDriveConfig : DriveConfig {
 struct CanConfig {
   std::string interface = "sim";  // sim (in-process simulated drives), vcan0, can0, ...
   long bitrate_kbit_s = 1000;
+  long recovery_check_interval_ms = 100;  // how often a down interface is re-checked
+};
+
+// CANopen master timing (drivers/canopen/master.hpp). Optional section; these are the defaults.
+struct CanopenConfig {
+  long sync_period_us = 2000;                // SYNC on an absolute schedule; targets of both drives per period
+  long sdo_timeout_ms = 100;
+  long sdo_retries = 2;                      // re-sends after a timeout
+  long boot_timeout_ms = 2000;               // per boot-up wait: a slow drive needs far more than 20 ms
+  long boot_retries = 2;
+  long heartbeat_producer_period_ms = 100;   // written to each drive's 0x1017
+  long heartbeat_consumer_timeout_ms = 250;  // no heartbeat this long: heartbeat lost
+};
+
+// The simulated drives (afsd-sim-drive, can.interface: sim). Optional section; these are the defaults.
+struct SimulationConfig {
+  long boot_delay_ms = 300;                     // power-on / NMT reset to boot-up message
+  double acceleration_limit_rpm_s = 6000.0;     // motor side
+  double quick_stop_deceleration_rpm_s = 20000.0;
+  double torque_limit_percent = 300.0;          // drive torque saturation, % of rated
+  double overload_torque_percent = 200.0;       // above this for overload_time_ms: AL006
+  long overload_time_ms = 500;
+  double idle_torque_percent = 5.0;             // screw running empty
+  double torque_rise_percent = 10.0;            // screw torque above idle at RF = RF_crit / 2
+  double jam_clear_reverse_angle_deg = 180.0;   // backwards turn that clears a jam
+  double traverse_friction_torque_percent = 10.0;
 };
 
 // DDS bridge (daemon/dds) and the tools that talk to it.
@@ -59,6 +90,8 @@ struct FeederConfig {
   PowderConfig powder;
   ControlConfig control;
   CanConfig can;
+  CanopenConfig canopen;
+  SimulationConfig simulation;
   DriveConfig screw_drive;
   TraverseDriveConfig traverse_drive;
   DdsConfig dds;

@@ -325,14 +325,15 @@ void Master::timers(Node& n, TimePoint now) {
 }
 
 void Master::poll(TimePoint now) {
+  can::Frame frame;
+  for (std::size_t i = 0; i < kMaxFramesPerPoll && bus_.receive(frame); ++i) handle(frame, now);
+  // After receiving: error frames and socket errors seen just now are reported in this same poll.
   const can::BusState state = bus_.state();
   if (state != bus_state_) {
     const can::BusState previous = bus_state_;
     bus_state_ = state;
     for (NodeId id : registered_) nodes_[id].driver->on_bus_state(previous, state);
   }
-  can::Frame frame;
-  for (std::size_t i = 0; i < kMaxFramesPerPoll && bus_.receive(frame); ++i) handle(frame, now);
   for (NodeId id : registered_) timers(nodes_[id], now);
 }
 
@@ -342,23 +343,30 @@ bool Master::sync_and_write(TimePoint now) {
     next_sync_ = now;
   }
   if (now < next_sync_) return false;
+  bool any_booted = false;
   for (NodeId id : registered_) {
     Node& n = nodes_[id];
     if (n.boot != BootPhase::kBooted) continue;
+    any_booted = true;
     const std::size_t count = n.driver->write_rpdos(rpdo_frames_);
     for (std::size_t i = 0; i < count && i < rpdo_frames_.size(); ++i) {
       send(rpdo_frames_[i]);
       ++stats_.rpdos_sent;
     }
   }
-  send(encode_sync());
-  ++stats_.syncs_sent;
+  // No SYNC while nobody is operational: it would only clutter the bus during boot. The schedule
+  // keeps running, so the first SYNC after boot stays in phase.
+  const bool sent = any_booted;
+  if (sent) {
+    send(encode_sync());
+    ++stats_.syncs_sent;
+  }
   next_sync_ += config_.sync_period;
   while (next_sync_ <= now) {
     next_sync_ += config_.sync_period;
     ++stats_.missed_syncs;
   }
-  return true;
+  return sent;
 }
 
 bool Master::booted(NodeId node) const {

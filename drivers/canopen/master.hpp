@@ -73,7 +73,8 @@ class Master {
   void poll(TimePoint now);
 
   // When a SYNC is due at `now`: sends the RPDOs of every booted driver, then the SYNC, so the
-  // targets of all drives take effect on the same SYNC. Returns true when it sent a SYNC.
+  // targets of all drives take effect on the same SYNC. Returns true when it sent a SYNC (none goes
+  // out while no node is booted).
   bool sync_and_write(TimePoint now);
 
   bool nmt(NmtCommand command, NodeId node);  // node 0: all nodes

@@ -1,3 +1,6 @@
 afsd_add_gtest(test_config LABEL unit
   SOURCES test_config.cpp
   LIBS afsd_config)
+afsd_add_gtest(test_can_config LABEL unit
+  SOURCES test_can_config.cpp
+  LIBS afsd_config)

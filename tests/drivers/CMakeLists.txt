@@ -4,3 +4,12 @@ afsd_add_gtest(afsd_drivers_unit_tests LABEL unit
 afsd_add_gtest(afsd_drivers_integration_tests LABEL integration
   SOURCES integration_test.cpp
   LIBS afsd_drivers)
+
+# Hardware-in-the-loop on real vcan: every test runs in its own User-Mode Linux boot through
+# scripts/uml-run.sh (the target's emulator), against afsd-sim-drive as a separate process.
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh)
+afsd_add_gtest(afsd_drivers_hil_tests LABEL hil
+  SOURCES hil_test.cpp
+  LIBS afsd_drivers afsd_config)
+unset(CMAKE_CROSSCOMPILING_EMULATOR)
+add_dependencies(afsd_drivers_hil_tests afsd-sim-drive)

@@ -1,0 +1,73 @@
+#include "drivers/from_config.hpp"
+
+namespace afsd::drivers {
+
+namespace {
+asda_a2::Profile profile(const config::DriveConfig& d) {
+  asda_a2::Profile p;
+  p.gear_ratio = d.gear_ratio;
+  p.velocity_unit_rpm = d.velocity_unit_rpm;
+  p.torque_unit_percent = d.torque_unit_percent;
+  p.profile_acceleration = static_cast<std::uint32_t>(d.profile_acceleration_drive_units);
+  p.profile_deceleration = static_cast<std::uint32_t>(d.profile_deceleration_drive_units);
+  return p;
+}
+
+sim::SimDriveConfig sim_drive(const config::DriveConfig& d, const config::SimulationConfig& s) {
+  sim::SimDriveConfig c;
+  c.node_id = static_cast<canopen::NodeId>(d.node_id);
+  c.velocity_unit_rpm = d.velocity_unit_rpm;
+  c.torque_unit_percent = d.torque_unit_percent;
+  c.acceleration_limit_rpm_s = s.acceleration_limit_rpm_s;
+  c.quick_stop_deceleration_rpm_s = s.quick_stop_deceleration_rpm_s;
+  c.boot_delay = std::chrono::milliseconds(s.boot_delay_ms);
+  c.torque_limit_percent = s.torque_limit_percent;
+  c.overload_torque_percent = s.overload_torque_percent;
+  c.overload_time = std::chrono::milliseconds(s.overload_time_ms);
+  return c;
+}
+}  // namespace
+
+can::SocketCanOptions socketcan_options(const config::FeederConfig& c) {
+  return {c.can.interface, std::chrono::milliseconds(c.can.recovery_check_interval_ms)};
+}
+
+canopen::MasterConfig master_config(const config::FeederConfig& c) {
+  canopen::MasterConfig m;
+  m.sync_period = std::chrono::microseconds(c.canopen.sync_period_us);
+  m.sdo_timeout = std::chrono::milliseconds(c.canopen.sdo_timeout_ms);
+  m.sdo_retries = static_cast<int>(c.canopen.sdo_retries);
+  m.boot_timeout = std::chrono::milliseconds(c.canopen.boot_timeout_ms);
+  m.boot_retries = static_cast<int>(c.canopen.boot_retries);
+  m.heartbeat_producer_period = std::chrono::milliseconds(c.canopen.heartbeat_producer_period_ms);
+  m.heartbeat_consumer_timeout = std::chrono::milliseconds(c.canopen.heartbeat_consumer_timeout_ms);
+  return m;
+}
+
+asda_a2::Profile screw_profile(const config::FeederConfig& c) { return profile(c.screw_drive); }
+
+asda_a2::Profile traverse_profile(const config::FeederConfig& c) {
+  asda_a2::Profile p = profile(c.traverse_drive);
+  p.lead_mm_per_rev = c.traverse_drive.lead_mm_per_rev;
+  return p;
+}
+
+sim::RigConfig rig_config(const config::FeederConfig& c) {
+  sim::RigConfig r;
+  r.screw = sim_drive(c.screw_drive, c.simulation);
+  r.screw.device_name = "ASDA-A2 (simulated screw)";
+  r.traverse = sim_drive(c.traverse_drive, c.simulation);
+  r.traverse.device_name = "ASDA-A2 (simulated traverse)";
+  r.screw_load.gap_mm = c.gap_mm;
+  r.screw_load.screw_gear_ratio = c.screw_drive.gear_ratio;
+  r.screw_load.traverse_gear_ratio = c.traverse_drive.gear_ratio;
+  r.screw_load.traverse_lead_mm_per_rev = c.traverse_drive.lead_mm_per_rev;
+  r.screw_load.idle_torque_percent = c.simulation.idle_torque_percent;
+  r.screw_load.torque_rise_percent = c.simulation.torque_rise_percent;
+  r.screw_load.jam_torque_percent = c.simulation.torque_limit_percent;
+  r.screw_load.jam_clear_reverse_angle_deg = c.simulation.jam_clear_reverse_angle_deg;
+  r.traverse_friction_torque_percent = c.simulation.traverse_friction_torque_percent;
+  return r;
+}
+
+}  // namespace afsd::drivers

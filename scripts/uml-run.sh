@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Runs one command inside User-Mode Linux with real SocketCAN: boots the Debian UML kernel on the
+# host's root filesystem (hostfs, so build outputs run as they are), loads can-dev, can, can-raw and
+# vcan, creates vcan0, records `candump vcan0` while the command runs, powers off and exits with
+# the command's exit code. The command's output comes first, then the CAN trace.
+#
+#   scripts/uml-run.sh COMMAND [ARGS...]
+#
+# For machines and CI runners whose kernel has no AF_CAN (DESIGN.md section 5, README "CAN without
+# kernel CAN"). Needs the Debian packages user-mode-linux, kmod, iproute2, can-utils
+# (scripts/install-deps.sh). CTest uses it as the emulator of the HIL test binaries; listing a
+# GoogleTest binary's tests (--gtest_list_tests) needs no CAN and runs directly.
+# Environment: AFSD_UML_MEM (default 256M); AFSD_CANDUMP_LINES, trace lines shown (default 400);
+# the full trace is kept in hil-logs/ under the working directory.
+set -euo pipefail
+
+if [ $# -eq 0 ]; then
+  echo "usage: $0 COMMAND [ARGS...]" >&2
+  exit 2
+fi
+for arg in "$@"; do
+  if [ "$arg" = "--gtest_list_tests" ]; then exec "$@"; fi
+done
+
+uml=$(command -v linux.uml || true)
+if [ -z "$uml" ]; then
+  echo "uml-run: linux.uml not found; install user-mode-linux (scripts/install-deps.sh)" >&2
+  exit 1
+fi
+modules_root=/usr/lib/uml/modules
+kernel_version=$(ls "$modules_root" 2>/dev/null | sort -V | tail -n 1)
+if [ -z "$kernel_version" ]; then
+  echo "uml-run: no UML kernel modules under $modules_root; install user-mode-linux" >&2
+  exit 1
+fi
+
+work=$(mktemp -d /tmp/afsd-uml.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+log_dir="$PWD/hil-logs"
+mkdir -p "$log_dir"
+name=run
+for arg in "$@"; do
+  case "$arg" in --gtest_filter=*) name=${arg#--gtest_filter=} ;; esac
+done
+name=$(printf '%s' "$name" | tr -c 'A-Za-z0-9_.-' '_')
+
+# The command, quoted, and the environment it should see (the guest starts with an empty one).
+{
+  echo "#!/bin/bash"
+  echo "cd $(printf '%q' "$PWD")"
+  env | grep -E '^(GTEST_|AFSD_|HOME=|USER=|LANG=|TMPDIR=)' | sed 's/^/export /; s/=\(.*\)$/="\1"/' || true
+  printf 'exec'
+  printf ' %q' "$@"
+  echo
+} > "$work/command.sh"
+
+modules="$modules_root/$kernel_version/kernel"
+cat > "$work/init" <<INIT
+#!/bin/sh
+export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+mount -t proc proc /proc
+mount -t sysfs sysfs /sys
+mkdir -p /dev/shm
+mount -t tmpfs tmpfs /dev/shm
+mount -t tmpfs tmpfs /run
+for m in drivers/net/can/dev/can-dev net/can/can net/can/can-raw drivers/net/can/vcan; do
+  insmod $modules/\$m.ko* >> $work/setup.log 2>&1 || insmod $modules/\$m.ko >> $work/setup.log 2>&1
+done
+ip link set lo up
+ip link add dev vcan0 type vcan >> $work/setup.log 2>&1
+ip link set up vcan0 >> $work/setup.log 2>&1
+candump -td -a vcan0 > $work/candump.log 2>&1 &
+candump_pid=\$!
+sleep 0.2  # let candump bind before the first frame
+/bin/bash $work/command.sh > $work/output.log 2>&1
+echo \$? > $work/rc
+sleep 0.1
+kill \$candump_pid
+poweroff -f
+INIT
+chmod +x "$work/init" "$work/command.sh"
+
+"$uml" mem="${AFSD_UML_MEM:-256M}" rootfstype=hostfs rootflags=/ rw init="$work/init" con=null con0=fd:0,fd:1 \
+  < /dev/null > "$work/boot.log" 2>&1 || true
+
+[ -f "$work/output.log" ] && cat "$work/output.log"
+if [ ! -f "$work/rc" ]; then
+  echo "uml-run: the command did not complete inside User-Mode Linux; kernel log and set-up:" >&2
+  tail -n 40 "$work/boot.log" >&2
+  [ -f "$work/setup.log" ] && cat "$work/setup.log" >&2
+  exit 125
+fi
+rc=$(cat "$work/rc")
+if [ -f "$work/candump.log" ]; then
+  cp "$work/candump.log" "$log_dir/candump-$name.log"
+  total=$(wc -l < "$work/candump.log")
+  shown=${AFSD_CANDUMP_LINES:-400}
+  echo "---- candump vcan0: first $shown of $total frames (full trace: $log_dir/candump-$name.log) ----"
+  head -n "$shown" "$work/candump.log"
+fi
+exit "$rc"

@@ -1,0 +1,165 @@
+// The CAN, CANopen, drive-profile and simulation keys: shipped values load, the keys are optional
+// (older files keep loading with the documented defaults), and bad values are refused naming file,
+// line, key and the allowed range.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/feeder_config.hpp"
+#include "config/yaml_reader.hpp"
+
+namespace afsd::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CanConfigFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("afsd-can-config-test-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    // The whole shipped directory, so every file the config names comes along.
+    fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir_, fs::copy_options::recursive);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path config() const { return dir_ / "afsd-feeder.yaml"; }
+  std::string text() const {
+    std::ifstream in(config());
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  void replace(const std::string& from, const std::string& to) {
+    std::string t = text();
+    const auto at = t.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+    std::ofstream(config()) << t;
+  }
+  // Removes every line containing `needle`.
+  void drop_lines(const std::string& needle) {
+    std::istringstream in(text());
+    std::string out, line;
+    while (std::getline(in, line)) {
+      if (line.find(needle) == std::string::npos) out += line + "\n";
+    }
+    std::ofstream(config()) << out;
+  }
+  int line_of(const std::string& needle) const {
+    std::istringstream in(text());
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (line.find(needle) != std::string::npos) return n;
+    }
+    return -1;
+  }
+  ConfigError expect_error() {
+    try {
+      load_feeder_config(config());
+    } catch (const ConfigError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "config loaded but should have been refused";
+    return ConfigError("", 0, "", "");
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(CanConfigFiles, ShippedValuesLoad) {
+  replace("sdo_timeout_ms: 100", "sdo_timeout_ms: 150");
+  replace("overload_time_ms: 500", "overload_time_ms: 750");
+  const FeederConfig c = load_feeder_config(config());
+  EXPECT_EQ(c.canopen.sdo_timeout_ms, 150);
+  EXPECT_EQ(c.canopen.sync_period_us, 2000);
+  EXPECT_EQ(c.canopen.boot_timeout_ms, 2000);
+  EXPECT_EQ(c.canopen.heartbeat_consumer_timeout_ms, 250);
+  EXPECT_EQ(c.can.recovery_check_interval_ms, 100);
+  EXPECT_DOUBLE_EQ(c.screw_drive.velocity_unit_rpm, 0.1);
+  EXPECT_DOUBLE_EQ(c.traverse_drive.torque_unit_percent, 0.1);
+  EXPECT_EQ(c.simulation.overload_time_ms, 750);
+  EXPECT_DOUBLE_EQ(c.simulation.jam_clear_reverse_angle_deg, 180.0);
+}
+
+TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
+  for (const char* key : {"sync_period_us", "sdo_timeout_ms", "sdo_retries", "boot_timeout_ms", "boot_retries",
+                          "heartbeat_", "recovery_check_interval_ms", "velocity_unit_rpm", "torque_unit_percent",
+                          "profile_acceleration", "profile_deceleration", "boot_delay_ms", "torque_limit_percent",
+                          "overload_torque_percent", "idle_torque_percent", "torque_rise_percent",
+                          "traverse_friction", "acceleration_limit_rpm_s", "quick_stop_deceleration_rpm_s",
+                          "overload_time_ms", "jam_clear"}) {
+    drop_lines(key);
+  }
+  drop_lines("canopen:");
+  drop_lines("simulation:");
+  const FeederConfig c = load_feeder_config(config());
+  const CanopenConfig canopen_defaults;
+  const SimulationConfig sim_defaults;
+  EXPECT_EQ(c.canopen.sdo_timeout_ms, canopen_defaults.sdo_timeout_ms);
+  EXPECT_EQ(c.canopen.sdo_retries, 2);
+  EXPECT_EQ(c.canopen.boot_timeout_ms, 2000);
+  EXPECT_EQ(c.canopen.heartbeat_producer_period_ms, 100);
+  EXPECT_DOUBLE_EQ(c.screw_drive.velocity_unit_rpm, 0.1);
+  EXPECT_EQ(c.traverse_drive.profile_acceleration_drive_units, 200);
+  EXPECT_DOUBLE_EQ(c.simulation.torque_limit_percent, sim_defaults.torque_limit_percent);
+}
+
+TEST_F(CanConfigFiles, SdoTimeoutOutOfRangeNamesKeyLineAndRange) {
+  replace("sdo_timeout_ms: 100", "sdo_timeout_ms: 0");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.file(), config().string());
+  EXPECT_EQ(e.key(), "canopen.sdo_timeout_ms");
+  EXPECT_EQ(e.line(), line_of("sdo_timeout_ms"));
+  EXPECT_NE(std::string(e.what()).find("allowed 1 <= value <= 60000"), std::string::npos) << e.what();
+}
+
+TEST_F(CanConfigFiles, RetriesMustBeIntegers) {
+  replace("sdo_retries: 2", "sdo_retries: two");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.sdo_retries");
+  EXPECT_NE(std::string(e.what()).find("is not an integer"), std::string::npos) << e.what();
+}
+
+TEST_F(CanConfigFiles, HeartbeatTimeoutMustExceedItsPeriod) {
+  replace("heartbeat_consumer_timeout_ms: 250", "heartbeat_consumer_timeout_ms: 100");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.heartbeat_consumer_timeout_ms");
+  EXPECT_EQ(e.line(), line_of("heartbeat_consumer_timeout_ms"));
+  EXPECT_NE(std::string(e.what()).find("must exceed heartbeat_producer_period_ms"), std::string::npos) << e.what();
+}
+
+TEST_F(CanConfigFiles, SyncPeriodNotShorterThanTheLoop) {
+  replace("sync_period_us: 2000", "sync_period_us: 1000");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.sync_period_us");
+  EXPECT_NE(std::string(e.what()).find("shorter than one loop period"), std::string::npos) << e.what();
+}
+
+TEST_F(CanConfigFiles, DriveProfileValuesAreRangeChecked) {
+  replace("    velocity_unit_rpm: 0.1", "    velocity_unit_rpm: -0.1");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "drives.screw.velocity_unit_rpm");
+  EXPECT_NE(std::string(e.what()).find("0 < value <= 100 rpm"), std::string::npos) << e.what();
+}
+
+TEST_F(CanConfigFiles, UnknownCanopenKeyIsRefused) {
+  replace("  sdo_retries: 2", "  sdo_retries: 2\n  sdo_retry: 3");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.sdo_retry");
+  EXPECT_EQ(e.line(), line_of("sdo_retry:"));
+}
+
+TEST_F(CanConfigFiles, OverloadAboveTorqueLimitCouldNeverTrip) {
+  replace("overload_torque_percent: 200.0", "overload_torque_percent: 350.0");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "simulation.overload_torque_percent");
+  EXPECT_NE(std::string(e.what()).find("exceeds torque_limit_percent"), std::string::npos) << e.what();
+}
+
+}  // namespace
+}  // namespace afsd::config

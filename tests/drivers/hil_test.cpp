@@ -1,0 +1,246 @@
+// Hardware-in-the-loop: the master on real SocketCAN (vcan0) against afsd-sim-drive running as a
+// separate process. Runs inside User-Mode Linux via scripts/uml-run.sh (CTest label hil), one test
+// per boot. The loop runs in real time at the configured SYNC period; the only time limits that
+// decide a test are the protocol timeouts it checks (heartbeat, SDO); the others only bound a hang.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <memory>
+
+#include "config/feeder_config.hpp"
+#include "drivers/can/socketcan_bus.hpp"
+#include "drivers/canopen/master.hpp"
+#include "drivers/from_config.hpp"
+#include "recording_drive.hpp"
+
+extern char** environ;
+
+using namespace afsd;
+using namespace std::chrono_literals;
+using test::RecordingDrive;
+
+namespace {
+
+const std::string kConfig = std::string(AFSD_SOURCE_DIR) + "/config/afsd-feeder.yaml";
+
+class Hil : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config_ = config::load_feeder_config(kConfig);
+    control_path_ = "/tmp/afsd-sim-drive-" + std::to_string(::getpid()) + ".sock";
+    const std::string sim = std::string(AFSD_BIN_DIR) + "/afsd-sim-drive";
+    std::vector<std::string> args = {sim, "--interface", "vcan0", "--node", "1:screw", "--node", "2:traverse",
+                                     "--config", kConfig, "--control", control_path_};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ASSERT_EQ(::posix_spawn(&sim_pid_, sim.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    // Set-up only: wait for the simulator's control socket to appear.
+    for (int i = 0; i < 500 && !std::filesystem::exists(control_path_); ++i) ::usleep(10000);
+    ASSERT_TRUE(std::filesystem::exists(control_path_)) << "afsd-sim-drive did not start";
+    bus_ = std::make_unique<can::SocketCanBus>(drivers::socketcan_options(can_config()));
+    master_ = std::make_unique<canopen::Master>(*bus_, drivers::master_config(config_));
+    screw_ = std::make_unique<RecordingDrive>(1, drivers::screw_profile(config_));
+    traverse_ = std::make_unique<RecordingDrive>(2, drivers::traverse_profile(config_));
+    master_->add_driver(*screw_);
+    master_->add_driver(*traverse_);
+    clock_gettime(CLOCK_MONOTONIC, &next_);
+  }
+  void TearDown() override {
+    if (sim_pid_ > 0) {
+      ::kill(sim_pid_, SIGTERM);
+      int status = 0;
+      ::waitpid(sim_pid_, &status, 0);
+    }
+    // Print the statistics next to the candump trace the harness appends.
+    if (master_) {
+      const auto& s = master_->statistics();
+      std::printf("master: %llu SYNCs, %llu missed, %llu RPDOs, %llu TPDOs, %llu SDO timeouts, %llu EMCYs\n",
+                  static_cast<unsigned long long>(s.syncs_sent), static_cast<unsigned long long>(s.missed_syncs),
+                  static_cast<unsigned long long>(s.rpdos_sent), static_cast<unsigned long long>(s.tpdos_received),
+                  static_cast<unsigned long long>(s.sdo_timeouts), static_cast<unsigned long long>(s.emcy_received));
+    }
+  }
+  config::FeederConfig can_config() const {
+    config::FeederConfig c = config_;
+    c.can.interface = "vcan0";
+    return c;
+  }
+
+  // One loop cycle at the SYNC period, on an absolute schedule like the daemon's loop.
+  void cycle() {
+    next_.tv_nsec += static_cast<long>(std::chrono::nanoseconds(master_->config().sync_period).count());
+    while (next_.tv_nsec >= 1'000'000'000L) {
+      next_.tv_nsec -= 1'000'000'000L;
+      ++next_.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_, nullptr);
+    previous_ = now_;
+    now_ = canopen::Clock::now();
+    master_->poll(now_);
+    master_->sync_and_write(now_);
+  }
+  bool run_until(const std::function<bool()>& done, std::chrono::milliseconds guard) {
+    const auto end = canopen::Clock::now() + guard;
+    while (!done()) {
+      if (canopen::Clock::now() > end) return false;
+      cycle();
+    }
+    return true;
+  }
+  void run_for(std::chrono::milliseconds d) {
+    const auto end = canopen::Clock::now() + d;
+    while (canopen::Clock::now() < end) cycle();
+  }
+  void command(const std::string& text) {
+    const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::strncpy(addr.sun_path, control_path_.c_str(), sizeof(addr.sun_path) - 1);
+    const ssize_t n = ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+    ::close(fd);
+    ASSERT_EQ(n, static_cast<ssize_t>(text.size())) << text;
+  }
+  void boot() {
+    master_->boot(canopen::Clock::now());
+    // Bounded by the protocol: boot_timeout x (1 + boot_retries) plus the SDO timeouts of the script.
+    ASSERT_TRUE(run_until([&] { return screw_->boot && traverse_->boot; }, 30s));
+    ASSERT_TRUE(screw_->boot->ok()) << canopen::to_string(screw_->boot->status);
+    ASSERT_TRUE(traverse_->boot->ok()) << canopen::to_string(traverse_->boot->status);
+  }
+  void enable_both() {
+    boot();
+    screw_->enable();
+    traverse_->enable();
+    ASSERT_TRUE(run_until([&] {
+      return screw_->state() == ds402::State::kOperationEnabled && traverse_->state() == ds402::State::kOperationEnabled;
+    }, 5s));
+  }
+  const canopen::SdoResult& sdo(const std::function<bool()>& request, RecordingDrive& d) {
+    const std::size_t before = d.sdo_results.size();
+    EXPECT_TRUE(request());
+    EXPECT_TRUE(run_until([&] { return d.sdo_results.size() > before; }, 10s));
+    return d.sdo_results.back();
+  }
+
+  config::FeederConfig config_;
+  std::string control_path_;
+  pid_t sim_pid_ = -1;
+  std::unique_ptr<can::SocketCanBus> bus_;
+  std::unique_ptr<canopen::Master> master_;
+  std::unique_ptr<RecordingDrive> screw_, traverse_;
+  timespec next_{};
+  canopen::TimePoint now_{}, previous_{};
+};
+
+}  // namespace
+
+TEST_F(Hil, BootsAndConfiguresPdosOfTwoNodes) {
+  boot();
+  EXPECT_EQ(sdo([&] { return master_->sdo_upload(1, 0x1A01, 2); }, *screw_).value, 0x603F0010u);
+  EXPECT_EQ(sdo([&] { return master_->sdo_upload(2, 0x1A00, 0); }, *traverse_).value, 2u);
+  EXPECT_EQ(sdo([&] { return master_->sdo_upload(2, 0x6060, 0); }, *traverse_).value, 3u);
+  const auto& name = sdo([&] { return master_->sdo_upload(1, 0x1008, 0); }, *screw_);
+  ASSERT_TRUE(name.ok()) << canopen::sdo_abort_text(name.abort_code);
+  EXPECT_EQ(screw_->sdo_data.back(), "ASDA-A2 (simulated screw)");
+  run_for(100ms);
+  EXPECT_GT(screw_->feedback().updates, 0u);
+  EXPECT_GT(traverse_->feedback().updates, 0u);
+}
+
+TEST_F(Hil, ReachesOperationEnabledAndTracksVelocity) {
+  enable_both();
+  EXPECT_EQ(screw_->feedback().mode_display, ds402::kProfileVelocityMode);
+  traverse_->set_target_speed_mm_s(10.0);  // U before omega, as the daemon sequences it
+  ASSERT_TRUE(run_until([&] { return std::abs(traverse_->actual_speed_mm_s() - 10.0) < 0.01; }, 5s));
+  screw_->set_target_output_rpm(40.0);
+  ASSERT_TRUE(run_until([&] { return (screw_->feedback().statusword & ds402::statusword::kTargetReached) &&
+                                     std::abs(screw_->actual_output_rpm() - 40.0) < 0.1; }, 5s));
+  EXPECT_GT(screw_->actual_torque_percent(), 5.0);
+  screw_->set_target_output_rpm(20.0);
+  ASSERT_TRUE(run_until([&] { return std::abs(screw_->actual_output_rpm() - 20.0) < 0.1; }, 5s));
+  EXPECT_EQ(screw_->state(), ds402::State::kOperationEnabled);
+}
+
+TEST_F(Hil, LostHeartbeatDetectedWithinTimeoutPlusOnePeriod) {
+  boot();
+  run_for(300ms);
+  command("heartbeat 2 off");
+  ASSERT_TRUE(run_until([&] { return traverse_->lost_at.has_value(); }, 10s));
+  const auto latency = *traverse_->lost_at - *traverse_->lost_last_seen;
+  const auto timeout = master_->config().heartbeat_consumer_timeout;
+  // Detection happens in the first poll after the timeout, so within the timeout plus the cycle
+  // that poll closed (measured, as a real-time loop's cycle can stretch).
+  const auto cycle = *traverse_->lost_at - previous_;
+  EXPECT_GT(latency, timeout);
+  EXPECT_LE(latency, timeout + cycle) << "cycle " << std::chrono::duration<double, std::milli>(cycle).count() << " ms";
+  EXPECT_FALSE(screw_->lost_at.has_value());
+  command("heartbeat 2 on");
+  ASSERT_TRUE(run_until([&] { return traverse_->regained_at.has_value(); }, 10s));
+}
+
+TEST_F(Hil, EmcyDecodedToDeltaAlarmName) {
+  enable_both();
+  command("alarm 1 0x3230");
+  ASSERT_TRUE(run_until([&] { return !screw_->emcys.empty(); }, 10s));
+  const auto& e = screw_->emcys.front().emcy;
+  EXPECT_EQ(e.code, 0x3230);
+  const asda_a2::Alarm* alarm = asda_a2::find_alarm(e.code);
+  ASSERT_NE(alarm, nullptr);
+  EXPECT_STREQ(alarm->id, "AL006");
+  EXPECT_STREQ(alarm->name, "overload");
+  EXPECT_TRUE(alarm->jam_signature);
+  ASSERT_TRUE(run_until([&] { return screw_->state() == ds402::State::kFault; }, 5s));
+  EXPECT_EQ(screw_->feedback().error_code, 0x3230);
+}
+
+TEST_F(Hil, SdoTimeoutAndAbortHandling) {
+  boot();
+  command("sdo 1 off");
+  run_for(20ms);
+  const auto& r = sdo([&] { return master_->sdo_upload(1, 0x6041, 0); }, *screw_);
+  EXPECT_EQ(r.abort_code, canopen::sdo_abort::kTimeout) << canopen::sdo_abort_text(r.abort_code);
+  EXPECT_EQ(r.attempts, 1 + master_->config().sdo_retries);
+  command("sdo 1 on");
+  run_for(20ms);
+  const auto& missing = sdo([&] { return master_->sdo_upload(1, 0x3000, 0); }, *screw_);
+  EXPECT_EQ(missing.abort_code, canopen::sdo_abort::kNoObject);
+  EXPECT_STREQ(canopen::sdo_abort_text(missing.abort_code), "object does not exist in the object dictionary");
+  EXPECT_EQ(sdo([&] { return master_->sdo_download(1, 0x6041, 0, 1, 2); }, *screw_).abort_code, canopen::sdo_abort::kReadOnly);
+  EXPECT_TRUE(sdo([&] { return master_->sdo_upload(1, 0x6041, 0); }, *screw_).ok());
+}
+
+TEST_F(Hil, RecoveryAfterFaultReset) {
+  enable_both();
+  command("alarm 2 0x8611");
+  ASSERT_TRUE(run_until([&] { return traverse_->state() == ds402::State::kFault; }, 10s));
+  ASSERT_NE(traverse_->alarm(), nullptr);
+  EXPECT_STREQ(traverse_->alarm()->id, "AL009");
+  traverse_->fault_reset();
+  ASSERT_TRUE(run_until([&] { return traverse_->state() == ds402::State::kOperationEnabled; }, 5s));
+  EXPECT_EQ(traverse_->feedback().error_code, 0);
+  traverse_->set_target_speed_mm_s(5.0);
+  ASSERT_TRUE(run_until([&] { return std::abs(traverse_->actual_speed_mm_s() - 5.0) < 0.01; }, 5s));
+}
+
+TEST_F(Hil, InterfaceDownIsReportedAndRecovered) {
+  boot();
+  ASSERT_EQ(std::system("ip link set vcan0 down"), 0);
+  ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kDown; }, 5s));
+  ASSERT_EQ(std::system("ip link set vcan0 up"), 0);
+  ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kErrorActive; }, 5s));
+  ASSERT_GE(screw_->bus_states.size(), 2u);
+  EXPECT_EQ(screw_->bus_states.front().second, can::BusState::kDown);
+  EXPECT_EQ(screw_->bus_states.back().second, can::BusState::kErrorActive);
+  EXPECT_EQ(bus_->statistics().recoveries, 1u);
+}
