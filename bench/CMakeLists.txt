@@ -1,3 +1,5 @@
 # Benchmarks (Google Benchmark). Each compares against a baseline in the same run; see bench/README.md.
 add_executable(bench_feeder_model bench_feeder_model.cpp)
 target_link_libraries(bench_feeder_model PRIVATE afsd_models benchmark::benchmark)
+add_executable(bench_master_cycle bench_master_cycle.cpp)
+target_link_libraries(bench_master_cycle PRIVATE afsd_drivers benchmark::benchmark)
