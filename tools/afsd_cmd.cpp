@@ -1,9 +1,9 @@
 // afsd-cmd: sends one command to afsd-feederd over DDS and waits for its reply.
 // Exit status: 0 accepted, 1 rejected (the reason on stderr), 2 no daemon or no reply in time,
 // 3 DDS or config failure.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <iostream>
 #include <optional>
@@ -69,11 +69,13 @@ int run(int argc, char** argv) {
   CLI::App* set = app.add_subcommand("set", "set the target: screw speed or mass flow rate, and/or traverse speed");
   std::optional<double> omega_rpm, mfr_g_s, u_mm_s;
   CLI::Option* omega_option = set->add_option("--omega-rpm", omega_rpm, "target screw speed, rpm");
-  CLI::Option* mfr_option = set->add_option("--mfr-g-s", mfr_g_s, "target mass flow rate, g/s (inverted through the model)");
+  CLI::Option* mfr_option =
+      set->add_option("--mfr-g-s", mfr_g_s, "target mass flow rate, g/s (inverted through the model)");
   omega_option->excludes(mfr_option);
   set->add_option("--u-mm-s", u_mm_s, "target traverse speed, mm/s");
   set->callback([&] {
-    if (!omega_rpm && !mfr_g_s && !u_mm_s) throw CLI::ValidationError("set", "give --omega-rpm, --mfr-g-s and/or --u-mm-s");
+    if (!omega_rpm && !mfr_g_s && !u_mm_s)
+      throw CLI::ValidationError("set", "give --omega-rpm, --mfr-g-s and/or --u-mm-s");
     command.kind(msg::COMMAND_SET);
     command.target_mode(omega_rpm ? msg::TARGET_OMEGA : mfr_g_s ? msg::TARGET_MFR : msg::TARGET_NONE);
     command.omega_target_rpm(omega_rpm.value_or(0.0));

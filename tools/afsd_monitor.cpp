@@ -1,8 +1,8 @@
 // afsd-monitor: subscribes to every afsd topic and shows the rig on one screen, refreshed in place,
 // or (--json) writes one JSON object per received sample per line for scripts.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -104,8 +104,8 @@ std::string render(const RigView& v, long domain_id) {
   if (const auto& s = v.setpoint) {
     line(out, "FEEDER  %-8s  target %-5s  clamp %s", s->enabled() ? "enabled" : "disabled",
          name<dds::TargetMode>(s->target_mode()), name<dds::ClampReason>(s->clamp_reason()));
-    line(out, "  omega  asked %8.1f rpm   cmd %8.1f rpm   measured %8.1f rpm", s->omega_asked_rpm(),
-         s->omega_cmd_rpm(), s->omega_measured_rpm());
+    line(out, "  omega  asked %8.1f rpm   cmd %8.1f rpm   measured %8.1f rpm", s->omega_asked_rpm(), s->omega_cmd_rpm(),
+         s->omega_measured_rpm());
     line(out, "  U      asked %8.2f mm/s  cmd %8.2f mm/s  measured %8.2f mm/s   gap %.2f mm", s->u_asked_mm_s(),
          s->u_cmd_mm_s(), s->u_measured_mm_s(), s->gap_mm());
     if (s->target_mode() == msg::TARGET_MFR) line(out, "  MFR target %.3f g/s", s->mfr_target_g_s());
@@ -115,8 +115,8 @@ std::string render(const RigView& v, long domain_id) {
   if (const auto& p = v.prediction) {
     line(out, "MODEL   powder %s   RF %.2f / RF_crit %.2f   margin %.2f%s", p->powder_name().c_str(), p->rf(),
          p->rf_crit(), p->margin(), p->jam_predicted() ? "   JAM PREDICTED" : "");
-    line(out, "  omega_jam %.1f rpm   omega_c %.1f rpm   MFR %.3f g/s   NMFR %.2f mm/s   model v%u",
-         p->omega_jam_rpm(), p->omega_knee_rpm(), p->mfr_g_s(), p->nmfr_mm_s(), p->model_version());
+    line(out, "  omega_jam %.1f rpm   omega_c %.1f rpm   MFR %.3f g/s   NMFR %.2f mm/s   model v%u", p->omega_jam_rpm(),
+         p->omega_knee_rpm(), p->mfr_g_s(), p->nmfr_mm_s(), p->model_version());
     line(out, "  deposited %.4f g/mm   (%.2f g over %.1f mm)", p->deposited_g_per_mm(), p->deposited_g(),
          p->travel_mm());
   } else {
@@ -125,9 +125,9 @@ std::string render(const RigView& v, long domain_id) {
   line(out, "DRIVES");
   if (v.drives.empty()) line(out, "  (no drive state yet)");
   for (const auto& [node, d] : v.drives) {
-    line(out, "  node %3u %-8s %-22s sw 0x%04x  %8.1f rpm (target %8.1f)  torque %6.1f %%  hb %s  %s%s",
-         node, name<dds::DriveRole>(d.role()), name<dds::Cia402State>(d.cia402_state()), d.statusword(),
-         d.velocity_rpm(), d.velocity_target_rpm(), d.torque_percent(), d.heartbeat_ok() ? "ok" : "LOST",
+    line(out, "  node %3u %-8s %-22s sw 0x%04x  %8.1f rpm (target %8.1f)  torque %6.1f %%  hb %s  %s%s", node,
+         name<dds::DriveRole>(d.role()), name<dds::Cia402State>(d.cia402_state()), d.statusword(), d.velocity_rpm(),
+         d.velocity_target_rpm(), d.torque_percent(), d.heartbeat_ok() ? "ok" : "LOST",
          d.error_code() != 0 ? "error " : "", d.alarm_name().c_str());
   }
   if (const auto& h = v.health) {
@@ -138,8 +138,7 @@ std::string render(const RigView& v, long domain_id) {
     line(out, "  overruns %llu of %llu cycles   bus %s   %s prio %d%s   dds dropped %llu",
          static_cast<unsigned long long>(h->overruns()), static_cast<unsigned long long>(h->cycles()),
          name<dds::BusState>(h->bus_state()), h->sched_policy().c_str(), h->sched_priority(),
-         h->memory_locked() ? "" : " (memory not locked)",
-         static_cast<unsigned long long>(h->dds_dropped_samples()));
+         h->memory_locked() ? "" : " (memory not locked)", static_cast<unsigned long long>(h->dds_dropped_samples()));
   } else {
     line(out, "LOOP    (no health yet)");
   }
@@ -182,7 +181,9 @@ int run(int argc, char** argv) {
   app.add_option("--duration-s", duration_s,
                  "stop after this many seconds (0 = until Ctrl-C; with --once: the longest wait, default 5)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--refresh-hz", refresh_hz, "screen refresh rate")->check(CLI::Range(0.1, 50.0))->capture_default_str();
+  app.add_option("--refresh-hz", refresh_hz, "screen refresh rate")
+      ->check(CLI::Range(0.1, 50.0))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (once && duration_s == 0.0) duration_s = 5.0;
 
@@ -218,7 +219,8 @@ int run(int argc, char** argv) {
     if (stream_json) emit("drive_state", tools::to_json(s));
     view.drives[s.node_id()] = s;
   });
-  Listener<msg::FeederSetpoint> setpoint_listener([&](const msg::FeederSetpoint& s) { keep("setpoint", view.setpoint, s); });
+  Listener<msg::FeederSetpoint> setpoint_listener(
+      [&](const msg::FeederSetpoint& s) { keep("setpoint", view.setpoint, s); });
   Listener<msg::FeederPrediction> prediction_listener(
       [&](const msg::FeederPrediction& s) { keep("prediction", view.prediction, s); });
   Listener<msg::DemResult> dem_listener([&](const msg::DemResult& s) { keep("dem_result", view.dem, s); });
@@ -242,17 +244,51 @@ int run(int argc, char** argv) {
   try {
     dds::Participant participant(target.domain_id, target.profile_file, "afsd-monitor");
     using dds::TopicQos;
-    participant.make_reader<msg::DriveStatePubSubType>(dds::kDriveStateTopic, TopicQos::kTelemetry, &drive_listener);
-    participant.make_reader<msg::FeederSetpointPubSubType>(dds::kSetpointTopic, TopicQos::kTelemetry, &setpoint_listener);
-    participant.make_reader<msg::FeederPredictionPubSubType>(dds::kPredictionTopic, TopicQos::kTelemetry,
-                                                            &prediction_listener);
-    participant.make_reader<msg::DemResultPubSubType>(dds::kDemResultTopic, TopicQos::kState, &dem_listener);
-    participant.make_reader<msg::AlarmPubSubType>(dds::kAlarmTopic, TopicQos::kAlarm, &alarm_listener);
-    participant.make_reader<msg::LoopHealthPubSubType>(dds::kLoopHealthTopic, TopicQos::kState, &health_listener);
-    participant.make_reader<msg::FeederConfigurationPubSubType>(dds::kConfigurationTopic, TopicQos::kState,
-                                                               &configuration_listener);
-    participant.make_reader<msg::FeederCommandPubSubType>(dds::kCommandTopic, TopicQos::kCommand, &command_listener);
-    participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kCommand, &reply_listener);
+    // A topic this identity may not read (DDS Security permissions, e.g. the command channel for a
+    // read-only monitor) is left out with a warning; the rest of the view still works.
+    int readers = 0;
+    auto subscribe = [&](auto make) {
+      try {
+        make();
+        ++readers;
+      } catch (const std::exception& e) {
+        std::cerr << "afsd-monitor: " << e.what() << " (not permitted?); left out\n";
+      }
+    };
+    subscribe([&] {
+      participant.make_reader<msg::DriveStatePubSubType>(dds::kDriveStateTopic, TopicQos::kTelemetry, &drive_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::FeederSetpointPubSubType>(dds::kSetpointTopic, TopicQos::kTelemetry,
+                                                             &setpoint_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::FeederPredictionPubSubType>(dds::kPredictionTopic, TopicQos::kTelemetry,
+                                                               &prediction_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::DemResultPubSubType>(dds::kDemResultTopic, TopicQos::kState, &dem_listener);
+    });
+    subscribe(
+        [&] { participant.make_reader<msg::AlarmPubSubType>(dds::kAlarmTopic, TopicQos::kAlarm, &alarm_listener); });
+    subscribe([&] {
+      participant.make_reader<msg::LoopHealthPubSubType>(dds::kLoopHealthTopic, TopicQos::kState, &health_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::FeederConfigurationPubSubType>(dds::kConfigurationTopic, TopicQos::kState,
+                                                                  &configuration_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::FeederCommandPubSubType>(dds::kCommandTopic, TopicQos::kCommand, &command_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kCommand,
+                                                           &reply_listener);
+    });
+    if (readers == 0) {
+      std::cerr << "afsd-monitor: no topic could be subscribed\n";
+      return 2;
+    }
 
     const bool terminal = ::isatty(STDOUT_FILENO) != 0;
     const auto start = std::chrono::steady_clock::now();

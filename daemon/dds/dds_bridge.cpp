@@ -145,8 +145,8 @@ DdsBridge::DdsBridge(const config::DdsConfig& config, const std::string& partici
     to_idl(busy, reply);
     impl_->reply_writer->write(&reply);
   });
-  d.command_reader = p.make_reader<msg::FeederCommandPubSubType>(kCommandTopic, TopicQos::kCommand,
-                                                                 d.command_listener.get());
+  d.command_reader =
+      p.make_reader<msg::FeederCommandPubSubType>(kCommandTopic, TopicQos::kCommand, d.command_listener.get());
 
   publisher_ = std::thread([this] { run_publisher(); });
 }

@@ -28,7 +28,7 @@
 namespace afsd::dds {
 
 struct BridgeCounters {
-  std::uint64_t dropped_samples = 0;    // pushes refused because a queue was full
+  std::uint64_t dropped_samples = 0;  // pushes refused because a queue was full
   std::uint64_t commands_received = 0;
   std::uint64_t commands_dropped = 0;   // command queue full: answered "rejected" by the bridge
   std::uint64_t published_samples = 0;  // everything written to DDS

@@ -12,17 +12,12 @@ const char* name_of(Enum v, const std::array<const char*, N>& names) noexcept {
   return index < N ? names[index] : "unknown";
 }
 
-constexpr std::array<const char*, 8> kClampNames{"none",     "jam_margin", "max_speed",  "rate_limit",
-                                                 "fault",    "disabled",   "sequencing", "jam_clearing"};
-constexpr std::array<const char*, 9> kCia402Names{"unknown",
-                                                  "not_ready_to_switch_on",
-                                                  "switch_on_disabled",
-                                                  "ready_to_switch_on",
-                                                  "switched_on",
-                                                  "operation_enabled",
-                                                  "quick_stop_active",
-                                                  "fault_reaction_active",
-                                                  "fault"};
+constexpr std::array<const char*, 8> kClampNames{"none",  "jam_margin", "max_speed",  "rate_limit",
+                                                 "fault", "disabled",   "sequencing", "jam_clearing"};
+constexpr std::array<const char*, 9> kCia402Names{
+    "unknown",     "not_ready_to_switch_on", "switch_on_disabled", "ready_to_switch_on",
+    "switched_on", "operation_enabled",      "quick_stop_active",  "fault_reaction_active",
+    "fault"};
 constexpr std::array<const char*, 2> kRoleNames{"screw", "traverse"};
 constexpr std::array<const char*, 4> kSeverityNames{"info", "warning", "error", "critical"};
 constexpr std::array<const char*, 6> kBusNames{"unknown",       "error_active", "error_warning",

@@ -25,10 +25,26 @@ struct FixedText {
 };
 
 enum class ClampReason : std::uint8_t {
-  kNone, kJamMargin, kMaxSpeed, kRateLimit, kFault, kDisabled, kSequencing, kJamClearing };
+  kNone,
+  kJamMargin,
+  kMaxSpeed,
+  kRateLimit,
+  kFault,
+  kDisabled,
+  kSequencing,
+  kJamClearing
+};
 enum class Cia402State : std::uint8_t {
-  kUnknown, kNotReadyToSwitchOn, kSwitchOnDisabled, kReadyToSwitchOn, kSwitchedOn, kOperationEnabled,
-  kQuickStopActive, kFaultReactionActive, kFault };
+  kUnknown,
+  kNotReadyToSwitchOn,
+  kSwitchOnDisabled,
+  kReadyToSwitchOn,
+  kSwitchedOn,
+  kOperationEnabled,
+  kQuickStopActive,
+  kFaultReactionActive,
+  kFault
+};
 enum class DriveRole : std::uint8_t { kScrew, kTraverse };
 enum class AlarmSeverity : std::uint8_t { kInfo, kWarning, kError, kCritical };
 enum class BusState : std::uint8_t { kUnknown, kErrorActive, kErrorWarning, kErrorPassive, kBusOff, kSimulated };

@@ -1,10 +1,9 @@
 #include "daemon/dds/topics.hpp"
 
+#include <ctime>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
-
-#include <ctime>
 #include <stdexcept>
 
 namespace afsd::dds {

@@ -10,3 +10,7 @@ afsd_add_gtest(test_dds_tools LABEL integration
   SOURCES test_dds_tools.cpp
   LIBS afsd_dds nlohmann_json::nlohmann_json)
 add_dependencies(test_dds_tools afsd-monitor afsd-cmd)
+afsd_add_gtest(test_dds_security LABEL integration
+  SOURCES test_dds_security.cpp
+  LIBS afsd_dds)
+add_dependencies(test_dds_security afsd-monitor afsd-cmd)

@@ -188,10 +188,12 @@ TEST(DdsBridge, TelemetryIsBestEffortWhileAlarmsAndRepliesAreReliable) {
   fdds::DataReader* probe = peer.make_reader<msg::FeederSetpointPubSubType>(kSetpointTopic, TopicQos::kTelemetry);
   fdds::Subscriber* subscriber = peer.get()->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   ASSERT_NE(subscriber, nullptr);
-  fdds::DataReader* strict = subscriber->create_datareader(peer.get()->lookup_topicdescription(kSetpointTopic), reliable);
+  fdds::DataReader* strict =
+      subscriber->create_datareader(peer.get()->lookup_topicdescription(kSetpointTopic), reliable);
   ASSERT_NE(strict, nullptr);
   fdds::DataReader* alarm_reader = peer.make_reader<msg::AlarmPubSubType>(kAlarmTopic, TopicQos::kAlarm);
-  fdds::DataReader* reply_reader = peer.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kCommand);
+  fdds::DataReader* reply_reader =
+      peer.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kCommand);
 
   ASSERT_TRUE(test::reader_matched(probe));
   ASSERT_TRUE(test::reader_matched(alarm_reader));

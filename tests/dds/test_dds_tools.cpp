@@ -252,8 +252,8 @@ TEST(AfsdCmd, NoDaemonTimesOut) {
 }
 
 TEST(AfsdCmd, ConflictingTargetsAreAUsageError) {
-  const test::ProcessResult both = test::run_process(
-      {kBin + "/afsd-cmd", "--domain-id", "197", "set", "--omega-rpm", "80", "--mfr-g-s", "0.5"});
+  const test::ProcessResult both =
+      test::run_process({kBin + "/afsd-cmd", "--domain-id", "197", "set", "--omega-rpm", "80", "--mfr-g-s", "0.5"});
   EXPECT_NE(both.exit_code, 0);
   const test::ProcessResult none = test::run_process({kBin + "/afsd-cmd", "--domain-id", "197", "set"});
   EXPECT_NE(none.exit_code, 0);

@@ -1,7 +1,7 @@
 // Stale Fast DDS shared-memory files are removed, files a live process holds are kept, and files
 // that are not Fast DDS's are never touched.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -59,7 +59,7 @@ TEST_F(ShmDir, KeepsFilesWhoseLockIsHeld) {
 }
 
 TEST_F(ShmDir, LeavesOtherFilesAlone) {
-  touch("fastrtps_short_el");        // not 16 characters: not a segment lock
+  touch("fastrtps_short_el");  // not 16 characters: not a segment lock
   touch("postgres_shm_el");
   touch("fastrtps_0123456789abcdef");  // a segment without a lock file is not judged
   const ShmCleanResult r = clean_stale_shm_files(dir_);
