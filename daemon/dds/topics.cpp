@@ -34,6 +34,10 @@ QosParts parts(TopicQos qos) {
 
 template <typename Qos>
 void apply(Qos& q, const QosParts& p) {
+  // Data sharing would leave /dev/shm segments without lock files after a crash (nothing can tell
+  // them stale) and would bypass a UDP-only profile between processes on one host; at 50 Hz its
+  // zero-copy gains nothing. The transports of the profile decide.
+  q.data_sharing().off();
   q.reliability().kind = p.reliability;
   q.durability().kind = p.durability;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;

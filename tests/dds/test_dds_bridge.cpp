@@ -335,6 +335,8 @@ TEST(DdsBridge, LoadsTheShippedProfileAndRefusesABadOne) {
   config::DdsConfig c = test_config(177);
   c.profile_file = std::string(AFSD_SOURCE_DIR) + "/config/fastdds-profile.xml";
   EXPECT_NO_THROW(DdsBridge bridge(c));
+  // A restart in the same process (config reload) loads the same file again.
+  EXPECT_NO_THROW(DdsBridge bridge(c));
   c.profile_file = "/nonexistent/profile.xml";
   try {
     DdsBridge bridge(c);
