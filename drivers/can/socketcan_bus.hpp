@@ -36,9 +36,6 @@ class SocketCanBus final : public CanBus {
   const BusStatistics& statistics() const override { return stats_; }
   void set_filters(std::span<const Filter> filters) override;
 
-  const std::string& interface() const { return options_.interface; }
-  int native_handle() const { return fd_; }
-
  private:
   void enter(BusState next);
   void check_interface_up();

@@ -1,5 +1,7 @@
 #include "drivers/sim/sim_drive.hpp"
 
+#include "drivers/asda_a2/asda_a2.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -51,9 +53,9 @@ SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load) :
       add(0x1A00 + k, s, 4, true, false, k == 0 && s == 1 ? (std::uint32_t{obj::kStatusword} << 16 | 16) : 0);
     }
   }
-  add(0x2101, 0, 2, true, false, 0x0C);  // P1-01 control mode: CANopen
-  add(0x2300, 0, 2, false, false, n);    // P3-00 node ID (set on the panel)
-  add(0x2301, 0, 2, false, false, 4);    // P3-01 baud code: 1 Mbit/s
+  add(asda_a2::parameter::kControlMode, 0, 2, true, false, asda_a2::parameter::kCanopenModeValue);
+  add(asda_a2::parameter::kNodeId, 0, 2, false, false, n);  // set on the panel, not over the bus
+  add(asda_a2::parameter::kBaudRate, 0, 2, false, false, static_cast<std::uint32_t>(asda_a2::baud_code(1000)));
   add(obj::kErrorCode, 0, 2, false, true, 0);
   add(obj::kControlword, 0, 2, true, true, 0);
   add(obj::kStatusword, 0, 2, false, true, 0);
@@ -130,7 +132,7 @@ void SimDrive::step(TimePoint now) {
   if (booted_) {
     const std::uint32_t period_ms = get(0x1017, 0);
     if (period_ms > 0 && now >= next_heartbeat_) {
-      if (!heartbeat_muted_) send(canopen::encode_heartbeat(config_.node_id, nmt_));
+      if (!heartbeat_muted_.load(std::memory_order_relaxed)) send(canopen::encode_heartbeat(config_.node_id, nmt_));
       next_heartbeat_ = now + std::chrono::milliseconds(period_ms);
     }
     if (nmt_ == NmtState::kOperational) send_tpdos(false);
@@ -165,7 +167,7 @@ void SimDrive::handle(const can::Frame& frame, TimePoint now) {
     return;
   }
   if (frame.id == canopen::kSdoRxBase + config_.node_id) {
-    if (!sdo_muted_) handle_sdo(frame);
+    if (!sdo_muted_.load(std::memory_order_relaxed)) handle_sdo(frame);
     return;
   }
   if (nmt_ != NmtState::kOperational) return;
@@ -308,7 +310,6 @@ void SimDrive::apply_controlword(std::uint16_t cw) {
 }
 
 void SimDrive::on_sync() {
-  ++syncs_;
   for (int k = 0; k < 4; ++k) {
     if (!rpdo_pending_[k]) continue;
     rpdo_pending_[k] = false;
@@ -339,7 +340,8 @@ void SimDrive::send_tpdos(bool sync) {
       tpdo_last_[k] = f.data;
     }
     drop_rng_ = drop_rng_ * 6364136223846793005ull + 1442695040888963407ull;
-    if (pdo_drop_share_ > 0.0 && static_cast<double>(drop_rng_ >> 11) * 0x1.0p-53 < pdo_drop_share_) {
+    const double drop_share = pdo_drop_share_.load(std::memory_order_relaxed);
+    if (drop_share > 0.0 && static_cast<double>(drop_rng_ >> 11) * 0x1.0p-53 < drop_share) {
       ++tpdos_dropped_;
       continue;
     }
@@ -359,10 +361,7 @@ void SimDrive::raise(std::uint16_t code) {
 }
 
 void SimDrive::physics(double dt_s) {
-  if (pending_alarm_ != 0) {
-    raise(pending_alarm_);
-    pending_alarm_ = 0;
-  }
+  if (const std::uint16_t alarm = pending_alarm_.exchange(0, std::memory_order_relaxed); alarm != 0) raise(alarm);
   const bool velocity_mode = static_cast<std::int8_t>(get(obj::kModesOfOperation, 0)) == ds402::kProfileVelocityMode;
   double target_rpm = 0.0;
   double rate_rpm_s = config_.acceleration_limit_rpm_s;
@@ -388,7 +387,7 @@ void SimDrive::physics(double dt_s) {
   torque_percent_ = torque;
   if (std::abs(torque) >= config_.overload_torque_percent) {
     overload_s_ += dt_s;
-    if (overload_s_ >= std::chrono::duration<double>(config_.overload_time).count()) raise(0x3230);  // AL006
+    if (overload_s_ >= std::chrono::duration<double>(config_.overload_time).count()) raise(asda_a2::kOverloadCode);  // AL006
   } else {
     overload_s_ = std::max(0.0, overload_s_ - dt_s);
   }

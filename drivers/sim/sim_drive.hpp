@@ -7,9 +7,11 @@
 // from a Load, and an overload alarm (AL006) after the overload time.
 //
 // Faults on command for tests: mute the heartbeat, stop answering SDO, raise a given alarm, drop a
-// share of the TPDOs. step() is the only entry point that touches the bus; call it from one thread.
+// share of the TPDOs. The fault setters may be called from any thread (they are atomics); step()
+// and the state getters belong to the one thread that runs the drive (SimRigThread or a test).
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <string>
@@ -67,10 +69,10 @@ class SimDrive {
   void step(TimePoint now);
 
   // Faults on command.
-  void set_heartbeat_muted(bool muted) { heartbeat_muted_ = muted; }
-  void set_sdo_muted(bool muted) { sdo_muted_ = muted; }
-  void set_pdo_drop_share(double share) { pdo_drop_share_ = share; }
-  void raise_alarm(std::uint16_t code) { pending_alarm_ = code; }
+  void set_heartbeat_muted(bool muted) { heartbeat_muted_.store(muted, std::memory_order_relaxed); }
+  void set_sdo_muted(bool muted) { sdo_muted_.store(muted, std::memory_order_relaxed); }
+  void set_pdo_drop_share(double share) { pdo_drop_share_.store(share, std::memory_order_relaxed); }
+  void raise_alarm(std::uint16_t code) { pending_alarm_.store(code, std::memory_order_relaxed); }
 
   const SimDriveConfig& config() const { return config_; }
   canopen::NmtState nmt_state() const { return nmt_; }
@@ -78,7 +80,6 @@ class SimDrive {
   double motor_rpm() const { return motor_rpm_; }
   double torque_percent() const { return torque_percent_; }
   std::uint16_t error_code() const { return error_code_; }
-  std::uint64_t syncs_seen() const { return syncs_; }
   std::uint64_t tpdos_dropped() const { return tpdos_dropped_; }
 
  private:
@@ -138,11 +139,10 @@ class SimDrive {
   double torque_percent_ = 0.0;
   double overload_s_ = 0.0;
   std::uint16_t error_code_ = 0;
-  std::uint16_t pending_alarm_ = 0;
-  std::uint64_t syncs_ = 0;
-  bool heartbeat_muted_ = false;
-  bool sdo_muted_ = false;
-  double pdo_drop_share_ = 0.0;
+  std::atomic<std::uint16_t> pending_alarm_{0};
+  std::atomic<bool> heartbeat_muted_{false};
+  std::atomic<bool> sdo_muted_{false};
+  std::atomic<double> pdo_drop_share_{0.0};
   std::uint64_t drop_rng_ = 0x9E3779B97F4A7C15ull;
   std::uint64_t tpdos_dropped_ = 0;
 };

@@ -39,7 +39,6 @@ class ScrewLoad final : public Load {
   bool jammed() const { return jammed_; }
   double rf() const { return rf_; }
   double traverse_speed_mm_s() const;
-  void set_gap_mm(double gap_mm) { config_.gap_mm = gap_mm; }
 
  private:
   const feeder::FeederModel& model_;

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <thread>
 
 #include "drivers/can/in_process_bus.hpp"
 #include "drivers/canopen/master.hpp"
@@ -341,4 +342,39 @@ TEST(MasterVsSim, NodeThatResetsItselfIsUnbootedAndRebootable) {
   b.master.boot_node(2, b.now);
   ASSERT_TRUE(b.run_until([&] { return b.traverse.boot.has_value(); }, 5s));
   EXPECT_TRUE(b.traverse.boot->ok());
+}
+
+// The daemon's simulation mode: the rig on its own thread, the master in real time on another.
+TEST(SimRigThread, ServesAMasterInRealTime) {
+  can::InProcessBus bus;
+  auto master_bus = bus.open(), screw_bus = bus.open(), traverse_bus = bus.open();
+  const feeder::FeederModel model = powder_a_model();
+  sim::SimRig rig(*screw_bus, *traverse_bus, sim::RigConfig{}, model);
+  sim::SimRigThread rig_thread(rig, 1ms);
+  canopen::Master master(*master_bus, master_config());
+  RecordingDrive screw(1, screw_profile()), traverse(2, traverse_profile());
+  master.add_driver(screw);
+  master.add_driver(traverse);
+  // Real time: the guard only bounds a hang; what is asserted are the events.
+  const auto guard = canopen::Clock::now() + 20s;
+  auto run_until = [&](const std::function<bool()>& done) {
+    while (!done() && canopen::Clock::now() < guard) {
+      const auto now = canopen::Clock::now();
+      master.poll(now);
+      master.sync_and_write(now);
+      std::this_thread::sleep_until(now + kCycle);
+    }
+    return done();
+  };
+  master.boot(canopen::Clock::now());
+  ASSERT_TRUE(run_until([&] { return screw.boot && traverse.boot; }));
+  ASSERT_TRUE(screw.boot->ok());
+  ASSERT_TRUE(traverse.boot->ok());
+  screw.enable();
+  traverse.enable();
+  ASSERT_TRUE(run_until([&] { return traverse.state() == ds402::State::kOperationEnabled; }));
+  rig.traverse().raise_alarm(0x8611);  // fault setters are safe from another thread
+  ASSERT_TRUE(run_until([&] { return traverse.state() == ds402::State::kFault; }));
+  EXPECT_STREQ(traverse.alarm()->id, "AL009");
+  rig_thread.stop();
 }
