@@ -4,3 +4,6 @@ afsd_add_gtest(test_control LABEL unit
 afsd_add_gtest(test_rt LABEL unit
   SOURCES test_rt.cpp
   LIBS afsd_rt)
+afsd_add_gtest(test_systemd LABEL unit
+  SOURCES test_systemd.cpp
+  LIBS afsd_systemd)

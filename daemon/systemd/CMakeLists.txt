@@ -1,0 +1,4 @@
+# afsd_systemd: sd_notify READY / WATCHDOG / STATUS and the watchdog supervisor thread.
+add_library(afsd_systemd notifier.cpp)
+target_include_directories(afsd_systemd PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_systemd PUBLIC PkgConfig::SYSTEMD Threads::Threads)
