@@ -10,6 +10,8 @@ add_library(afsd_dem
 )
 target_include_directories(afsd_dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_dem PUBLIC Threads::Threads)
+# The engine never reads errno; without this every sqrt carries a branch to set it.
+target_compile_options(afsd_dem PRIVATE -fno-math-errno)
 
 # afsd_dem_io: files in and out (STL, VTK, checkpoints, case files). Never called from the step loop.
 add_library(afsd_dem_io

@@ -12,6 +12,7 @@
 //              k_r = c_r k_n mu_r^2 R_r^2, c_r = 3 as printed, k_n = S_n   (Eq. 9)
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "models/dem/material.hpp"
@@ -30,8 +31,8 @@ struct ContactInput {
   Vec3 normal;                 // unit, from body i towards body j (or the wall)
   double overlap_m;            // delta > 0
   double r_eff_m;              // R*
-  double m_eff_kg;             // m*
-  double rolling_inertia_kg_m2;  // I_r of Eq. (8)
+  double sqrt_m_eff;           // sqrt(m*), m* = m_i m_j / (m_i + m_j)
+  double sqrt_rolling_inertia; // sqrt(I_r), I_r of Eq. (8)
   Vec3 v_rel_m_s;              // velocity of i's contact point minus j's
   Vec3 w_rel_rad_s;            // omega_i - omega_j
   double dt_s;
@@ -47,17 +48,16 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
   const Vec3& n = in.normal;
   const double a_m = std::sqrt(in.r_eff_m * in.overlap_m);  // contact radius
   const double sqrt_a = std::sqrt(a_m);
-  const double sqrt_m = std::sqrt(in.m_eff_kg);
+  const double sqrt_m = in.sqrt_m_eff;
   // Eq. (4): 4 E* a^3 / (3 R*) = 4/3 E* a delta.
   const double f_elastic_n = (4.0 / 3.0) * c.e_star_pa * a_m * in.overlap_m;
   const double s_n = 2.0 * c.e_star_pa * a_m;
   const double s_t = 8.0 * c.g_star_pa * a_m;
-  const double gamma_n = 2.0 * c.damping_ratio * sqrt_m * std::sqrt(2.0 * c.e_star_pa) * sqrt_a;
-  const double gamma_t = 2.0 * c.damping_ratio * sqrt_m * std::sqrt(8.0 * c.g_star_pa) * sqrt_a;
+  const double gamma_n = 2.0 * c.damping_ratio * sqrt_m * c.sqrt_2_e_star * sqrt_a;  // 2 zeta sqrt(m* S_n)
+  const double gamma_t = 2.0 * c.damping_ratio * sqrt_m * c.sqrt_8_g_star * sqrt_a;  // 2 zeta sqrt(m* S_t)
 
   const double v_n = dot(in.v_rel_m_s, n);  // > 0 while approaching
-  double f_n = f_elastic_n + gamma_n * v_n;
-  if (f_n < 0.0) f_n = 0.0;  // no tension: spheres do not stick
+  const double f_n = std::max(0.0, f_elastic_n + gamma_n * v_n);  // no tension: spheres do not stick
 
   // Tangential: keep xi in the current tangent plane (the contact frame turns), then add v_t dt.
   const Vec3 v_t = in.v_rel_m_s - v_n * n;
@@ -88,7 +88,9 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
     m_k *= m_max / std::sqrt(m_k2);  // fully mobilised: plastic rolling, no viscous term
     m_r = m_k;
   } else {
-    m_r -= w_r * (2.0 * c.rolling_damping_ratio * std::sqrt(in.rolling_inertia_kg_m2 * k_r));  // Eq. (8)
+    // Eq. (8), with sqrt(k_r) = sqrt(c_r 2 E*) mu_r R* sqrt(a).
+    const double sqrt_k_r = c.sqrt_rolling_stiffness * c.rolling_friction * in.r_eff_m * sqrt_a;
+    m_r -= w_r * (2.0 * c.rolling_damping_ratio * in.sqrt_rolling_inertia * sqrt_k_r);
   }
   h.rolling_torque_nm[0] = m_k.x; h.rolling_torque_nm[1] = m_k.y; h.rolling_torque_nm[2] = m_k.z;
 

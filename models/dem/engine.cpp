@@ -12,6 +12,9 @@ namespace {
 // Wall contacts of one particle in one step; a sphere cannot touch more primitives of a sane
 // tessellation than this, and any beyond it are ignored.
 constexpr std::size_t kMaxWallContactsPerParticle = 64;
+// Neighbours of one particle are processed in blocks of this many (similar spheres have a few dozen
+// at most within the cut-off).
+constexpr std::uint32_t kRowBlock = 64;
 
 template <class T>
 void permute(std::vector<T>& v, const std::vector<std::uint32_t>& old_of_new) {
@@ -289,6 +292,7 @@ void Engine::compute_forces(int thread) {
   const std::uint32_t* nbj = nb_j_.data();
   ContactHistory* hist = nb_hist_.data();
   std::uint8_t* active = nb_active_.data();
+  const PairConstants* pconst = nb_const_.data();
   const std::size_t nmat = config_.materials.size();
   const double dt = dt_s_;
   std::size_t pair_contacts = 0, wall_contacts = 0;
@@ -310,51 +314,64 @@ void Engine::compute_forces(int thread) {
     const Vec3 vi{pvx[i], pvy[i], pvz[i]};
     const Vec3 wi{pwx[i], pwy[i], pwz[i]};
     const double ri = pr[i], mi = pm[i];
-    const double ii_roll = 1.4 * mi * ri * ri;  // I + m r^2 of a sphere about its contact point
+    // Against a wall: m* = m, I_r = I + m r^2 of the sphere about its contact point.
+    const double sqrt_mi = std::sqrt(mi), sqrt_i_roll = std::sqrt(1.4 * mi * ri * ri);
     const PairCoefficients* crow = &coeffs_[mat_[i] * nmat];
     Vec3 fi, ti;
-    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
-      const std::uint32_t j = nbj[k];
-      const Vec3 dxyz{px[j] - xi.x, py[j] - xi.y, pz[j] - xi.z};
-      const double rj = pr[j];
-      const double rsum = ri + rj;
-      const double d2 = dot(dxyz, dxyz);
-      if (d2 >= rsum * rsum) {
-        if (active[k]) {
+    // Pass 1 picks the touching pairs of a block of this row without a data-dependent branch, so that
+    // pass 2 (the contact law) runs with few mispredictions and overlapping iterations.
+    for (std::uint32_t k_block = off[i]; k_block < off[i + 1]; k_block += kRowBlock) {
+      std::uint32_t touching[kRowBlock];
+      std::uint32_t nt = 0;
+      const std::uint32_t k_end = std::min(off[i + 1], k_block + kRowBlock);
+      for (std::uint32_t k = k_block; k < k_end; ++k) {
+        const std::uint32_t j = nbj[k];
+        const double dx = px[j] - xi.x, dy = py[j] - xi.y, dz = pz[j] - xi.z;
+        const double rsum = ri + pr[j];
+        const bool touch = dx * dx + dy * dy + dz * dz < rsum * rsum;
+        touching[nt] = k;
+        nt += touch ? 1u : 0u;
+        if (!touch && active[k]) {
           hist[k] = ContactHistory{};
           active[k] = 0;
         }
-        continue;
       }
-      active[k] = 1;
-      ++pair_contacts;
-      const double dist = std::sqrt(d2);
-      const Vec3 n = dxyz * (1.0 / dist);
-      const double overlap = rsum - dist;
-      const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
-      const Vec3 wj{pwx[j], pwy[j], pwz[j]};
-      const Vec3 vj{pvx[j], pvy[j], pvz[j]};
-      const double mj = pm[j];
-      const double ij_roll = 1.4 * mj * rj * rj;
-      ContactInput in;
-      in.normal = n;
-      in.overlap_m = overlap;
-      in.r_eff_m = ri * rj / rsum;
-      in.m_eff_kg = mi * mj / (mi + mj);
-      in.rolling_inertia_kg_m2 = ii_roll * ij_roll / (ii_roll + ij_roll);
-      in.v_rel_m_s = vi - vj + cross(ci * wi + cj * wj, n);
-      in.w_rel_rad_s = wi - wj;
-      in.dt_s = dt;
-      const ContactResult res = hertz_mindlin_epsd(in, crow[mat_[j]], hist[k]);
-      const Vec3 lever_torque = cross(n, res.force_on_i_n);  // n x F, times the lever arms below
-      fi += res.force_on_i_n;
-      ti += ci * lever_torque + res.rolling_torque_on_i_nm;
-      fx[j] -= res.force_on_i_n.x;
-      fy[j] -= res.force_on_i_n.y;
-      fz[j] -= res.force_on_i_n.z;
-      tx[j] += cj * lever_torque.x - res.rolling_torque_on_i_nm.x;
-      ty[j] += cj * lever_torque.y - res.rolling_torque_on_i_nm.y;
-      tz[j] += cj * lever_torque.z - res.rolling_torque_on_i_nm.z;
+      for (std::uint32_t q = 0; q < nt; ++q) {
+        const std::uint32_t k = touching[q];
+        const std::uint32_t j = nbj[k];
+        const Vec3 dxyz{px[j] - xi.x, py[j] - xi.y, pz[j] - xi.z};
+        const double rj = pr[j];
+        const double rsum = ri + rj;
+        const double d2 = dot(dxyz, dxyz);
+        active[k] = 1;
+        ++pair_contacts;
+        const double dist = std::sqrt(d2);
+        const Vec3 n = dxyz * (1.0 / dist);
+        const double overlap = rsum - dist;
+        const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
+        const Vec3 wj{pwx[j], pwy[j], pwz[j]};
+        const Vec3 vj{pvx[j], pvy[j], pvz[j]};
+        const PairConstants& pc = pconst[k];
+        ContactInput in;
+        in.normal = n;
+        in.overlap_m = overlap;
+        in.r_eff_m = pc.r_eff_m;
+        in.sqrt_m_eff = pc.sqrt_m_eff;
+        in.sqrt_rolling_inertia = pc.sqrt_rolling_inertia;
+        in.v_rel_m_s = vi - vj + cross(ci * wi + cj * wj, n);
+        in.w_rel_rad_s = wi - wj;
+        in.dt_s = dt;
+        const ContactResult res = hertz_mindlin_epsd(in, crow[mat_[j]], hist[k]);
+        const Vec3 lever_torque = cross(n, res.force_on_i_n);  // n x F, times the lever arms below
+        fi += res.force_on_i_n;
+        ti += ci * lever_torque + res.rolling_torque_on_i_nm;
+        fx[j] -= res.force_on_i_n.x;
+        fy[j] -= res.force_on_i_n.y;
+        fz[j] -= res.force_on_i_n.z;
+        tx[j] += cj * lever_torque.x - res.rolling_torque_on_i_nm.x;
+        ty[j] += cj * lever_torque.y - res.rolling_torque_on_i_nm.y;
+        tz[j] += cj * lever_torque.z - res.rolling_torque_on_i_nm.z;
+      }
     }
 
     // Walls: gather this particle's touching primitives first, so that edge and vertex contacts of a
@@ -401,8 +418,8 @@ void Engine::compute_forces(int thread) {
       in.normal = pc.normal;
       in.overlap_m = pc.overlap;
       in.r_eff_m = ri;
-      in.m_eff_kg = mi;
-      in.rolling_inertia_kg_m2 = ii_roll;
+      in.sqrt_m_eff = sqrt_mi;
+      in.sqrt_rolling_inertia = sqrt_i_roll;
       in.v_rel_m_s = vi + ci * cross(wi, pc.normal) - w.velocity_at(pc.point);
       in.w_rel_rad_s = wi - w.angular_velocity_rad_s();
       in.dt_s = dt;
@@ -505,6 +522,7 @@ void Engine::rebuild() {
   nb_j_.clear();
   nb_hist_.clear();
   nb_active_.clear();
+  nb_const_.clear();
   auto find_history = [&](std::uint32_t oa, std::uint32_t ob, ContactHistory& h) -> std::uint8_t {
     if (oa < old_rows) {
       for (std::uint32_t k = old_offset[oa]; k < old_offset[oa + 1]; ++k) {
@@ -545,6 +563,10 @@ void Engine::rebuild() {
             nb_j_.push_back(static_cast<std::uint32_t>(b));
             nb_hist_.push_back(h);
             nb_active_.push_back(act);
+            // I_r of Eq. (8): 1 / (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)), I = 2/5 m r^2.
+            const double ia = 1.4 * m_[a] * r_[a] * r_[a], ib = 1.4 * m_[b] * r_[b] * r_[b];
+            nb_const_.push_back({r_[a] * r_[b] / (r_[a] + r_[b]), std::sqrt(m_[a] * m_[b] / (m_[a] + m_[b])),
+                                 std::sqrt(ia * ib / (ia + ib))});
           }
         }
       }
@@ -705,7 +727,8 @@ std::size_t Engine::memory_bytes() const {
   }
   bytes += mat_.capacity() + removed_.capacity() + id_.capacity() * sizeof(std::uint64_t);
   bytes += nb_offset_.capacity() * sizeof(std::uint32_t) + nb_j_.capacity() * sizeof(std::uint32_t) +
-           nb_hist_.capacity() * sizeof(ContactHistory) + nb_active_.capacity();
+           nb_hist_.capacity() * sizeof(ContactHistory) + nb_active_.capacity() +
+           nb_const_.capacity() * sizeof(PairConstants);
   bytes += wc_offset_.capacity() * sizeof(std::uint32_t) + wc_entry_.capacity() * sizeof(WallEntry) +
            wc_hist_.capacity() * sizeof(ContactHistory) + wc_active_.capacity();
   for (const auto& s : scratch_) bytes += 6 * s.fx.capacity() * sizeof(double);

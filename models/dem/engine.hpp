@@ -143,6 +143,12 @@ class Engine {
   std::vector<std::uint32_t> nb_offset_{0}, nb_j_;
   std::vector<ContactHistory> nb_hist_;
   std::vector<std::uint8_t> nb_active_;
+  // Per-pair constants of the contact law, computed when the pair enters the list (they depend only
+  // on the two radii and masses), so the step loop needs no divisions or roots for them.
+  struct PairConstants {
+    double r_eff_m, sqrt_m_eff, sqrt_rolling_inertia;
+  };
+  std::vector<PairConstants> nb_const_;
   // Wall candidates per particle, with history.
   std::vector<std::uint32_t> wc_offset_{0};
   std::vector<WallEntry> wc_entry_;

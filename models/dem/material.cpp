@@ -16,6 +16,9 @@ PairCoefficients pair_coefficients(const Material& a, const Material& b) {
   c.damping_ratio = damping_ratio_for_restitution(0.5 * (a.restitution + b.restitution));
   c.rolling_stiffness_prefactor = 0.5 * (a.rolling_stiffness_prefactor + b.rolling_stiffness_prefactor);
   c.rolling_damping_ratio = 0.5 * (a.rolling_damping_ratio + b.rolling_damping_ratio);
+  c.sqrt_2_e_star = std::sqrt(2.0 * c.e_star_pa);
+  c.sqrt_8_g_star = std::sqrt(8.0 * c.g_star_pa);
+  c.sqrt_rolling_stiffness = std::sqrt(c.rolling_stiffness_prefactor * 2.0 * c.e_star_pa);
   return c;
 }
 

@@ -30,6 +30,10 @@ struct PairCoefficients {
   double damping_ratio = 0.0;    // zeta: gamma = 2 zeta sqrt(m* S), from the restitution coefficient
   double rolling_stiffness_prefactor = 3.0;
   double rolling_damping_ratio = 0.0;
+  // Square roots the contact law needs every time, computed once.
+  double sqrt_2_e_star = 0.0;        // sqrt(2 E*): S_n = 2 E* a
+  double sqrt_8_g_star = 0.0;        // sqrt(8 G*): S_t = 8 G* a
+  double sqrt_rolling_stiffness = 0.0;  // sqrt(c_r 2 E*): k_r = c_r (2 E* a) mu_r^2 R*^2
 };
 
 PairCoefficients pair_coefficients(const Material& a, const Material& b);

@@ -32,6 +32,7 @@ std::unique_ptr<Engine> make_drum(const DrumCase& c) {
   const SizeDistribution sizes = SizeDistribution::powder_a();
   EngineConfig cfg;
   cfg.materials[0].rolling_friction = c.rolling_friction;
+  cfg.materials[0].youngs_modulus_pa *= c.stiffness_scale;
   cfg.min_particle_radius_m = 0.5 * sizes.min_diameter_m();
   cfg.skin_m = 0.2e-3;
   cfg.threads = c.threads;

@@ -30,6 +30,9 @@ struct DrumCase {
   double mass_kg = 0.025;
   double diameter_m = 0.080;
   double depth_m = 0.010;
+  // Multiplies Table 2's (already 1/100) Young's modulus; below 1 it buys a longer time step for
+  // long validation runs, at the cost of larger (still small) overlaps.
+  double stiffness_scale = 1.0;
   std::uint64_t seed = 1;
   int threads = 1;
 };

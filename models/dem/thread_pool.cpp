@@ -6,9 +6,10 @@ namespace afsd::dem {
 
 namespace {
 
-// Dispatches come every few tens of microseconds; a short spin avoids a futex round trip for each,
-// and the fallback to a blocking wait keeps idle workers off a core that other programs share.
-constexpr int kSpinIterations = 4000;
+// Dispatches come every few tens of microseconds; a short spin (a few microseconds) avoids a futex
+// round trip for most, and the blocking wait after it keeps idle workers off a core that other
+// programs, or more workers than cores, need.
+constexpr int kSpinIterations = 300;
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)

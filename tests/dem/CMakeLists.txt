@@ -2,3 +2,4 @@ afsd_add_gtest(dem_contact_test LABEL unit SOURCES contact_test.cpp LIBS afsd_de
 afsd_add_gtest(dem_walls_test LABEL unit SOURCES walls_test.cpp LIBS afsd_dem)
 afsd_add_gtest(dem_engine_test LABEL unit SOURCES engine_test.cpp LIBS afsd_dem afsd_dem_io)
 afsd_add_gtest(dem_io_test LABEL unit SOURCES io_test.cpp LIBS afsd_dem afsd_dem_io)
+afsd_add_gtest(dem_case_file_test LABEL unit SOURCES case_file_test.cpp LIBS afsd_dem_io)

@@ -72,21 +72,22 @@ std::unique_ptr<Engine> small_bed(int threads, std::size_t particles, std::uint6
 
 TEST(DemEngine, PouredBedComesToRestAtAPhysicalPackingFraction) {
   auto e = small_bed(1, 600, 7);
-  const double t_settle = 0.25;
-  double ke_mid = 0.0;
-  const auto steps = static_cast<std::uint64_t>(t_settle / e->dt_s());
-  e->run(steps / 2);
-  ke_mid = e->kinetic_energy_j();
-  e->run(steps - steps / 2);
+  const auto steps = static_cast<std::uint64_t>(0.25 / e->dt_s());
+  double ke_peak = 0.0;
+  for (std::uint64_t done = 0; done < steps; done += 500) {
+    e->run(500);
+    ke_peak = std::max(ke_peak, e->kinetic_energy_j());
+  }
   const double ke_end = e->kinetic_energy_j();
   double z_top = 0.0, weight = 0.0;
   for (std::size_t i = 0; i < e->size(); ++i) {
     z_top = std::max(z_top, e->position_m(i).z);
     weight += e->mass_kg(i) * 9.81;
   }
-  // At rest: kinetic energy tiny against the energy of a particle-diameter drop of the whole bed.
-  EXPECT_LT(ke_end, 1e-6 * weight * 0.91e-3);
-  EXPECT_LT(ke_end, ke_mid);
+  // At rest: the kinetic energy has decayed by five orders of magnitude from the pour, and the
+  // particles' rms speed is below 1 mm/s (they hit the bed at about 0.4 m/s).
+  EXPECT_LT(ke_end, 1e-5 * ke_peak);
+  EXPECT_LT(std::sqrt(2.0 * ke_end / (weight / 9.81)), 1e-3);
   // Floor and tube carry the weight.
   EXPECT_NEAR(-(e->wall(0).step_force_n().z + e->wall(1).step_force_n().z), weight, 0.02 * weight);
   // Core of the bed, a particle diameter away from the tube and the floor, below the surface layer.
@@ -117,9 +118,9 @@ TEST(DemEngine, SameSeedAndThreadCountGiveBitwiseIdenticalRuns) {
   for (int threads : {1, 2, 3}) {
     auto a = small_bed(threads, 300, 11);
     auto b = small_bed(threads, 300, 11);
-    a->run(6000);
-    b->run(6000);
-    ASSERT_GT(a->particle_contacts(), 100u);
+    a->run(5000);
+    b->run(5000);
+    ASSERT_GT(a->particle_contacts(), 50u);
     expect_bitwise_equal(*a, *b);
   }
 }

@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -24,6 +26,13 @@ namespace {
 
 using namespace afsd::dem;
 using nlohmann::json;
+
+// CPU time of all threads: on a shared machine it is a steadier figure than wall time.
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 struct BenchOptions {
   std::size_t particles = 10000;
@@ -50,9 +59,11 @@ int bench_settled_bed(const BenchOptions& o) {
     if (!o.save_settled.empty()) io::save_checkpoint(*e, o.save_settled);
   }
   const std::uint64_t rebuilds_before = e->rebuilds();
+  const double cpu_start_s = process_cpu_s();
   const auto start = std::chrono::steady_clock::now();
   e->run(o.steps);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu_s = process_cpu_s() - cpu_start_s;
   const double rate = static_cast<double>(e->size()) * static_cast<double>(o.steps) / wall_s;
   json out = {{"case", "settled-bed"},
               {"particles", e->size()},
@@ -61,6 +72,7 @@ int bench_settled_bed(const BenchOptions& o) {
               {"dt_s", e->dt_s()},
               {"rayleigh_time_s", e->rayleigh_time_s()},
               {"wall_s", wall_s},
+              {"cpu_s", cpu_s},
               {"particle_steps_per_s", rate},
               {"mean_coordination", e->mean_coordination()},
               {"packing_fraction", settled_bed_packing_fraction(*e)},
@@ -123,6 +135,7 @@ int drum(DrumOptions o) {
               {"particles", e->size()},
               {"mass_g", mass * 1e3},
               {"dt_s", e->dt_s()},
+              {"youngs_modulus_pa", e->config().materials[0].youngs_modulus_pa},
               {"rotate_s", o.rotate_s},
               {"samples", angles.size()},
               {"repose_angle_deg", mean},
@@ -167,6 +180,8 @@ int main(int argc, char** argv) {
   drum_cmd->add_option("--mass-g", drum_opt.c.mass_kg, "powder mass in the drum, g")
       ->check(CLI::PositiveNumber)
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
+  drum_cmd->add_option("--stiffness-scale", drum_opt.c.stiffness_scale, "factor on Table 2's Young's modulus")
+      ->check(CLI::Range(1e-6, 1.0));
   drum_cmd->add_option("--settle-s", drum_opt.settle_s, "pour and settle before turning, s");
   drum_cmd->add_option("--rotate-s", drum_opt.rotate_s, "turning time, s");
   drum_cmd->add_option("--average-from-s", drum_opt.average_from_s, "average the angle from this time after start, s");

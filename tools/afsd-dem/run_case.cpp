@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "models/dem/io/case_file.hpp"
 #include "models/dem/io/checkpoint.hpp"
@@ -43,8 +44,11 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
     for (std::size_t w = 0; w < e->wall_count(); ++w) {
       for (const char* q : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"}) csv << "," << e->wall(w).name() << "_" << q;
     }
+    for (const auto& p : c.probes) csv << "," << p.name << "_packing_fraction," << p.name << "_particles";
     csv << "\n";
   }
+  std::vector<double> probe_sum(c.probes.size(), 0.0);
+  int probe_samples = 0;
   int snapshot = 0;
   auto write_vtk = [&] {
     if (c.vtk_every_s <= 0.0 || dir.empty()) return;
@@ -62,6 +66,12 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
       const Vec3 f = e->wall(w).step_force_n(), t = e->wall(w).step_torque_nm();
       csv << "," << f.x << "," << f.y << "," << f.z << "," << t.x << "," << t.y << "," << t.z;
     }
+    for (std::size_t k = 0; k < c.probes.size(); ++k) {
+      const RegionProbe p = probe(*e, c.probes[k].region);
+      probe_sum[k] += p.packing_fraction;
+      csv << "," << p.packing_fraction << "," << p.particles;
+    }
+    ++probe_samples;
     csv << "\n";
   };
   if (!dir.empty()) {
@@ -113,6 +123,16 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
                           {"mean_torque_nm", {wall.torque_nm().x / n, wall.torque_nm().y / n, wall.torque_nm().z / n}}};
   }
   summary["walls"] = walls;
+  nlohmann::json probes = nlohmann::json::object();
+  for (std::size_t k = 0; k < c.probes.size(); ++k) {
+    const RegionProbe p = probe(*e, c.probes[k].region);
+    probes[c.probes[k].name] = {{"packing_fraction", p.packing_fraction},
+                                {"particles", p.particles},
+                                {"mass_kg", p.mass_kg},
+                                {"mean_packing_fraction_over_csv_samples",
+                                 probe_samples > 0 ? probe_sum[k] / probe_samples : p.packing_fraction}};
+  }
+  summary["probes"] = probes;
   if (!dir.empty()) std::ofstream(dir / "summary.json") << summary.dump(2) << "\n";
   out << summary.dump(2) << "\n";
   return 0;

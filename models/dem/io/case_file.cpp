@@ -64,6 +64,23 @@ WallMotion read_motion(YamlMap m) {
   return mo;
 }
 
+CylinderRegion read_region(YamlMap& m) {
+  CylinderRegion r;
+  r.base_center_m = vec3(m, "base_center_mm", kMm);
+  r.axis = unit_vec3(m, "axis");
+  r.radius_m = m.number("radius_mm", {0.0, 1e4, "mm", true}) * kMm;
+  r.height_m = m.number("height_mm", {0.0, 1e4, "mm", true}) * kMm;
+  return r;
+}
+
+// Keys of a mapping in file order: YamlMap reads keys it is asked for, but wall and probe names are
+// whatever the file uses.
+std::vector<std::string> keys_of(const std::string& path, const std::string& section) {
+  std::vector<std::string> keys;
+  for (const auto& entry : YAML::LoadFile(path)[section]) keys.push_back(entry.first.Scalar());
+  return keys;
+}
+
 Wall read_wall(const std::string& name, YamlMap m, const std::filesystem::path& case_dir) {
   const std::string type = m.choice("type", {"plane", "cylinder", "stl"});
   WallGeometry geometry;
@@ -117,10 +134,7 @@ Case load_case(const std::string& path) {
     if (p.has("insert")) {
       YamlMap in = p.map("insert");
       CaseInsertion ins;
-      ins.region.base_center_m = vec3(in, "base_center_mm", kMm);
-      ins.region.axis = unit_vec3(in, "axis");
-      ins.region.radius_m = in.number("radius_mm", {0.0, 1e4, "mm", true}) * kMm;
-      ins.region.height_m = in.number("height_mm", {0.0, 1e4, "mm", true}) * kMm;
+      ins.region = read_region(in);
       if (in.has("count") == in.has("mass_g")) throw in.error("count", "give exactly one of count and mass_g");
       if (in.has("count")) {
         ins.request.count = static_cast<std::size_t>(in.integer("count", 1, 10000000));
@@ -142,13 +156,17 @@ Case load_case(const std::string& path) {
 
   if (root.has("walls")) {
     YamlMap walls = root.map("walls");
-    // YamlMap reads keys it is asked for; the wall names are whatever the file uses, so list them here.
-    const YAML::Node node = YAML::LoadFile(path)["walls"];
-    for (const auto& entry : node) {
-      const std::string name = entry.first.Scalar();
-      c.walls.push_back(read_wall(name, walls.map(name), case_dir));
-    }
+    for (const auto& name : keys_of(path, "walls")) c.walls.push_back(read_wall(name, walls.map(name), case_dir));
     walls.finish();
+  }
+  if (root.has("probes")) {
+    YamlMap probes = root.map("probes");
+    for (const auto& name : keys_of(path, "probes")) {
+      YamlMap p = probes.map(name);
+      c.probes.push_back({name, read_region(p)});
+      p.finish();
+    }
+    probes.finish();
   }
 
   if (root.has("output")) {

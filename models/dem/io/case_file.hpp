@@ -20,12 +20,18 @@ struct CaseInsertion {
   std::uint64_t seed = 1;
 };
 
+struct CaseProbe {
+  std::string name;
+  CylinderRegion region;
+};
+
 struct Case {
   std::string path;
   EngineConfig engine;
   std::vector<Wall> walls;
   std::optional<SizeDistribution> sizes;
   std::optional<CaseInsertion> insertion;
+  std::vector<CaseProbe> probes;  // packing fraction (Eq. 10), count and mass, in the CSV and summary
   double duration_s = 0.0;
   std::string output_directory;
   double vtk_every_s = 0.0;  // 0: no snapshots

@@ -113,6 +113,7 @@ struct CheckpointAccess {
     w.vec(e.nb_j_);
     w.vec(e.nb_hist_);
     w.vec(e.nb_active_);
+    w.vec(e.nb_const_);
     w.vec(e.wc_offset_);
     w.vec(e.wc_entry_);
     w.vec(e.wc_hist_);
@@ -203,6 +204,7 @@ struct CheckpointAccess {
     r.vec(e.nb_j_, "neighbours");
     r.vec(e.nb_hist_, "contact history");
     r.vec(e.nb_active_, "contact flags");
+    r.vec(e.nb_const_, "pair constants");
     r.vec(e.wc_offset_, "wall offsets");
     r.vec(e.wc_entry_, "wall entries");
     r.vec(e.wc_hist_, "wall history");
@@ -214,7 +216,8 @@ struct CheckpointAccess {
     }
     // The lists are checked for consistency so that a damaged file cannot index out of bounds.
     if (e.nb_offset_.empty() || e.nb_offset_.size() > n + 1 || e.nb_offset_.back() != e.nb_j_.size() ||
-        e.nb_hist_.size() != e.nb_j_.size() || e.nb_active_.size() != e.nb_j_.size()) {
+        e.nb_hist_.size() != e.nb_j_.size() || e.nb_active_.size() != e.nb_j_.size() ||
+        e.nb_const_.size() != e.nb_j_.size()) {
       r.fail("inconsistent neighbour list");
     }
     for (auto j : e.nb_j_) {
