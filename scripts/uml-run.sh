@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs one command inside User-Mode Linux with real SocketCAN: boots the Debian UML kernel on the
 # host's root filesystem (hostfs, so build outputs run as they are), loads can-dev, can, can-raw and
-# vcan, creates vcan0, records `candump vcan0` while the command runs, powers off and exits with
-# the command's exit code. The command's output comes first, then the CAN trace.
+# vcan, creates vcan0, records `candump vcan0` (error frames included) while the command runs,
+# powers off and exits with the command's exit code. The command's output comes first, then the
+# CAN trace.
 #
 #   scripts/uml-run.sh COMMAND [ARGS...]
 #
@@ -69,7 +70,7 @@ done
 ip link set lo up
 ip link add dev vcan0 type vcan >> $work/setup.log 2>&1
 ip link set up vcan0 >> $work/setup.log 2>&1
-candump -td -a vcan0 > $work/candump.log 2>&1 &
+candump -td -a -e vcan0,0:0,#FFFFFFFF > $work/candump.log 2>&1 &
 candump_pid=\$!
 sleep 0.2  # let candump bind before the first frame
 /bin/bash $work/command.sh > $work/output.log 2>&1

@@ -3,6 +3,9 @@
 // per boot. The loop runs in real time at the configured SYNC period; the only time limits that
 // decide a test are the protocol timeouts it checks (heartbeat, SDO); the others only bound a hang.
 #include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <net/if.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
@@ -246,4 +249,45 @@ TEST_F(Hil, InterfaceDownIsReportedAndRecovered) {
   EXPECT_EQ(screw_->bus_states.front().second, can::BusState::kDown);
   EXPECT_EQ(screw_->bus_states.back().second, can::BusState::kErrorActive);
   EXPECT_EQ(bus_->statistics().recoveries, 1u);
+}
+
+// Error frames as a CAN controller reports them, sent from another raw socket: every socket with
+// an error filter on vcan0 (the master's and the simulated drives') receives them.
+void inject_error_frame(canid_t error_class, std::uint8_t controller_bits) {
+  const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  ASSERT_GE(fd, 0);
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(::if_nametoindex("vcan0"));
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
+  can_frame f{};
+  f.can_id = CAN_ERR_FLAG | error_class;
+  f.len = CAN_ERR_DLC;
+  f.data[1] = controller_bits;
+  ASSERT_EQ(::write(fd, &f, sizeof(f)), static_cast<ssize_t>(sizeof(f)));
+  ::close(fd);
+}
+
+TEST_F(Hil, ErrorFramesDriveBusStatesAndBusOffRecovers) {
+  boot();
+  inject_error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_WARNING);
+  ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kErrorWarning; }, 5s));
+  inject_error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE);
+  ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kErrorPassive; }, 5s));
+  inject_error_frame(CAN_ERR_BUSOFF, 0);
+  ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kBusOff; }, 5s));
+  const auto failures = master_->statistics().send_failures;
+  run_for(20ms);
+  EXPECT_GT(master_->statistics().send_failures, failures);  // nothing goes out while bus-off
+  inject_error_frame(CAN_ERR_RESTARTED, 0);  // the kernel's message after restart-ms / ip link restart
+  ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kErrorActive; }, 5s));
+  EXPECT_EQ(bus_->statistics().recoveries, 1u);
+  EXPECT_EQ(bus_->statistics().bus_off_events, 1u);
+  std::vector<can::BusState> seen;
+  for (const auto& change : screw_->bus_states) seen.push_back(change.second);
+  EXPECT_EQ(seen, (std::vector<can::BusState>{can::BusState::kErrorWarning, can::BusState::kErrorPassive,
+                                                can::BusState::kBusOff, can::BusState::kErrorActive}));
+  // The conversation resumes: TPDOs arrive again.
+  const auto updates = screw_->feedback().updates;
+  ASSERT_TRUE(run_until([&] { return screw_->feedback().updates > updates + 10; }, 5s));
 }
