@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "drivers/asda_a2/asda_a2.hpp"
+#include "drivers/can/socketcan_bus.hpp"
 #include "drivers/canopen/pdo.hpp"
 #include "drivers/canopen/protocol.hpp"
 #include "drivers/ds402/cia402.hpp"
@@ -343,4 +344,19 @@ TEST(AsdaA2, PdoLayoutBootScript) {
   EXPECT_EQ(script[27].index, 0x6060);
   EXPECT_EQ(script[27].value, 3u);
   EXPECT_EQ(script[27].size, 1);
+}
+
+// On a kernel without AF_CAN (this project's CI host) the error says so and points to the UML
+// recipe; on one with it, a missing interface is named. Either way the message says what to do.
+TEST(SocketCan, OpeningFailsWithAnActionableMessage) {
+  try {
+    can::SocketCanBus bus({"afsdnosuch0"});
+    ADD_FAILURE() << "opened a CAN interface that does not exist";
+  } catch (const can::CanError& e) {
+    const std::string what = e.what();
+    const bool no_kernel_can = what.find("this kernel has no SocketCAN") != std::string::npos &&
+                               what.find("scripts/uml-run.sh") != std::string::npos;
+    const bool no_interface = what.find("no such CAN interface 'afsdnosuch0'") != std::string::npos;
+    EXPECT_TRUE(no_kernel_can || no_interface) << what;
+  }
 }

@@ -291,3 +291,22 @@ TEST_F(Hil, ErrorFramesDriveBusStatesAndBusOffRecovers) {
   const auto updates = screw_->feedback().updates;
   ASSERT_TRUE(run_until([&] { return screw_->feedback().updates > updates + 10; }, 5s));
 }
+
+TEST(HilSocketCan, ClearErrorsForMissingAndDownInterfaces) {
+  try {
+    can::SocketCanBus bus({"vcan7"});
+    ADD_FAILURE() << "opened a CAN interface that does not exist";
+  } catch (const can::CanError& e) {
+    EXPECT_NE(std::string(e.what()).find("no such CAN interface 'vcan7'"), std::string::npos) << e.what();
+  }
+  ASSERT_EQ(std::system("ip link set vcan0 down"), 0);
+  try {
+    can::SocketCanBus bus({"vcan0"});
+    ADD_FAILURE() << "opened a CAN interface that is down";
+  } catch (const can::CanError& e) {
+    EXPECT_NE(std::string(e.what()).find("'vcan0' is down (ip link set up vcan0)"), std::string::npos) << e.what();
+  }
+  ASSERT_EQ(std::system("ip link set vcan0 up"), 0);
+  can::SocketCanBus bus({"vcan0"});
+  EXPECT_EQ(bus.state(), can::BusState::kErrorActive);
+}
