@@ -1,21 +1,42 @@
 // CANopen master (CiA 301 client side) for a handful of slaves on one CanBus.
 //
-// Use (the daemon's loop, 500 Hz, all calls non-blocking and allocation-free after setup):
+// Use (the daemon's loop, 500 Hz; every call below is non-blocking and allocation-free after setup):
 //
-//   can::SocketCanBus bus({"can0"});                 // or an InProcessBus endpoint
-//   canopen::Master master(bus, config);
-//   master.add_driver(screw);  master.add_driver(traverse);   // setup: Driver subclasses
-//   master.boot(now);                                  // starts boot of every node, returns at once
-//   loop every period:
-//     master.poll(now);            // receive: TPDOs -> drivers, heartbeats, EMCY, SDO; timers
-//     ... read drivers, decide, set targets on the drivers ...
-//     master.sync_and_write(now);  // when SYNC is due: every booted driver's RPDOs, then SYNC
+//   // setup (may allocate, may throw can::CanError / std::invalid_argument)
+//   can::SocketCanBus bus(drivers::socketcan_options(config));     // or an InProcessBus endpoint
+//   canopen::Master master(bus, drivers::master_config(config));
+//   struct Screw : asda_a2::AsdaA2Drive {                           // one explicit handler per event
+//     using AsdaA2Drive::AsdaA2Drive;
+//     void on_boot(const canopen::BootResult& r) override;           // booted, or why not
+//     void on_heartbeat_lost(TimePoint last_seen, TimePoint now) override;
+//     void on_heartbeat_regained(TimePoint now) override;
+//     void on_emcy(const canopen::Emcy& e, TimePoint now) override;  // asda_a2::find_alarm(e.code)
+//     void on_bus_state(can::BusState previous, can::BusState now) override;
+//     void on_sdo_result(const canopen::SdoResult& r) override;
+//     void on_state_change(ds402::State from, ds402::State to, TimePoint now) override;
+//     void on_error_code(std::uint16_t previous, std::uint16_t now_code, TimePoint now) override;
+//   } screw(1, drivers::screw_profile(config));
+//   master.add_driver(screw);  master.add_driver(traverse);
+//   master.boot(now);                     // starts boot of every node, returns at once
+//
+//   // every cycle
+//   master.poll(now);                     // TPDOs -> drivers, heartbeats, EMCY, SDO; timers; events fire here
+//   screw.feedback() / screw.actual_output_rpm() / traverse.actual_speed_mm_s() / ...actual_torque_percent()
+//   screw.enable(); screw.quick_stop(); screw.disable(); screw.fault_reset();   // CiA 402 targets
+//   screw.set_target_output_rpm(w); traverse.set_target_speed_mm_s(u);
+//   master.sync_and_write(now);           // when SYNC is due: every booted driver's RPDOs, then SYNC
+//
+// Handlers run inside poll() / sync_and_write() on the loop thread: record, do not block or allocate.
+// Simulation mode (can.interface: sim): open three endpoints of one can::InProcessBus, build a
+// sim::SimRig(screw_ep, traverse_ep, drivers::rig_config(config), model) on two, run it with
+// sim::SimRigThread(rig, 1ms), and give the third endpoint to the Master as above.
 //
 // Boot of one node: NMT reset communication, wait for its boot-up (boot_timeout, boot_retries more
 // tries), write 0x1017 (heartbeat producer time) and the driver's boot script by SDO, NMT start,
 // wait for a heartbeat saying "operational"; the result goes to Driver::on_boot(). A boot-up
 // message from a booted node (it reset itself) reports on_nmt_state(kBootUp) and un-boots it: the
-// owner calls boot_node() again when it wants it back.
+// owner calls boot_node() again when it wants it back. (Re)booting a node drops the SDO transfers
+// queued for it without a result.
 //
 // SYNC runs on an absolute schedule: the n-th SYNC is due at first + n * sync_period however late
 // the calls come; periods that pass without a call are counted in statistics().missed_syncs.
