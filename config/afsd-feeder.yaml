@@ -73,3 +73,23 @@ simulation:
   torque_rise_percent: 10.0        # screw torque above idle at RF = RF_crit / 2; steep towards RF_crit
   jam_clear_reverse_angle_deg: 180.0  # the screw must turn back this far to clear a jam
   traverse_friction_torque_percent: 10.0
+
+# Jam detection and clearing (optional section; these are the defaults). A jam is screw torque above
+# torque_limit_percent for torque_hold_ms, or rising faster than torque_slope_percent_s, or the
+# drive's overload alarm (AL006). Then: stop, reverse by reverse_angle_deg, forward by
+# forward_angle_deg, resume at resume_factor of the speed at the jam; after max_tries jams without
+# clean_interval_s of clean feeding in between, a safe stop that waits for the operator's clear-jam.
+jam:
+  torque_limit_percent: 80.0
+  torque_hold_ms: 100.0
+  torque_slope_percent_s: 800.0
+  slope_window_ms: 50.0
+  stopped_omega_rpm: 0.5
+  stop_timeout_ms: 2000.0
+  reverse_rpm: 30.0
+  reverse_angle_deg: 360.0
+  forward_rpm: 30.0
+  forward_angle_deg: 360.0
+  resume_factor: 0.7
+  clean_interval_s: 10.0
+  max_tries: 3

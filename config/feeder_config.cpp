@@ -86,6 +86,28 @@ CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz) {
   return c;
 }
 
+JamConfig read_jam(YamlMap& root) {
+  JamConfig c;
+  if (!root.has("jam")) return c;
+  YamlMap m = root.map("jam");
+  c.torque_limit_percent = optional_number(m, "torque_limit_percent", {0.0, 1000.0, "%", true}, c.torque_limit_percent);
+  c.torque_hold_ms = optional_number(m, "torque_hold_ms", {0.0, 10000.0, "ms"}, c.torque_hold_ms);
+  c.torque_slope_percent_s = optional_number(m, "torque_slope_percent_s", {0.0, 1e6, "%/s", true}, c.torque_slope_percent_s);
+  // The supervisor keeps 1024 torque samples: one second at the fastest loop rate.
+  c.slope_window_ms = optional_number(m, "slope_window_ms", {1.0, 1000.0, "ms"}, c.slope_window_ms);
+  c.stopped_omega_rpm = optional_number(m, "stopped_omega_rpm", {0.0, 100.0, "rpm", true}, c.stopped_omega_rpm);
+  c.stop_timeout_ms = optional_number(m, "stop_timeout_ms", {1.0, 60000.0, "ms"}, c.stop_timeout_ms);
+  c.reverse_rpm = optional_number(m, "reverse_rpm", {0.0, 3000.0, "rpm", true}, c.reverse_rpm);
+  c.reverse_angle_deg = optional_number(m, "reverse_angle_deg", {0.0, 36000.0, "deg", true}, c.reverse_angle_deg);
+  c.forward_rpm = optional_number(m, "forward_rpm", {0.0, 3000.0, "rpm", true}, c.forward_rpm);
+  c.forward_angle_deg = optional_number(m, "forward_angle_deg", {0.0, 36000.0, "deg"}, c.forward_angle_deg);
+  c.resume_factor = optional_number(m, "resume_factor", {0.0, 1.0, "", true}, c.resume_factor);
+  c.clean_interval_s = optional_number(m, "clean_interval_s", {0.0, 3600.0, "s"}, c.clean_interval_s);
+  c.max_tries = optional_integer(m, "max_tries", 0, 100, c.max_tries);
+  m.finish();
+  return c;
+}
+
 SimulationConfig read_simulation(YamlMap& root) {
   SimulationConfig c;
   if (!root.has("simulation")) return c;
@@ -109,6 +131,7 @@ SimulationConfig read_simulation(YamlMap& root) {
       optional_number(m, "jam_clear_reverse_angle_deg", {0.0, 36000.0, "deg", true}, c.jam_clear_reverse_angle_deg);
   c.traverse_friction_torque_percent =
       optional_number(m, "traverse_friction_torque_percent", kTorquePercent, c.traverse_friction_torque_percent);
+  if (m.has("control_socket")) c.control_socket = m.text("control_socket");
   m.finish();
   return c;
 }
@@ -187,6 +210,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   c.control.u_max_mm_s = control.number("u_max_mm_s", {0.0, 1000.0, "mm/s", true});
   c.control.omega_ramp_rpm_s = control.number("omega_ramp_rpm_s", {0.0, 100000.0, "rpm/s", true});
   c.control.loop_rate_hz = control.number("loop_rate_hz", {10.0, 1000.0, "Hz"});
+  c.control.rt_priority = optional_integer(control, "rt_priority", 1, 99, c.control.rt_priority);
   control.finish();
 
   YamlMap can = root.map("can");
@@ -216,6 +240,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
 
   c.canopen = read_canopen(root, c.control.loop_rate_hz);
   c.simulation = read_simulation(root);
+  c.jam = read_jam(root);
 
   YamlMap dds = root.map("dds");
   c.dds.domain_id = dds.integer("domain_id", 0, 232);  // 232: the highest ID the RTPS UDP port formula allows

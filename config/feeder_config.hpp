@@ -27,6 +27,24 @@ struct ControlConfig {
   double u_max_mm_s = 30.0;
   double omega_ramp_rpm_s = 60.0;    // rate limit on increases; decreases are immediate
   double loop_rate_hz = 500.0;
+  long rt_priority = 80;             // SCHED_FIFO priority of the loop thread, when permitted
+};
+
+// Jam detection and the clearing manoeuvre (daemon/control/jam_supervisor.hpp). Optional section.
+struct JamConfig {
+  double torque_limit_percent = 80.0;      // of rated torque
+  double torque_hold_ms = 100.0;           // level above the limit this long means a jam
+  double torque_slope_percent_s = 800.0;   // or rising faster than this ...
+  double slope_window_ms = 50.0;           // ... over this window
+  double stopped_omega_rpm = 0.5;          // |omega| below this: the screw has stopped
+  double stop_timeout_ms = 2000.0;         // the screw must stop within this after a jam
+  double reverse_rpm = 30.0;
+  double reverse_angle_deg = 360.0;        // backwards by this angle (the sim's jam releases at 180)
+  double forward_rpm = 30.0;
+  double forward_angle_deg = 360.0;
+  double resume_factor = 0.7;              // resume at this share of the speed at the jam
+  double clean_interval_s = 10.0;          // feeding this long without a jam resets the try count
+  long max_tries = 3;
 };
 
 struct DriveConfig {
@@ -72,6 +90,7 @@ struct SimulationConfig {
   double torque_rise_percent = 10.0;            // screw torque above idle at RF = RF_crit / 2
   double jam_clear_reverse_angle_deg = 180.0;   // backwards turn that clears a jam
   double traverse_friction_torque_percent = 10.0;
+  std::string control_socket;                   // UNIX datagram socket for fault commands (sim mode); empty: none
 };
 
 // DDS bridge (daemon/dds) and the tools that talk to it.
@@ -89,6 +108,7 @@ struct FeederConfig {
   double gap_mm = 3.0;
   PowderConfig powder;
   ControlConfig control;
+  JamConfig jam;
   CanConfig can;
   CanopenConfig canopen;
   SimulationConfig simulation;

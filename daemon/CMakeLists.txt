@@ -2,3 +2,15 @@ add_subdirectory(dds)
 add_subdirectory(control)
 add_subdirectory(rt)
 add_subdirectory(systemd)
+
+# afsd_daemon: the real-time loop (feeder_loop.cpp), command validation and the loop's parameters.
+add_library(afsd_daemon
+  commands.cpp
+  feeder_loop.cpp
+  loop_parameters.cpp
+)
+target_include_directories(afsd_daemon PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds afsd_drivers afsd_config)
+
+add_executable(afsd-feederd afsd_feederd.cpp)
+target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_systemd CLI11::CLI11 spdlog::spdlog)

@@ -13,6 +13,7 @@ add_library(afsd_drivers
   asda_a2/asda_a2.cpp
   sim/sim_drive.cpp
   sim/sim_rig.cpp
+  sim/sim_control.cpp
   from_config.cpp
 )
 target_include_directories(afsd_drivers PUBLIC ${CMAKE_SOURCE_DIR})

@@ -7,7 +7,7 @@ namespace afsd::dds {
 namespace {
 
 // The plain enums are the IDL enums by value; a reordering in either breaks the build here.
-static_assert(static_cast<int>(ClampReason::kJamClearing) == msg::CLAMP_JAM_CLEARING);
+static_assert(static_cast<int>(ClampReason::kUnreachable) == msg::CLAMP_UNREACHABLE);
 static_assert(static_cast<int>(Cia402State::kFault) == msg::CIA402_FAULT);
 static_assert(static_cast<int>(DriveRole::kTraverse) == msg::DRIVE_TRAVERSE);
 static_assert(static_cast<int>(AlarmSeverity::kCritical) == msg::SEVERITY_CRITICAL);

@@ -12,8 +12,6 @@ const char* name_of(Enum v, const std::array<const char*, N>& names) noexcept {
   return index < N ? names[index] : "unknown";
 }
 
-constexpr std::array<const char*, 8> kClampNames{"none",  "jam_margin", "max_speed",  "rate_limit",
-                                                 "fault", "disabled",   "sequencing", "jam_clearing"};
 constexpr std::array<const char*, 9> kCia402Names{
     "unknown",     "not_ready_to_switch_on", "switch_on_disabled", "ready_to_switch_on",
     "switched_on", "operation_enabled",      "quick_stop_active",  "fault_reaction_active",
@@ -28,7 +26,6 @@ constexpr std::array<const char*, 7> kCommandNames{"enable",     "disable",   "s
 
 }  // namespace
 
-const char* to_string(ClampReason v) noexcept { return name_of(v, kClampNames); }
 const char* to_string(Cia402State v) noexcept { return name_of(v, kCia402Names); }
 const char* to_string(DriveRole v) noexcept { return name_of(v, kRoleNames); }
 const char* to_string(AlarmSeverity v) noexcept { return name_of(v, kSeverityNames); }

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <string_view>
 
+#include "daemon/control/control_policy.hpp"
+
 namespace afsd::dds {
 
 // A bounded, NUL-terminated string; text beyond N characters is cut (the IDL bound is the same N).
@@ -24,16 +26,9 @@ struct FixedText {
   std::string_view view() const noexcept { return {data, std::strlen(data)}; }
 };
 
-enum class ClampReason : std::uint8_t {
-  kNone,
-  kJamMargin,
-  kMaxSpeed,
-  kRateLimit,
-  kFault,
-  kDisabled,
-  kSequencing,
-  kJamClearing
-};
+// The policy's clamp reasons go on the wire as they are (idl/common.idl lists them in this order).
+using ClampReason = control::ClampReason;
+using control::to_string;
 enum class Cia402State : std::uint8_t {
   kUnknown,
   kNotReadyToSwitchOn,
@@ -53,7 +48,6 @@ enum class CommandKind : std::uint8_t { kEnable, kDisable, kSet, kSetGap, kSetPo
 
 // Lower-case names without prefix ("jam_margin", "operation_enabled"), as afsd-monitor prints them.
 // Out-of-range values (a newer peer) give "unknown".
-const char* to_string(ClampReason v) noexcept;
 const char* to_string(Cia402State v) noexcept;
 const char* to_string(DriveRole v) noexcept;
 const char* to_string(AlarmSeverity v) noexcept;

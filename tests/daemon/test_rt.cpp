@@ -8,6 +8,7 @@
 #include "daemon/rt/cycle_timer.hpp"
 #include "daemon/rt/latency_stats.hpp"
 #include "daemon/rt/seqlock.hpp"
+#include "daemon/rt/triple_buffer.hpp"
 
 namespace afsd::rt {
 namespace {
@@ -87,6 +88,42 @@ TEST(Seqlock, ReadersNeverSeeATornValue) {
   EXPECT_EQ(torn, 0);
   EXPECT_EQ(lock.load().a, 200000);
   EXPECT_EQ(lock.version(), 400000u);
+}
+
+}  // namespace
+}  // namespace afsd::rt
+
+namespace afsd::rt {
+namespace {
+
+TEST(TripleBuffer, ReaderGetsEachNewestValueOnceAndNeverATornOne) {
+  TripleBuffer<Pair> buffer({0, 0});
+  Pair out{};
+  EXPECT_FALSE(buffer.take(out));
+  buffer.publish({1, -1});
+  buffer.publish({2, -2});
+  ASSERT_TRUE(buffer.take(out));
+  EXPECT_EQ(out.a, 2);  // newest wins
+  EXPECT_FALSE(buffer.take(out));
+
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    for (long i = 3; i <= 200000; ++i) buffer.publish({i, -i});
+    done = true;
+  });
+  long last = 2;
+  long torn = 0;
+  while (!done) {
+    if (buffer.take(out)) {
+      torn += out.a != -out.b;
+      EXPECT_GT(out.a, last);
+      last = out.a;
+    }
+  }
+  writer.join();
+  if (buffer.take(out)) last = out.a;
+  EXPECT_EQ(torn, 0);
+  EXPECT_EQ(last, 200000);
 }
 
 }  // namespace

@@ -1,0 +1,225 @@
+// afsd-feederd: the feeder daemon. Wires the configuration, the CAN bus (SocketCAN, or the embedded
+// simulated drives on an in-process bus), the CANopen master, the DDS bridge, the real-time loop
+// (daemon/feeder_loop.cpp) and systemd. The main thread owns signals (SIGTERM/SIGINT stop in
+// sequence, SIGHUP reloads), logging and the systemd notifications; it never touches the loop's
+// state except through the loop's wait-free hand-offs.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "config/feeder_config.hpp"
+#include "config/yaml_reader.hpp"
+#include "daemon/dds/dds_bridge.hpp"
+#include "daemon/feeder_loop.hpp"
+#include "daemon/loop_parameters.hpp"
+#include "daemon/systemd/notifier.hpp"
+#include "drivers/can/in_process_bus.hpp"
+#include "drivers/can/socketcan_bus.hpp"
+#include "drivers/from_config.hpp"
+#include "drivers/sim/sim_control.hpp"
+#include "drivers/sim/sim_rig.hpp"
+
+namespace {
+
+using afsd::daemon::Lifecycle;
+
+// The simulated rig of `can.interface: sim`: both drives on an in-process bus, stepped by a thread
+// of their own, and the same fault-command socket afsd-sim-drive offers.
+struct EmbeddedSimulation {
+  afsd::can::InProcessBus bus;
+  std::unique_ptr<afsd::can::CanBus> screw_bus = bus.open();
+  std::unique_ptr<afsd::can::CanBus> traverse_bus = bus.open();
+  std::unique_ptr<afsd::can::CanBus> master_bus = bus.open();
+  afsd::feeder::FeederModel model;
+  afsd::sim::SimRig rig;
+  std::unique_ptr<afsd::sim::ControlSocket> control;
+  afsd::sim::SimRigThread thread;
+
+  explicit EmbeddedSimulation(const afsd::config::FeederConfig& config)
+      : model(config.model()),
+        rig(*screw_bus, *traverse_bus, afsd::drivers::rig_config(config), model),
+        control(config.simulation.control_socket.empty()
+                    ? nullptr
+                    : std::make_unique<afsd::sim::ControlSocket>(config.simulation.control_socket)),
+        thread(rig, std::chrono::milliseconds(1)) {}
+};
+
+std::string status_line(const afsd::daemon::LoopStatus& s) {
+  char line[256];
+  if (s.lifecycle != Lifecycle::kRunning) {
+    std::snprintf(line, sizeof line, "%s%s%s", afsd::daemon::to_string(s.lifecycle), s.failure.data[0] ? ": " : "",
+                  s.failure.data);
+    return line;
+  }
+  std::snprintf(line, sizeof line,
+                "%s, powder %s gap %.2f mm, omega %.1f rpm (cmd %.1f, %s), U %.1f mm/s, RF %.2f / %.1f, jams %llu, "
+                "overruns %llu",
+                s.enabled ? "feeding" : "idle", s.powder_name.data, s.gap_mm, s.omega_rpm, s.omega_cmd_rpm,
+                afsd::control::to_string(s.clamp_reason), s.u_mm_s, s.rf, s.rf_crit,
+                static_cast<unsigned long long>(s.jams), static_cast<unsigned long long>(s.overruns));
+  return line;
+}
+
+// A reload may change the model, the limits and the jam settings; what the bus and the loop were
+// built from needs a restart.
+std::optional<std::string> restart_only_change(const afsd::config::FeederConfig& now,
+                                               const afsd::config::FeederConfig& next) {
+  if (now.can.interface != next.can.interface) return "can.interface";
+  if (now.screw_drive.node_id != next.screw_drive.node_id) return "drives.screw.node_id";
+  if (now.traverse_drive.node_id != next.traverse_drive.node_id) return "drives.traverse.node_id";
+  if (now.control.loop_rate_hz != next.control.loop_rate_hz) return "control.loop_rate_hz";
+  if (now.dds.domain_id != next.dds.domain_id) return "dds.domain_id";
+  if (now.canopen.sync_period_us != next.canopen.sync_period_us) return "canopen.sync_period_us";
+  return std::nullopt;
+}
+
+void drain_logs(afsd::daemon::FeederLoop& loop) {
+  afsd::daemon::LogEvent e;
+  while (loop.pop_log(e)) {
+    switch (e.level) {
+      case afsd::daemon::LogEvent::Level::kInfo: spdlog::info("{}", e.text.data); break;
+      case afsd::daemon::LogEvent::Level::kWarning: spdlog::warn("{}", e.text.data); break;
+      case afsd::daemon::LogEvent::Level::kError: spdlog::error("{}", e.text.data); break;
+    }
+  }
+}
+
+int run(const std::string& config_path, double duration_s) {
+  afsd::config::FeederConfig config = afsd::config::load_feeder_config(config_path);
+  std::uint32_t version = 1;
+  const afsd::daemon::LoopParameters parameters = afsd::daemon::make_loop_parameters(config, version);
+  spdlog::info("config {} loaded: powder {}, gap {} mm, CAN {}, loop {} Hz", config_path, config.powder.name,
+               config.gap_mm, config.can.interface, config.control.loop_rate_hz);
+
+  // Signals go to the main thread only: block them before any thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  afsd::dds::DdsBridge bridge(config.dds);
+  bridge.publish_configuration(afsd::dds::make_configuration_sample(config));
+
+  std::unique_ptr<EmbeddedSimulation> simulation;
+  std::unique_ptr<afsd::can::CanBus> socketcan;
+  afsd::can::CanBus* bus = nullptr;
+  if (config.can.interface == "sim") {
+    simulation = std::make_unique<EmbeddedSimulation>(config);
+    bus = simulation->master_bus.get();
+    spdlog::info("simulated drives on an in-process bus (can.interface: sim)");
+  } else {
+    socketcan = std::make_unique<afsd::can::SocketCanBus>(afsd::drivers::socketcan_options(config));
+    bus = socketcan.get();
+  }
+
+  afsd::canopen::Master master(*bus, afsd::drivers::master_config(config));
+  afsd::daemon::LoopOptions options;
+  options.loop_rate_hz = config.control.loop_rate_hz;
+  options.rt_priority = static_cast<int>(config.control.rt_priority);
+  options.simulated_bus = simulation != nullptr;
+  afsd::daemon::FeederLoop loop(master, bridge, afsd::drivers::screw_profile(config),
+                                static_cast<afsd::canopen::NodeId>(config.screw_drive.node_id),
+                                afsd::drivers::traverse_profile(config),
+                                static_cast<afsd::canopen::NodeId>(config.traverse_drive.node_id), parameters,
+                                options);
+
+  std::atomic<bool> stop_requested{false};
+  std::thread loop_thread([&] { loop.run(stop_requested); });
+
+  afsd::systemd::Notifier notifier;
+  std::unique_ptr<afsd::systemd::WatchdogSupervisor> watchdog;
+  const auto watchdog_interval = afsd::systemd::Notifier::watchdog_interval();
+  if (watchdog_interval.count() > 0) {
+    watchdog = std::make_unique<afsd::systemd::WatchdogSupervisor>(
+        notifier, loop.heartbeat(), [&loop] { return status_line(loop.status()); }, watchdog_interval / 2);
+  }
+
+  const auto started = std::chrono::steady_clock::now();
+  bool ready_sent = false;
+  bool stopping = false;
+  for (;;) {
+    const timespec wait{0, 50'000'000};
+    const int signal = sigtimedwait(&signals, nullptr, &wait);
+    drain_logs(loop);
+    if (simulation && simulation->control) simulation->control->serve(simulation->rig);
+    const afsd::daemon::LoopStatus status = loop.status();
+    if (status.lifecycle == Lifecycle::kStopped || status.lifecycle == Lifecycle::kFailed) break;
+    if (!ready_sent && loop.ready()) {
+      notifier.ready(status_line(status));
+      ready_sent = true;
+      spdlog::info("ready: {}", status_line(status));
+    }
+    const bool duration_over =
+        duration_s > 0.0 && std::chrono::steady_clock::now() - started > std::chrono::duration<double>(duration_s);
+    if ((signal == SIGTERM || signal == SIGINT || duration_over) && !stopping) {
+      stopping = true;
+      notifier.stopping();
+      spdlog::info("{}: stopping in sequence (omega, then U, then the drives)",
+                   duration_over ? "duration over" : (signal == SIGTERM ? "SIGTERM" : "SIGINT"));
+      stop_requested = true;
+    } else if (signal == SIGHUP) {
+      notifier.reloading();
+      try {
+        afsd::config::FeederConfig next = afsd::config::load_feeder_config(config_path);
+        if (const auto key = restart_only_change(config, next)) {
+          spdlog::error("reload refused: {} changed; that needs a restart (the running config stays)", *key);
+        } else {
+          loop.parameters_input().publish(afsd::daemon::make_loop_parameters(next, ++version));
+          config = std::move(next);
+          bridge.publish_configuration(afsd::dds::make_configuration_sample(config));
+          spdlog::info("reloaded {} as parameters version {}", config_path, version);
+        }
+      } catch (const afsd::config::ConfigError& e) {
+        spdlog::error("reload refused, the running config stays: {}", e.what());
+      }
+      notifier.ready(status_line(loop.status()));
+    }
+  }
+  loop_thread.join();
+  drain_logs(loop);
+  const afsd::daemon::LoopStatus last = loop.status();
+  if (last.lifecycle == Lifecycle::kFailed) {
+    spdlog::error("failed: {}", last.failure.data[0] ? last.failure.data : "drives did not come up");
+    return 1;
+  }
+  spdlog::info("stopped: drives disabled after {} cycles, {} overruns", last.cycles, last.overruns);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"afsd-feederd: AFSD powder screw feeder controller and digital twin"};
+  std::string config_path = afsd::config::default_config_path().string();
+  double duration_s = 0.0;
+  app.add_option("--config", config_path, "feeder config YAML")->capture_default_str();
+  app.add_option("--duration-s", duration_s, "stop in sequence after this many seconds (0: run until SIGTERM)")
+      ->check(CLI::Range(0.0, 1e9));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "afsd-feederd: %s\n", e.what());
+    return 2;
+  }
+  try {
+    return run(config_path, duration_s);
+  } catch (const afsd::config::ConfigError& e) {
+    spdlog::error("config: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

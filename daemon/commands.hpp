@@ -1,0 +1,40 @@
+// Validation of operator commands (DESIGN.md section 7: "every command is validated (range, units,
+// state) and a rejected one gets an alarm with the reason"). A rejected command changes nothing.
+// Runs on the loop thread: no allocation, reasons are formatted into fixed buffers.
+#pragma once
+
+#include "daemon/dds/samples.hpp"
+#include "daemon/loop_parameters.hpp"
+
+namespace afsd::daemon {
+
+// What the operator has asked for; the loop turns it into setpoints each cycle.
+struct OperatorSettings {
+  control::OperatorRequest request;
+  double gap_mm = 3.0;
+  std::size_t powder_index = 0;
+};
+
+// The loop state a command is judged against.
+struct CommandContext {
+  bool running = false;        // drives enabled and the loop in control (not booting or stopping)
+  bool safe_stopped = false;   // after a fault: enable asks for a restart of the drives
+  bool fault_present = false;  // the cause of the safe stop is still there
+  bool jam_locked_out = false;
+};
+
+struct CommandOutcome {
+  bool accepted = false;
+  dds::FixedText<48> field;       // the offending field when rejected
+  dds::FixedText<192> reason;     // why, with the allowed range
+  bool clear_jam = false;         // accepted clear-jam
+  bool restart_drives = false;    // accepted enable after a safe stop
+  bool ack_alarm = false;
+  std::uint32_t ack_code = 0;     // 0 = all
+};
+
+// Checks `command` and, when it is valid, applies it to `settings`.
+CommandOutcome apply_command(const dds::CommandSample& command, const LoopParameters& parameters,
+                             const CommandContext& context, OperatorSettings& settings);
+
+}  // namespace afsd::daemon

@@ -1,0 +1,62 @@
+#include "daemon/loop_parameters.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <vector>
+
+#include "config/yaml_reader.hpp"
+
+namespace afsd::daemon {
+
+namespace {
+
+PowderEntry entry_of(const config::PowderConfig& p) {
+  PowderEntry e;
+  e.name.set(p.name);
+  e.physics = p.physics;
+  e.mfr = p.mfr;
+  return e;
+}
+
+}  // namespace
+
+LoopParameters make_loop_parameters(const config::FeederConfig& config, std::uint32_t version) {
+  LoopParameters p;
+  p.version = version;
+  p.geometry = config.geometry;
+  p.gap_mm = config.gap_mm;
+
+  // The configured powder first, then every other powder file beside the config (by file name).
+  p.powders[0] = entry_of(config.powder);
+  p.powder_count = 1;
+  const std::filesystem::path dir = std::filesystem::path(config.source_file).parent_path() / "powders";
+  std::vector<std::filesystem::path> files;
+  if (std::filesystem::is_directory(dir)) {
+    for (const auto& f : std::filesystem::directory_iterator(dir)) {
+      if (f.path().extension() == ".yaml") files.push_back(f.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    const config::PowderConfig powder = config::load_powder(f);
+    if (p.find_powder(powder.name) < p.powder_count) continue;
+    if (p.powder_count == LoopParameters::kMaxPowders) {
+      throw config::ConfigError(f.string(), 0, "", "more than " + std::to_string(LoopParameters::kMaxPowders) +
+                                                       " powder files in " + dir.string());
+    }
+    p.powders[p.powder_count++] = entry_of(powder);
+  }
+  p.powder_index = 0;
+
+  p.limits.jam_margin_fraction = config.control.jam_margin_fraction;
+  p.limits.omega_max_rpm = config.control.omega_max_rpm;
+  p.limits.u_max_mm_s = config.control.u_max_mm_s;
+  p.limits.omega_ramp_rpm_s = config.control.omega_ramp_rpm_s;
+  p.jam = config.jam;
+  p.limits.stopped_omega_rpm = config.jam.stopped_omega_rpm;
+  p.telemetry_rate_hz = config.dds.telemetry_rate_hz;
+  p.health_rate_hz = config.dds.health_rate_hz;
+  return p;
+}
+
+}  // namespace afsd::daemon
