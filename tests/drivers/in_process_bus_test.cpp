@@ -97,7 +97,11 @@ TEST(InProcessBus, TwoThreadsExchangeWithoutLoss) {
     if (!b->receive(f)) continue;
     int v = 0;
     std::memcpy(&v, f.data.data(), 4);
-    ASSERT_EQ(v, expected);
+    if (v != expected) {
+      ADD_FAILURE() << "frame " << v << " arrived where " << expected << " was due";
+      received.store(kFrames + 1000);  // lets the sender finish so the thread can be joined
+      break;
+    }
     received.store(++expected);
   }
   sender.join();
