@@ -4,6 +4,7 @@
 // sequence, SIGHUP reloads), logging and the systemd notifications; it never touches the loop's
 // state except through the loop's wait-free hand-offs.
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <signal.h>
@@ -199,6 +200,8 @@ int run(const std::string& config_path, double duration_s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The log goes to stderr: journald takes it there, and stdout stays free.
+  spdlog::set_default_logger(spdlog::stderr_color_st("afsd-feederd"));
   CLI::App app{"afsd-feederd: AFSD powder screw feeder controller and digital twin"};
   std::string config_path = afsd::config::default_config_path().string();
   double duration_s = 0.0;

@@ -65,14 +65,14 @@ void LoopDrive::on_boot(const canopen::BootResult& result) {
   loop_.drive_booted(*this, result);
 }
 
-void LoopDrive::on_heartbeat_lost(canopen::TimePoint, canopen::TimePoint) {
+void LoopDrive::on_heartbeat_lost(canopen::TimePoint last_seen, canopen::TimePoint now) {
   heartbeat_lost_ = true;
-  loop_.drive_heartbeat(*this, true);
+  loop_.drive_heartbeat(*this, true, std::chrono::duration<double, std::milli>(now - last_seen).count());
 }
 
 void LoopDrive::on_heartbeat_regained(canopen::TimePoint) {
   heartbeat_lost_ = false;
-  loop_.drive_heartbeat(*this, false);
+  loop_.drive_heartbeat(*this, false, 0.0);
 }
 
 void LoopDrive::on_emcy(const canopen::Emcy& emcy, canopen::TimePoint) {
@@ -360,10 +360,11 @@ void FeederLoop::drive_booted(LoopDrive& drive, const canopen::BootResult& resul
         result.attempts);
 }
 
-void FeederLoop::drive_heartbeat(LoopDrive& drive, bool lost) {
+void FeederLoop::drive_heartbeat(LoopDrive& drive, bool lost, double silent_ms) {
   if (lost) {
     raise(dds::AlarmSeverity::kCritical, alarm_code::kHeartbeatLost, role_name(drive.role()), "",
-          "lost heartbeat of the %s drive (node %u)", role_name(drive.role()), drive.node_id());
+          "lost heartbeat of the %s drive (node %u): none for %.1f ms", role_name(drive.role()), drive.node_id(),
+          silent_ms);
   } else {
     clear_alarm(alarm_code::kHeartbeatLost, role_name(drive.role()));
     raise(dds::AlarmSeverity::kInfo, alarm_code::kHeartbeatRegained, role_name(drive.role()), "",

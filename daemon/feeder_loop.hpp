@@ -151,7 +151,7 @@ class FeederLoop {
 
   // Bus events from the drives (loop thread, inside poll()).
   void drive_booted(LoopDrive& drive, const canopen::BootResult& result);
-  void drive_heartbeat(LoopDrive& drive, bool lost);
+  void drive_heartbeat(LoopDrive& drive, bool lost, double silent_ms);
   void drive_emcy(LoopDrive& drive, const canopen::Emcy& emcy);
   void drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current);
   void drive_error_code(LoopDrive& drive, std::uint16_t current);
