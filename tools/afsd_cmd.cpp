@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <random>
@@ -123,18 +124,16 @@ int run(int argc, char** argv) {
     fdds::DataWriter* writer =
         participant.make_writer<msg::FeederCommandPubSubType>(dds::kCommandTopic, dds::TopicQos::kCommand);
     fdds::DataReader* reader =
-        participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, dds::TopicQos::kCommand);
+        participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, dds::TopicQos::kReply);
 
     const auto deadline =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
-    // Both directions must be matched first: the topics are volatile, so a command sent before the
-    // daemon's reader is known, or a reply sent before ours is, would be lost.
+    // The command topic is volatile: a command written before the daemon's reader is matched would
+    // be lost. Replies are transient-local, so our reader may still match after the daemon answers.
     const bool matched = wait_until(deadline, [&] {
-      fdds::PublicationMatchedStatus pub;
-      fdds::SubscriptionMatchedStatus sub;
-      writer->get_publication_matched_status(pub);
-      reader->get_subscription_matched_status(sub);
-      return pub.current_count > 0 && sub.current_count > 0;
+      fdds::PublicationMatchedStatus status;
+      writer->get_publication_matched_status(status);
+      return status.current_count > 0;
     });
     if (!matched) {
       std::cerr << "afsd-cmd: no afsd-feederd on domain " << target.domain_id << " within " << timeout_s << " s\n";

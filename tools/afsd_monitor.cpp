@@ -282,7 +282,7 @@ int run(int argc, char** argv) {
       participant.make_reader<msg::FeederCommandPubSubType>(dds::kCommandTopic, TopicQos::kCommand, &command_listener);
     });
     subscribe([&] {
-      participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kCommand,
+      participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kReply,
                                                            &reply_listener);
     });
     if (readers == 0) {

@@ -131,7 +131,7 @@ DdsBridge::DdsBridge(const config::DdsConfig& config, const std::string& partici
   d.alarm_writer = p.make_writer<msg::AlarmPubSubType>(kAlarmTopic, TopicQos::kAlarm);
   d.health_writer = p.make_writer<msg::LoopHealthPubSubType>(kLoopHealthTopic, TopicQos::kState);
   d.configuration_writer = p.make_writer<msg::FeederConfigurationPubSubType>(kConfigurationTopic, TopicQos::kState);
-  d.reply_writer = p.make_writer<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kCommand);
+  d.reply_writer = p.make_writer<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply);
 
   d.command_listener = std::make_unique<CommandListener>([this](const msg::FeederCommand& command) {
     commands_received_.fetch_add(1, std::memory_order_relaxed);
@@ -158,8 +158,9 @@ DdsBridge::~DdsBridge() {
   }
   stop_cv_.notify_all();
   publisher_.join();
-  // Participant first: its listener thread pushes into command_queue_, which must still exist.
-  impl_.reset();
+  // The participant goes first, while everything its listener thread touches (impl_->reply_writer,
+  // command_queue_) still exists.
+  impl_->participant.reset();
 }
 
 void DdsBridge::count_drop(bool pushed) noexcept {

@@ -20,7 +20,7 @@ struct FixedText {
 
   void set(std::string_view text) noexcept {
     const std::size_t n = std::min(text.size(), N);
-    std::memcpy(data, text.data(), n);
+    if (n > 0) std::memcpy(data, text.data(), n);  // an empty view may carry a null pointer
     data[n] = '\0';
   }
   std::string_view view() const noexcept { return {data, std::strlen(data)}; }

@@ -24,6 +24,8 @@ QosParts parts(TopicQos qos) {
       return {fdds::BEST_EFFORT_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1};
     case TopicQos::kCommand:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, kCommandHistoryDepth};
+    case TopicQos::kReply:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, kCommandHistoryDepth};
     case TopicQos::kAlarm:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, kAlarmHistoryDepth};
     case TopicQos::kState:

@@ -17,7 +17,9 @@ namespace afsd::dds {
 
 enum class TopicQos {
   kTelemetry,  // best-effort, volatile, keep-last: only the newest value matters
-  kCommand,    // reliable, volatile: commands and their replies must arrive, but not to late joiners
+  kCommand,    // reliable, volatile: a command must arrive, but never replay to a late-joining daemon
+  kReply,      // reliable, transient-local keep-last 32: the daemon may answer before it has matched
+               // the sender's reader (discovery is not symmetric); the history still delivers it
   kAlarm,      // reliable, transient-local keep-last 32: a late monitor sees the recent alarms
   kState,      // reliable, transient-local keep-last 1: health, configuration, DEM result
 };

@@ -193,7 +193,7 @@ TEST(DdsBridge, TelemetryIsBestEffortWhileAlarmsAndRepliesAreReliable) {
   ASSERT_NE(strict, nullptr);
   fdds::DataReader* alarm_reader = peer.make_reader<msg::AlarmPubSubType>(kAlarmTopic, TopicQos::kAlarm);
   fdds::DataReader* reply_reader =
-      peer.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kCommand);
+      peer.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply);
 
   ASSERT_TRUE(test::reader_matched(probe));
   ASSERT_TRUE(test::reader_matched(alarm_reader));
@@ -244,7 +244,7 @@ TEST(DdsBridge, CommandRoundTripWithReply) {
   Collector<msg::CommandReply> replies;
   fdds::DataWriter* writer = operator_side.make_writer<msg::FeederCommandPubSubType>(kCommandTopic, TopicQos::kCommand);
   fdds::DataReader* reader =
-      operator_side.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kCommand, &replies);
+      operator_side.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply, &replies);
   ASSERT_TRUE(test::writer_matched(writer));
   ASSERT_TRUE(test::reader_matched(reader));
 

@@ -5,7 +5,6 @@
 #include <atomic>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -36,13 +35,15 @@ std::vector<std::string> idl_fields(const std::string& file, const std::string& 
   const auto begin = all.find("struct " + name + " {");
   const auto end = all.find("};", begin);
   if (begin == std::string::npos || end == std::string::npos) return {};
+  // Each field is "<type> <name>;" on its own line, maybe with "@key" and a trailing comment.
   std::istringstream body(all.substr(begin, end - begin));
-  static const std::regex kField(R"(^\s*(?:@key\s+)?[A-Za-z_][\w<>, ]*\s+(\w+)\s*;)");
   std::vector<std::string> fields;
   std::string line;
   while (std::getline(body, line)) {
-    std::smatch m;
-    if (std::regex_search(line, m, kField)) fields.push_back(m[1].str());
+    const auto semicolon = line.find(';');
+    if (semicolon == std::string::npos || line.find("//") < semicolon) continue;
+    const std::string declaration = line.substr(0, semicolon);
+    fields.push_back(declaration.substr(declaration.find_last_of(' ') + 1));
   }
   return fields;
 }

@@ -34,7 +34,7 @@ TEST_F(ShmDir, RemovesUnlockedSegmentsAndPorts) {
   touch("fastrtps_0123456789abcdef");
   touch("fastrtps_0123456789abcdef_el");
   touch("fastrtps_port7411");
-  touch("fastrtps_port7411_el");
+  touch("fastrtps_port7411_sl");  // the other lock suffix Fast DDS uses
   touch("sem.fastrtps_port7411_mutex");
   const ShmCleanResult r = clean_stale_shm_files(dir_);
   EXPECT_EQ(r.stale_segments_removed, 1);
@@ -61,11 +61,15 @@ TEST_F(ShmDir, KeepsFilesWhoseLockIsHeld) {
 TEST_F(ShmDir, LeavesOtherFilesAlone) {
   touch("fastrtps_short_el");  // not 16 characters: not a segment lock
   touch("postgres_shm_el");
+  touch("fastrtps_port123456_el");        // six digits: not a port
+  touch("fastrtps_0123456789ABCDEF_el");  // upper case: not Fast DDS's naming
   touch("fastrtps_0123456789abcdef");  // a segment without a lock file is not judged
   const ShmCleanResult r = clean_stale_shm_files(dir_);
   EXPECT_EQ(r.stale_segments_removed + r.stale_ports_removed + r.in_use, 0);
   EXPECT_TRUE(exists("fastrtps_short_el"));
   EXPECT_TRUE(exists("postgres_shm_el"));
+  EXPECT_TRUE(exists("fastrtps_port123456_el"));
+  EXPECT_TRUE(exists("fastrtps_0123456789ABCDEF_el"));
   EXPECT_TRUE(exists("fastrtps_0123456789abcdef"));
 }
 

@@ -63,6 +63,14 @@ TEST(SpscQueue, CarriesWholeSamplesIntact) {
   EXPECT_EQ(out.message.view(), "screw torque above 80 % for 0.5 s");
 }
 
+TEST(FixedText, CutsAtItsBoundAndTakesEmptyText) {
+  dds::FixedText<4> text;
+  text.set("AL006 overload");
+  EXPECT_EQ(text.view(), "AL00");
+  text.set(std::string_view{});
+  EXPECT_EQ(text.view(), "");
+}
+
 TEST(SpscQueue, TwoThreadsLoseAndReorderNothing) {
   constexpr std::uint64_t kCount = 200000;
   SpscQueue<std::uint64_t, 64> q;
