@@ -19,6 +19,7 @@ control:
   u_max_mm_s: 30.0                 # traverse speed limit
   omega_ramp_rpm_s: 60.0           # rate limit on omega increases; decreases are immediate
   loop_rate_hz: 500.0              # real-time loop rate, 10..1000 Hz
+  rt_priority: 80                  # SCHED_FIFO priority of the loop (1..99) when permitted; else normal scheduling
 
 can:
   interface: sim                   # sim: drives simulated in-process; vcan0: afsd-sim-drive; can0: the rig
@@ -73,6 +74,7 @@ simulation:
   torque_rise_percent: 10.0        # screw torque above idle at RF = RF_crit / 2; steep towards RF_crit
   jam_clear_reverse_angle_deg: 180.0  # the screw must turn back this far to clear a jam
   traverse_friction_torque_percent: 10.0
+  # control_socket: /run/afsd-feeder/sim.sock   # fault commands (see drivers/sim/sim_control.hpp); off when absent
 
 # Jam detection and clearing (optional section; these are the defaults). A jam is screw torque above
 # torque_limit_percent for torque_hold_ms, or rising faster than torque_slope_percent_s, or the
