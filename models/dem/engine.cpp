@@ -275,6 +275,12 @@ bool Engine::wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, doubl
   return true;
 }
 
+// The hot loop is compiled twice, for x86-64-v3 (AVX2 and FMA: fused multiply-adds shorten the contact
+// law's dependency chains) and for the baseline; the loader picks the one the CPU runs. A run is
+// bitwise repeatable on one machine; across CPUs of different levels the last bits may differ.
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("arch=x86-64-v3", "default")))
+#endif
 void Engine::compute_forces(int thread) {
   ThreadScratch& sc = scratch_[static_cast<std::size_t>(thread)];
   const bool own_buffer = thread > 0;

@@ -29,7 +29,8 @@ double restitution_for_damping_ratio(double zeta) {
   const double c = 2.0 * std::sqrt(1.5) * zeta;
   auto accel = [c](double u, double v) {
     if (u <= 0.0) return 0.0;
-    return -std::max(0.0, std::pow(u, 1.5) + c * std::pow(u, 0.25) * v);
+    const double sqrt_u = std::sqrt(u);
+    return -std::max(0.0, u * sqrt_u + c * std::sqrt(sqrt_u) * v);  // u^1.5 + c u^0.25 v
   };
   double u = 0.0, v = 1.0;
   const double h = 1e-3;
