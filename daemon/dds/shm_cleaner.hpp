@@ -14,7 +14,9 @@ struct ShmCleanResult {
   int in_use = 0;  // lock files held by a live process, left alone
 };
 
-// Run before this process creates its own participant. `dir` is /dev/shm on Linux; tests pass a
+// Run before this process creates its own participant. Like `fastdds shm clean`, it can race with
+// another Fast DDS process starting at the same instant (between creating a lock file and locking
+// it); the daemon runs it once at start, where that is rare. `dir` is /dev/shm on Linux; tests pass a
 // temporary directory. A missing directory cleans nothing.
 ShmCleanResult clean_stale_shm_files(const std::filesystem::path& dir = "/dev/shm");
 

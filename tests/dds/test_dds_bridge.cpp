@@ -3,7 +3,11 @@
 // state, commands go round trip with their reply, and telemetry is decimated newest-first.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 
 #include "daemon/dds/dds_bridge.hpp"
 #include "dds_test_support.hpp"
@@ -27,7 +31,9 @@ config::DdsConfig test_config(long domain_id, double telemetry_rate_hz = 50.0) {
   c.domain_id = domain_id;
   c.telemetry_rate_hz = telemetry_rate_hz;
   c.health_rate_hz = 20.0;
-  c.clean_shm_on_start = true;
+  // Not in tests: ctest runs them in parallel, and a cleaner can catch another process's segment
+  // between its creation and its lock. The cleaner has its own tests on a private directory.
+  c.clean_shm_on_start = false;
   return c;
 }
 
@@ -329,6 +335,21 @@ TEST(DdsBridge, TelemetryIsDecimatedAndTheNewestSampleWins) {
     return newest == 2;
   }));
   EXPECT_EQ(bridge.counters().dropped_samples, 0U);
+}
+
+TEST(DdsBridge, StartRemovesStaleSharedMemoryFiles) {
+  // A segment and its lock as a crashed participant leaves them (nobody holds the lock).
+  // 16 characters of [0-9a-z], unique per test process: "afsdtest" and 8 digits of the pid.
+  const std::string id = "afsdtest" + std::to_string(100000000 + ::getpid() % 100000000).substr(1);
+  const std::filesystem::path segment = std::filesystem::path("/dev/shm") / ("fastrtps_" + id);
+  const std::filesystem::path lock = segment.string() + "_el";
+  std::ofstream(segment) << "x";
+  std::ofstream(lock) << "x";
+  config::DdsConfig c = test_config(178);
+  c.clean_shm_on_start = true;
+  DdsBridge bridge(c);
+  EXPECT_FALSE(std::filesystem::exists(segment));
+  EXPECT_FALSE(std::filesystem::exists(lock));
 }
 
 TEST(DdsBridge, LoadsTheShippedProfileAndRefusesABadOne) {

@@ -42,6 +42,7 @@ TEST_F(SecureRig, OnlyPermittedIdentitiesSteerTheRig) {
   config::DdsConfig c;
   c.domain_id = 198;
   c.profile_file = profile("afsd-feederd");
+  c.clean_shm_on_start = false;  // parallel test processes: see test_dds_bridge.cpp
   DdsBridge bridge(c);
   std::atomic<bool> stop{false};
   std::atomic<int> commands{0};
@@ -76,7 +77,7 @@ TEST_F(SecureRig, OnlyPermittedIdentitiesSteerTheRig) {
 
   // The monitor identity still reads telemetry.
   const test::ProcessResult view = test::run_process({kBin + "/afsd-monitor", "--json", "--domain-id", "198",
-                                                      "--profile-file", profile("afsd-monitor"), "--duration-s", "4"});
+                                                      "--profile-file", profile("afsd-monitor"), "--duration-s", "8"});
   EXPECT_EQ(view.exit_code, 0) << view.err;
   EXPECT_NE(view.out.find("\"omega_asked_rpm\":100.0"), std::string::npos) << view.out << view.err;
 

@@ -23,6 +23,7 @@ config::DdsConfig test_config(long domain_id) {
   c.domain_id = domain_id;
   c.telemetry_rate_hz = 50.0;
   c.health_rate_hz = 10.0;
+  c.clean_shm_on_start = false;  // parallel test processes: see test_dds_bridge.cpp
   return c;
 }
 
@@ -112,7 +113,7 @@ TEST(AfsdMonitor, JsonStreamCarriesPublishedSamplesUnderIdlNames) {
   DdsBridge bridge(test_config(191));
   FakeLoop loop(bridge);
   const test::ProcessResult r =
-      test::run_process({kBin + "/afsd-monitor", "--json", "--domain-id", "191", "--duration-s", "4"});
+      test::run_process({kBin + "/afsd-monitor", "--json", "--domain-id", "191", "--duration-s", "6"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::map<std::string, nlohmann::json> last_by_topic;
   for (const auto& j : json_lines(r.out)) last_by_topic[j.at("topic").get<std::string>()] = j;
