@@ -18,8 +18,6 @@ class SpscQueue {
   static_assert(std::is_trivially_copyable_v<T>, "SpscQueue holds trivially copyable samples only");
 
  public:
-  static constexpr std::size_t capacity() noexcept { return Capacity; }
-
   // Producer thread only. False when full; the sample is not queued.
   bool try_push(const T& value) noexcept {
     const std::size_t tail = tail_.load(std::memory_order_relaxed);
