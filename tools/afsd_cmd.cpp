@@ -4,18 +4,15 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <iostream>
 #include <optional>
 #include <random>
-#include <vector>
 #include <thread>
 
 #include "daemon/dds/topics.hpp"
 #include "idl/commandPubSubTypes.h"
-
 #include "tools/dds_cli.hpp"
 
 namespace afsd {
@@ -38,26 +35,6 @@ std::uint64_t new_command_id() {
 }
 
 using Clock = std::chrono::steady_clock;
-
-// True when one of the readers matched by the command writer lives in a participant whose reply
-// writer our reply reader has matched. Fast DDS hands out matched entities' GUIDs as instance
-// handles; the first 12 bytes (the GUID prefix) name the participant. (get_matched_*_data is not
-// implemented in Fast DDS 2.9.)
-bool daemon_reader_matched(fdds::DataWriter& command_writer, fdds::DataReader& reply_reader) {
-  std::vector<fdds::InstanceHandle_t> readers;
-  std::vector<fdds::InstanceHandle_t> writers;
-  if (command_writer.get_matched_subscriptions(readers) != ReturnCode_t::RETCODE_OK ||
-      reply_reader.get_matched_publications(writers) != ReturnCode_t::RETCODE_OK) {
-    return false;
-  }
-  constexpr std::size_t kGuidPrefixBytes = 12;
-  for (const auto& w : writers) {
-    for (const auto& r : readers) {
-      if (std::equal(w.value, w.value + kGuidPrefixBytes, r.value)) return true;
-    }
-  }
-  return false;
-}
 
 bool wait_until(Clock::time_point deadline, const std::function<bool()>& condition) {
   while (!condition()) {
@@ -152,10 +129,12 @@ int run(int argc, char** argv) {
     const auto deadline =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
     // The command topic is volatile: a command written before the daemon's reader is matched would
-    // be lost. Monitors read the command topic too, so any match is not enough: wait for a command
-    // reader in a participant that also writes replies, i.e. a daemon. Replies are transient-local,
-    // so our reader may still match after the daemon answers.
-    const bool matched = wait_until(deadline, [&] { return daemon_reader_matched(*writer, *reader); });
+    // be lost. Replies are transient-local, so our reader may still match after the daemon answers.
+    const bool matched = wait_until(deadline, [&] {
+      fdds::PublicationMatchedStatus status;
+      writer->get_publication_matched_status(status);
+      return status.current_count > 0;
+    });
     if (!matched) {
       std::cerr << "afsd-cmd: no afsd-feederd on domain " << target.domain_id << " within " << timeout_s << " s\n";
       return 2;
