@@ -415,8 +415,14 @@ void FeederLoop::handle_command(const dds::CommandSample& command) {
   const std::size_t powder_before = settings_.powder_index;
   const double gap_before = settings_.gap_mm;
   const CommandOutcome outcome = apply_command(command, parameters_, context, settings_);
-  bridge_.push_reply(dds::make_reply(command, outcome.accepted, outcome.field.view(), outcome.reason.view()));
-  if (!outcome.accepted) {
+  if (!bridge_.push_reply(dds::make_reply(command, outcome.accepted, outcome.field.view(), outcome.reason.view()))) {
+    log(LogEvent::Level::kWarning, "reply to command %llu lost: reply queue full",
+        static_cast<unsigned long long>(command.command_id));
+  }
+  if (outcome.accepted) {
+    log(LogEvent::Level::kInfo, "command %llu from '%s' (%s) accepted", static_cast<unsigned long long>(command.command_id),
+        command.sender.data, dds::to_string(command.kind));
+  } else {
     raise(dds::AlarmSeverity::kWarning, alarm_code::kCommandRejected, "command", outcome.field.data,
           "command %llu from '%s' (%s) rejected: %s: %s", static_cast<unsigned long long>(command.command_id),
           command.sender.data, dds::to_string(command.kind), outcome.field.data, outcome.reason.data);

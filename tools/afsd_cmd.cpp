@@ -4,15 +4,23 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <functional>
 #include <iostream>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "daemon/dds/topics.hpp"
 #include "idl/commandPubSubTypes.h"
+
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+
 #include "tools/dds_cli.hpp"
 
 namespace afsd {
@@ -35,6 +43,44 @@ std::uint64_t new_command_id() {
 }
 
 using Clock = std::chrono::steady_clock;
+
+// Which participants our command writer and our reply reader have matched. Fast DDS reports a
+// matched endpoint's GUID as its instance handle; the first 12 bytes (the GUID prefix) name the
+// participant. (get_matched_subscriptions() and friends return "unsupported" in Fast DDS 2.9.)
+class MatchedParticipants : public fdds::DataWriterListener, public fdds::DataReaderListener {
+ public:
+  using Prefix = std::array<std::uint8_t, 12>;
+
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& status) override {
+    update(command_readers_, status.last_subscription_handle, status.current_count_change);
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& status) override {
+    update(reply_writers_, status.last_publication_handle, status.current_count_change);
+  }
+
+  // True once a participant both reads commands and writes replies: a daemon, not a monitor.
+  bool daemon_matched() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& p : command_readers_) {
+      if (std::find(reply_writers_.begin(), reply_writers_.end(), p) != reply_writers_.end()) return true;
+    }
+    return false;
+  }
+
+ private:
+  void update(std::vector<Prefix>& set, const fdds::InstanceHandle_t& handle, int change) {
+    Prefix prefix;
+    for (std::size_t i = 0; i < prefix.size(); ++i) prefix[i] = handle.value[i];
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto at = std::find(set.begin(), set.end(), prefix);
+    if (change > 0 && at == set.end()) set.push_back(prefix);
+    if (change < 0 && at != set.end()) set.erase(at);
+  }
+
+  std::mutex mutex_;
+  std::vector<Prefix> command_readers_;
+  std::vector<Prefix> reply_writers_;
+};
 
 bool wait_until(Clock::time_point deadline, const std::function<bool()>& condition) {
   while (!condition()) {
@@ -120,21 +166,21 @@ int run(int argc, char** argv) {
 
   try {
     const tools::DdsTarget target = tools::resolve_dds_target(dds_options);
+    // Outlives the participant: its entities call it until they are gone.
+    MatchedParticipants matched_participants;
     dds::Participant participant(target.domain_id, target.profile_file, "afsd-cmd");
-    fdds::DataWriter* writer =
-        participant.make_writer<msg::FeederCommandPubSubType>(dds::kCommandTopic, dds::TopicQos::kCommand);
-    fdds::DataReader* reader =
-        participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, dds::TopicQos::kReply);
+    fdds::DataWriter* writer = participant.make_writer<msg::FeederCommandPubSubType>(
+        dds::kCommandTopic, dds::TopicQos::kCommand, &matched_participants);
+    fdds::DataReader* reader = participant.make_reader<msg::CommandReplyPubSubType>(
+        dds::kCommandReplyTopic, dds::TopicQos::kReply, &matched_participants);
 
     const auto deadline =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
     // The command topic is volatile: a command written before the daemon's reader is matched would
-    // be lost. Replies are transient-local, so our reader may still match after the daemon answers.
-    const bool matched = wait_until(deadline, [&] {
-      fdds::PublicationMatchedStatus status;
-      writer->get_publication_matched_status(status);
-      return status.current_count > 0;
-    });
+    // be lost. Monitors read the command topic too, so any match is not enough: wait for a command
+    // reader in a participant that also writes replies, i.e. a daemon. Replies are transient-local,
+    // so our reader may still match after the daemon answers.
+    const bool matched = wait_until(deadline, [&] { return matched_participants.daemon_matched(); });
     if (!matched) {
       std::cerr << "afsd-cmd: no afsd-feederd on domain " << target.domain_id << " within " << timeout_s << " s\n";
       return 2;

@@ -106,8 +106,8 @@ fdds::Topic* Participant::topic(const char* name, fdds::TypeSupport type) {
   return topic;
 }
 
-fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, TopicQos qos) {
-  fdds::DataWriter* writer = publisher_->create_datawriter(topic, writer_qos(qos));
+fdds::DataWriter* Participant::make_writer(fdds::Topic* topic, TopicQos qos, fdds::DataWriterListener* listener) {
+  fdds::DataWriter* writer = publisher_->create_datawriter(topic, writer_qos(qos), listener);
   if (writer == nullptr) throw std::runtime_error("Fast DDS cannot create a writer on " + topic->get_name());
   return writer;
 }

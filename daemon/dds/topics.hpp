@@ -56,8 +56,9 @@ class Participant {
 
   // PubSubType is a fastddsgen-generated TopicDataType (e.g. afsd::msg::FeederSetpointPubSubType).
   template <typename PubSubType>
-  eprosima::fastdds::dds::DataWriter* make_writer(const char* topic_name, TopicQos qos) {
-    return make_writer(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())), qos);
+  eprosima::fastdds::dds::DataWriter* make_writer(const char* topic_name, TopicQos qos,
+                                                  eprosima::fastdds::dds::DataWriterListener* listener = nullptr) {
+    return make_writer(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())), qos, listener);
   }
   template <typename PubSubType>
   eprosima::fastdds::dds::DataReader* make_reader(const char* topic_name, TopicQos qos,
@@ -69,7 +70,8 @@ class Participant {
 
  private:
   eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TypeSupport type);
-  eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, TopicQos qos);
+  eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, TopicQos qos,
+                                                  eprosima::fastdds::dds::DataWriterListener* listener);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, TopicQos qos,
                                                   eprosima::fastdds::dds::DataReaderListener* listener);
 

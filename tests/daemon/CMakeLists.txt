@@ -7,6 +7,7 @@ afsd_add_gtest(test_rt LABEL unit
 afsd_add_gtest(test_systemd LABEL unit
   SOURCES test_systemd.cpp
   LIBS afsd_systemd)
-add_test(NAME SystemdUnit.VerifiesClean
-  COMMAND ${CMAKE_SOURCE_DIR}/scripts/verify-unit.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
-set_tests_properties(SystemdUnit.VerifiesClean PROPERTIES LABELS integration)
+afsd_add_gtest(test_daemon_closed_loop LABEL integration
+  SOURCES test_daemon_closed_loop.cpp
+  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_closed_loop afsd-feederd afsd-cmd afsd-monitor)

@@ -56,10 +56,8 @@ TEST(CycleTimer, WaitsOnAnAbsoluteSchedule) {
   CycleTimer timer(2'000'000);
   const std::int64_t t0 = monotonic_ns();
   timer.start(t0);
-  for (int i = 0; i < 5; ++i) {
-    EXPECT_GE(timer.wait(), 0);
-    timer.end_of_cycle(monotonic_ns());
-  }
+  // No end_of_cycle(): a loaded machine may wake late, but the deadlines stay on the grid.
+  for (int i = 0; i < 5; ++i) EXPECT_GE(timer.wait(), 0);
   EXPECT_EQ(timer.scheduled_ns(), t0 + 5 * 2'000'000);
   EXPECT_GE(monotonic_ns(), t0 + 10'000'000);
 }

@@ -1,0 +1,366 @@
+// afsd-feederd in simulation mode (drives simulated in-process, over the in-process CAN bus), as a
+// real process, steered with afsd-cmd and observed with afsd-monitor --json over real DDS: the
+// closed-loop scenarios of issue 4.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "models/feeder/feeder_model.hpp"
+#include "tests/support/process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using afsd::test::BackgroundProcess;
+using afsd::test::run_process;
+using nlohmann::json;
+
+const std::string kBin = AFSD_BIN_DIR;
+const afsd::feeder::FeederModel kModelA({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<json> read_samples(const fs::path& p) {
+  std::vector<json> samples;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) samples.push_back(json::parse(line));
+  }
+  return samples;
+}
+
+std::vector<json> of_topic(const std::vector<json>& samples, const std::string& topic) {
+  std::vector<json> out;
+  for (const auto& s : samples) {
+    if (s["topic"] == topic) out.push_back(s);
+  }
+  return out;
+}
+
+void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+// A private config directory, a daemon on it, and the tools pointed at it.
+class Daemon : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = fs::temp_directory_path() / ("afsd-daemon-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const fs::path shipped = fs::path(AFSD_SOURCE_DIR) / "config";
+    fs::copy(shipped / "powders", dir_ / "powders", fs::copy_options::recursive);
+    fs::copy_file(shipped / "fastdds-profile.xml", dir_ / "fastdds-profile.xml");
+    config_text_ = read_text(shipped / "afsd-feeder.yaml");
+    // A domain of its own per test process, so parallel tests do not hear each other.
+    domain_ = 100 + static_cast<int>(::getpid() % 100);
+    replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain_) + " ");
+    config_text_ += "\n";
+    replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
+  }
+  void TearDown() override {
+    if (daemon_) {
+      daemon_->signal(SIGTERM);
+      daemon_->wait();
+    }
+    if (HasFailure()) {
+      std::cerr << "---- daemon log ----\n" << read_text(dir_ / "daemon.err") << "--------------------\n";
+      for (const auto& a : of_topic(read_samples(dir_ / "monitor.jsonl"), "alarm")) std::cerr << a.dump() << "\n";
+    }
+    fs::remove_all(dir_);
+  }
+
+  void replace(const std::string& from, const std::string& to) {
+    const auto at = config_text_.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    config_text_.replace(at, from.size(), to);
+  }
+
+  std::string config() const { return (dir_ / "afsd-feeder.yaml").string(); }
+
+  void start(const std::vector<std::string>& env = {}) {
+    std::ofstream(config()) << config_text_;
+    daemon_ = std::make_unique<BackgroundProcess>(
+        std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()}, (dir_ / "daemon.out").string(),
+        (dir_ / "daemon.err").string(), env);
+    // Ready when the daemon says so in its log (READY=1 is checked on a notify socket elsewhere).
+    for (int i = 0; i < 200 && read_text(dir_ / "daemon.err").find("] ready:") == std::string::npos; ++i) {
+      ASSERT_TRUE(daemon_->running()) << read_text(dir_ / "daemon.err");
+      sleep_s(0.05);
+    }
+    ASSERT_NE(read_text(dir_ / "daemon.err").find("] ready:"), std::string::npos);
+  }
+
+  afsd::test::ProcessResult cmd(std::vector<std::string> args) {
+    args.insert(args.begin(), {kBin + "/afsd-cmd", "--config", config(), "--timeout-s", "10"});
+    return run_process(args);
+  }
+
+  void ok(const std::vector<std::string>& args) {
+    const auto r = cmd(args);
+    ASSERT_EQ(r.exit_code, 0) << args[0] << ": " << r.err << r.out;
+  }
+
+  void start_monitor(double duration_s) {
+    monitor_ = std::make_unique<BackgroundProcess>(
+        std::vector<std::string>{kBin + "/afsd-monitor", "--config", config(), "--json", "--duration-s",
+                                 std::to_string(duration_s)},
+        (dir_ / "monitor.jsonl").string(), (dir_ / "monitor.err").string());
+    sleep_s(1.0);  // discovery
+  }
+
+  std::vector<json> monitor_samples() {
+    EXPECT_EQ(monitor_->wait(), 0) << read_text(dir_ / "monitor.err");
+    return read_samples(dir_ / "monitor.jsonl");
+  }
+
+  // One fault command to the simulated drives.
+  void sim(const std::string& command) {
+    const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    (dir_ / "sim.sock").string().copy(addr.sun_path, sizeof(addr.sun_path) - 1);
+    ASSERT_EQ(::sendto(fd, command.data(), command.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr),
+              static_cast<ssize_t>(command.size()));
+    ::close(fd);
+  }
+
+  fs::path dir_;
+  std::string config_text_;
+  int domain_ = 0;
+  std::unique_ptr<BackgroundProcess> daemon_;
+  std::unique_ptr<BackgroundProcess> monitor_;
+};
+
+TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
+  start();
+  start_monitor(9.0);
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "100", "--u-mm-s", "20"});
+  sleep_s(4.0);
+  ok({"set", "--u-mm-s", "5"});
+  const auto samples = monitor_samples();
+  const auto setpoints = of_topic(samples, "setpoint");
+  ASSERT_GT(setpoints.size(), 100u);
+
+  const double limit_at_5 = 0.8 * kModelA.omega_jam_rpm(5.0, 3.0);
+  bool reached_100 = false;
+  bool saw_drop = false;
+  for (const auto& s : setpoints) {
+    reached_100 |= std::abs(s["omega_measured_rpm"].get<double>() - 100.0) < 1.0;
+    if (s["u_asked_mm_s"].get<double>() == 5.0) {
+      saw_drop = true;
+      // The sample is one cycle: the asked U and the command it produced.
+      EXPECT_LE(s["omega_cmd_rpm"].get<double>(), limit_at_5 + 1e-6) << s.dump();
+    }
+  }
+  EXPECT_TRUE(reached_100);
+  ASSERT_TRUE(saw_drop);
+  // Measured RF (from measured omega and U) stays below (1 - margin) RF_crit throughout; the drives
+  // report velocity in 0.1 rpm, hence the small allowance.
+  for (const auto& p : of_topic(samples, "prediction")) {
+    if (p["rf"].is_null()) continue;
+    EXPECT_LE(p["rf"].get<double>(), 0.8 * 5.0 * 1.01) << p.dump();
+  }
+  const auto last = setpoints.back();
+  EXPECT_NEAR(last["omega_measured_rpm"].get<double>(), limit_at_5, 0.5);
+  EXPECT_NEAR(last["u_measured_mm_s"].get<double>(), 5.0, 0.05);
+  EXPECT_EQ(last["clamp_reason"], "jam_margin");
+}
+
+TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
+  start();
+  start_monitor(6.0);
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "110", "--u-mm-s", "10"});
+  const auto setpoints = of_topic(monitor_samples(), "setpoint");
+  ASSERT_FALSE(setpoints.empty());
+  const auto last = setpoints.back();
+  EXPECT_EQ(last["clamp_reason"], "jam_margin");
+  EXPECT_DOUBLE_EQ(last["omega_asked_rpm"].get<double>(), 110.0);
+  EXPECT_NEAR(last["omega_cmd_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0), 1e-6);
+}
+
+// The operator tells the daemon a wider gap than the rig has (the simulated rig keeps the config's
+// 3 mm): the daemon allows a speed that jams the real gap. The jam is detected from the torque,
+// cleared by the manoeuvre, and feeding resumes at the reduced speed.
+TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
+  replace("  resume_factor: 0.7", "  resume_factor: 0.5");
+  start();
+  start_monitor(16.0);
+  ok({"gap", "--gap-mm", "6"});
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "100", "--u-mm-s", "10"});
+  const auto samples = monitor_samples();
+  bool detected = false;
+  bool cleared = false;
+  for (const auto& a : of_topic(samples, "alarm")) {
+    detected |= a["code"].get<int>() == 0xA001;
+    cleared |= a["code"].get<int>() == 0xA002;
+    EXPECT_NE(a["code"].get<int>(), 0xA003) << "locked out: " << a.dump();
+  }
+  EXPECT_TRUE(detected);
+  EXPECT_TRUE(cleared);
+  bool clearing_seen = false;
+  bool reversed = false;
+  for (const auto& s : of_topic(samples, "setpoint")) {
+    clearing_seen |= s["clamp_reason"] == "jam_clearing";
+    reversed |= s["omega_measured_rpm"].get<double>() < -10.0;
+  }
+  EXPECT_TRUE(clearing_seen);
+  EXPECT_TRUE(reversed);
+  // Resumed at half the speed at the jam, which the real 3 mm gap carries: no further jam.
+  const auto last = of_topic(samples, "setpoint").back();
+  EXPECT_EQ(last["clamp_reason"], "jam_resume_cap");
+  EXPECT_NEAR(last["omega_measured_rpm"].get<double>(), last["omega_cmd_rpm"].get<double>(), 0.5);
+  EXPECT_GT(last["omega_cmd_rpm"].get<double>(), 20.0);
+  EXPECT_LT(last["omega_cmd_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0));
+  EXPECT_TRUE(last["enabled"].get<bool>());
+  int jams = 0;
+  for (const auto& a : of_topic(samples, "alarm")) jams += a["code"].get<int>() == 0xA001;
+  EXPECT_EQ(jams, 1);
+}
+
+TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
+  start();
+  start_monitor(7.0);
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
+  sleep_s(2.5);
+  sim("heartbeat 2 off");
+  const auto samples = monitor_samples();
+  bool lost = false;
+  for (const auto& a : of_topic(samples, "alarm")) {
+    if (a["code"].get<int>() != 0xA010) continue;
+    lost = true;
+    // "none for X ms": the master noticed within heartbeat_consumer_timeout_ms (250) + one loop period.
+    const std::string message = a["message"];
+    const double silent_ms = std::stod(message.substr(message.find("none for ") + 9));
+    EXPECT_LE(silent_ms, 250.0 + 2.0 + 0.5) << message;
+    EXPECT_GE(silent_ms, 250.0) << message;
+  }
+  EXPECT_TRUE(lost);
+  const auto last = of_topic(samples, "setpoint").back();
+  EXPECT_EQ(last["clamp_reason"], "fault");
+  EXPECT_EQ(last["omega_cmd_rpm"].get<double>(), 0.0);
+  EXPECT_FALSE(last["enabled"].get<bool>());
+  // Enabling is refused while the heartbeat is still missing.
+  const auto refused = cmd({"enable"});
+  EXPECT_EQ(refused.exit_code, 1) << refused.err;
+  EXPECT_NE(refused.err.find("safe stop"), std::string::npos) << refused.err;
+}
+
+TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
+  start();
+  start_monitor(12.0);
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
+  const auto too_fast = cmd({"set", "--omega-rpm", "500"});
+  EXPECT_EQ(too_fast.exit_code, 1);
+  EXPECT_NE(too_fast.err.find("omega_target_rpm"), std::string::npos) << too_fast.err;
+  EXPECT_NE(too_fast.err.find("allowed 0 <= value <= 120 rpm"), std::string::npos) << too_fast.err;
+  const auto gap_while_feeding = cmd({"gap", "--gap-mm", "2"});
+  EXPECT_EQ(gap_while_feeding.exit_code, 1);
+  EXPECT_NE(gap_while_feeding.err.find("gap_mm"), std::string::npos) << gap_while_feeding.err;
+  const auto unknown_powder = cmd({"powder", "Q"});
+  EXPECT_EQ(unknown_powder.exit_code, 1);
+  EXPECT_NE(unknown_powder.err.find("powder_name"), std::string::npos) << unknown_powder.err;
+  const auto samples = monitor_samples();
+  int rejections = 0;
+  for (const auto& a : of_topic(samples, "alarm")) {
+    if (a["code"].get<int>() == 0xA020) ++rejections;
+  }
+  EXPECT_EQ(rejections, 3);
+  const auto last = of_topic(samples, "setpoint").back();
+  EXPECT_DOUBLE_EQ(last["omega_asked_rpm"].get<double>(), 30.0);
+  EXPECT_DOUBLE_EQ(last["gap_mm"].get<double>(), 3.0);
+}
+
+TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
+  // Slow drives, so the sequence spans many telemetry samples.
+  replace("  acceleration_limit_rpm_s: 6000.0", "  acceleration_limit_rpm_s: 300.0");
+  start();
+  start_monitor(8.0);
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "60", "--u-mm-s", "20"});
+  sleep_s(3.0);
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+  const auto samples = monitor_samples();
+  std::int64_t screw_stopped = -1;
+  std::int64_t traverse_stopped = -1;
+  bool stop_began = false;
+  for (const auto& s : of_topic(samples, "setpoint")) {
+    if (!stop_began) {
+      stop_began = !s["enabled"].get<bool>() && s["omega_measured_rpm"].get<double>() > 1.0;
+      continue;
+    }
+    const auto cycle = s["cycle"].get<std::int64_t>();
+    if (screw_stopped < 0 && std::abs(s["omega_measured_rpm"].get<double>()) < 0.5) screw_stopped = cycle;
+    if (traverse_stopped < 0 && std::abs(s["u_measured_mm_s"].get<double>()) < 0.01) traverse_stopped = cycle;
+  }
+  ASSERT_TRUE(stop_began);
+  ASSERT_GE(screw_stopped, 0);
+  ASSERT_GE(traverse_stopped, 0);
+  EXPECT_LE(screw_stopped, traverse_stopped);
+  const std::string log = read_text(dir_ / "daemon.err");
+  EXPECT_NE(log.find("screw drive: operation enabled -> switch on disabled"), std::string::npos) << log;
+  EXPECT_NE(log.find("stopped: drives disabled"), std::string::npos) << log;
+  daemon_.reset();
+}
+
+// READY=1 and WATCHDOG=1 on a notify socket of the test's, as systemd would see them.
+TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
+  const std::string path = (dir_ / "notify.sock").string();
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  path.copy(addr.sun_path, sizeof(addr.sun_path) - 1);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  timeval timeout{0, 100000};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  std::vector<std::string> messages;
+  std::atomic<bool> collecting{true};
+  std::thread collector([&] {
+    char buffer[4096];
+    while (collecting) {
+      const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+      if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
+    }
+  });
+  start({"NOTIFY_SOCKET=" + path, "WATCHDOG_USEC=200000"});
+  sleep_s(1.5);
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+  daemon_.reset();
+  collecting = false;
+  collector.join();
+  ::close(fd);
+  int ready = 0;
+  int watchdog = 0;
+  int stopping = 0;
+  for (const auto& m : messages) {
+    ready += m.rfind("READY=1\nSTATUS=", 0) == 0;
+    watchdog += m == "WATCHDOG=1";
+    stopping += m == "STOPPING=1";
+  }
+  EXPECT_EQ(ready, 1);
+  EXPECT_GE(watchdog, 5);  // every 100 ms while the loop beats
+  EXPECT_EQ(stopping, 1);
+}
+
+}  // namespace
