@@ -36,8 +36,19 @@ for mu in $MU_R; do
 done
 wait
 
-echo "mu_r,rpm,repose_angle_deg,sd_deg,samples" > "$OUT/drum.csv"
-for f in "$OUT"/point_*.json; do
-  python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(f"{d[\"mu_r\"]},{d[\"rpm\"]},{d[\"repose_angle_deg\"]:.2f},{d[\"repose_angle_sd_deg\"]:.2f},{d[\"samples\"]}")' "$f"
-done | sort -t, -k1,1n -k2,2n >> "$OUT/drum.csv"
+# The angle averaged over the samples from AVERAGE_FROM_S after the drum starts (the first rigid
+# lift of the bed and its first avalanche come before that).
+python3 - "$OUT" "$SETTLE_S" "$AVERAGE_FROM_S" <<'PY' | sort -t, -k1,1n -k2,2n > "$OUT/drum.csv.body"
+import csv, glob, json, math, sys
+out, settle, start = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+for point in glob.glob(f"{out}/point_*.json"):
+    d = json.load(open(point))
+    series = point.replace("point_", "series_").replace(".json", ".csv")
+    a = [float(r["repose_angle_deg"]) for r in csv.DictReader(open(series)) if float(r["time_s"]) >= settle + start]
+    mean = sum(a) / len(a)
+    sd = math.sqrt(sum((x - mean) ** 2 for x in a) / max(1, len(a) - 1))
+    print(f"{d['mu_r']},{d['rpm']},{mean:.2f},{sd:.2f},{len(a)}")
+PY
+{ echo "mu_r,rpm,repose_angle_deg,sd_deg,samples"; cat "$OUT/drum.csv.body"; } > "$OUT/drum.csv"
+rm "$OUT/drum.csv.body"
 cat "$OUT/drum.csv"

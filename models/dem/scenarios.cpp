@@ -34,7 +34,9 @@ std::unique_ptr<Engine> make_drum(const DrumCase& c) {
   cfg.materials[0].rolling_friction = c.rolling_friction;
   cfg.materials[0].youngs_modulus_pa *= c.stiffness_scale;
   cfg.min_particle_radius_m = 0.5 * sizes.min_diameter_m();
-  cfg.skin_m = 0.2e-3;
+  // The pour from the top of the drum reaches about 1.2 m/s; a wider skin than the settled bed's keeps
+  // the lists from being rebuilt every few (long, softened) steps.
+  cfg.skin_m = 0.4e-3;
   cfg.threads = c.threads;
   auto e = std::make_unique<Engine>(cfg);
   const double radius_m = 0.5 * c.diameter_m;

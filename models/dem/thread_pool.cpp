@@ -2,19 +2,35 @@
 
 #include <sched.h>
 
+#include <chrono>
+
 namespace afsd::dem {
 
 namespace {
 
-// Dispatches come every few tens of microseconds; a short spin (a few microseconds) avoids a futex
-// round trip for most, and the blocking wait after it keeps idle workers off a core that other
-// programs, or more workers than cores, need.
-constexpr int kSpinIterations = 300;
+// Within a run, dispatches follow each other a few microseconds apart, while waking a thread blocked
+// in a futex takes tens to hundreds of microseconds on a virtual machine, as long as a whole phase:
+// so waiters spin for up to kSpin first. After that they block, which keeps idle workers (between
+// runs, or with more workers than cores) off the cores other programs need.
+constexpr auto kSpin = std::chrono::microseconds(100);
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
   __builtin_ia32_pause();
 #endif
+}
+
+// Spins until done() or kSpin has passed; true if done.
+template <class Done>
+bool spin_until(Done done) {
+  const auto deadline = std::chrono::steady_clock::now() + kSpin;
+  for (;;) {
+    for (int k = 0; k < 64; ++k) {
+      if (done()) return true;
+      cpu_relax();
+    }
+    if (std::chrono::steady_clock::now() > deadline) return done();
+  }
 }
 
 }  // namespace
@@ -40,10 +56,7 @@ void ThreadPool::run(const std::function<void(int)>& task) {
   epoch_.fetch_add(1, std::memory_order_acq_rel);
   epoch_.notify_all();
   task(0);
-  for (int spin = 0; spin < kSpinIterations; ++spin) {
-    if (pending_.load(std::memory_order_acquire) == 0) return;
-    cpu_relax();
-  }
+  if (spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) return;
   for (int left = pending_.load(std::memory_order_acquire); left != 0; left = pending_.load(std::memory_order_acquire)) {
     pending_.wait(left, std::memory_order_acquire);
   }
@@ -52,11 +65,8 @@ void ThreadPool::run(const std::function<void(int)>& task) {
 void ThreadPool::worker_loop(int index) {
   std::uint64_t seen = 0;
   for (;;) {
-    std::uint64_t now = epoch_.load(std::memory_order_acquire);
-    for (int spin = 0; now == seen && spin < kSpinIterations; ++spin) {
-      cpu_relax();
-      now = epoch_.load(std::memory_order_acquire);
-    }
+    std::uint64_t now = seen;
+    spin_until([&] { return (now = epoch_.load(std::memory_order_acquire)) != seen; });
     while (now == seen) {
       epoch_.wait(seen, std::memory_order_acquire);
       now = epoch_.load(std::memory_order_acquire);

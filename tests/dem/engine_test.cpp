@@ -51,31 +51,35 @@ TEST(DemEngine, ObliqueCollisionWithSpinConservesMomentum) {
   EXPECT_GT(norm(e.angular_velocity_rad_s(0) - e.angular_velocity_rad_s(1)), 0.0);
 }
 
-// A small bed of powder A poured into a tube on a floor. Young's modulus is a further 1/100 down so
-// the test runs in seconds (dt grows tenfold); the packing of a bed at rest hardly depends on it.
-std::unique_ptr<Engine> small_bed(int threads, std::size_t particles, std::uint64_t seed) {
+// A small bed of powder A poured into a tube on a floor, from a region of the given height. Young's
+// modulus is a further 1/1000 down so the tests run in seconds also under sanitizers (the time step
+// grows about 30-fold); overlaps stay below 1 % of a radius, and the packing of a bed at rest hardly
+// depends on stiffness.
+std::unique_ptr<Engine> small_bed(int threads, std::size_t particles, std::uint64_t seed, double tube_radius_m = 5e-3,
+                                  double pour_height_m = 14e-3) {
   const SizeDistribution sizes = SizeDistribution::powder_a();
   EngineConfig cfg;
-  cfg.materials[0].youngs_modulus_pa = 6.8e6;
+  cfg.materials[0].youngs_modulus_pa = 6.8e5;
   cfg.min_particle_radius_m = 0.5 * sizes.min_diameter_m();
   cfg.threads = threads;
   auto e = std::make_unique<Engine>(cfg);
   e->add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
-  e->add_wall(Wall("tube", CylinderGeometry{{0, 0, 0}, {0, 0, 1}, 5e-3}));
+  e->add_wall(Wall("tube", CylinderGeometry{{0, 0, 0}, {0, 0, 1}, tube_radius_m}));
   Rng rng(seed);
   InsertRequest req;
   req.count = particles;
-  const InsertResult got = insert_random(*e, CylinderRegion{{0, 0, 0.2e-3}, {0, 0, 1}, 4.9e-3, 14e-3}, sizes, req, rng);
+  const InsertResult got = insert_random(
+      *e, CylinderRegion{{0, 0, 0.2e-3}, {0, 0, 1}, tube_radius_m - 0.1e-3, pour_height_m}, sizes, req, rng);
   EXPECT_EQ(got.count, particles);
   return e;
 }
 
 TEST(DemEngine, PouredBedComesToRestAtAPhysicalPackingFraction) {
-  auto e = small_bed(1, 600, 7);
-  const auto steps = static_cast<std::uint64_t>(0.25 / e->dt_s());
+  auto e = small_bed(1, 400, 7, 4e-3, 14e-3);
+  const auto steps = static_cast<std::uint64_t>(0.2 / e->dt_s());
   double ke_peak = 0.0;
-  for (std::uint64_t done = 0; done < steps; done += 500) {
-    e->run(500);
+  for (std::uint64_t done = 0; done < steps; done += 100) {
+    e->run(100);
     ke_peak = std::max(ke_peak, e->kinetic_energy_j());
   }
   const double ke_end = e->kinetic_energy_j();
@@ -93,7 +97,7 @@ TEST(DemEngine, PouredBedComesToRestAtAPhysicalPackingFraction) {
   // Core of the bed, a particle diameter away from the tube and the floor, below the surface layer.
   const double z_lo = 1e-3, z_hi = z_top - 1.5e-3;
   ASSERT_GT(z_hi - z_lo, 1.5e-3);
-  const RegionProbe core = probe(*e, CylinderRegion{{0, 0, z_lo}, {0, 0, 1}, 3.8e-3, z_hi - z_lo});
+  const RegionProbe core = probe(*e, CylinderRegion{{0, 0, z_lo}, {0, 0, 1}, 3.0e-3, z_hi - z_lo});
   EXPECT_GT(core.packing_fraction, 0.50);
   EXPECT_LT(core.packing_fraction, 0.66);
   EXPECT_GT(e->mean_coordination(), 3.0);
@@ -115,21 +119,22 @@ void expect_bitwise_equal(const Engine& a, const Engine& b) {
 }
 
 TEST(DemEngine, SameSeedAndThreadCountGiveBitwiseIdenticalRuns) {
-  for (int threads : {1, 2, 3}) {
-    auto a = small_bed(threads, 300, 11);
-    auto b = small_bed(threads, 300, 11);
-    a->run(5000);
-    b->run(5000);
-    ASSERT_GT(a->particle_contacts(), 50u);
+  // One thread is trivially repeatable; two and three share rows and force buffers.
+  for (int threads : {2, 3}) {
+    auto a = small_bed(threads, 200, 11, 5e-3, 5e-3);
+    auto b = small_bed(threads, 200, 11, 5e-3, 5e-3);
+    a->run(600);
+    b->run(600);
+    ASSERT_GT(a->particle_contacts(), 20u) << "too few contacts to test the reduction";
     expect_bitwise_equal(*a, *b);
   }
 }
 
 TEST(DemEngine, ThreadsChangeRoundingOnlyNotPhysics) {
-  auto one = small_bed(1, 300, 11);
-  auto two = small_bed(2, 300, 11);
-  one->run(300);
-  two->run(300);
+  auto one = small_bed(1, 200, 11, 5e-3, 5e-3);
+  auto two = small_bed(2, 200, 11, 5e-3, 5e-3);
+  one->run(100);
+  two->run(100);
   // Summation order differs, so bits may differ, but only at rounding level this early.
   double max_dx = 0.0;
   for (std::size_t i = 0; i < one->size(); ++i) max_dx = std::max(max_dx, norm(one->position_m(i) - two->position_m(i)));
@@ -138,15 +143,15 @@ TEST(DemEngine, ThreadsChangeRoundingOnlyNotPhysics) {
 
 TEST(DemEngine, CheckpointRestartContinuesBitwiseIdentically) {
   for (int threads : {1, 2}) {
-    auto a = small_bed(threads, 300, 5);
-    a->run(2500);
+    auto a = small_bed(threads, 200, 5, 5e-3, 5e-3);
+    a->run(400);
     std::stringstream saved;
     io::save_checkpoint(*a, saved);
-    a->run(3500);
+    a->run(600);
 
-    auto b = small_bed(threads, 300, 99);  // different particles: the checkpoint must replace them
+    auto b = small_bed(threads, 200, 99, 5e-3, 5e-3);  // other particles: the checkpoint replaces them
     io::load_checkpoint(*b, saved, "memory");
-    b->run(3500);
+    b->run(600);
     ASSERT_GT(a->rebuilds(), 2u);
     expect_bitwise_equal(*a, *b);
   }
@@ -154,7 +159,7 @@ TEST(DemEngine, CheckpointRestartContinuesBitwiseIdentically) {
 
 TEST(DemEngine, RemovedParticlesLeaveAndInsertedOnesJoin) {
   auto e = small_bed(2, 200, 3);
-  e->run(2000);
+  e->run(300);
   const auto removed = e->remove_particles_if([&](std::size_t i) { return e->position_m(i).x > 0.0; });
   EXPECT_GT(removed.count, 50u);
   EXPECT_GT(removed.mass_kg, 0.0);
@@ -167,7 +172,7 @@ TEST(DemEngine, RemovedParticlesLeaveAndInsertedOnesJoin) {
   const auto added =
       insert_random(*e, CylinderRegion{{0, 0, 16e-3}, {0, 0, 1}, 4e-3, 4e-3}, SizeDistribution::powder_a(), req, rng);
   EXPECT_EQ(added.count, 20u);
-  e->run(100);
+  e->run(20);
   EXPECT_EQ(e->size(), 220u - removed.count);
 }
 

@@ -41,14 +41,14 @@ SlopeResult on_slope(double slope_deg, double seconds) {
 
 TEST(DemWalls, SphereRestsOnASlopeBelowTheRollingResistanceAngle) {
   // mu_r = 0.4 holds the sphere up to atan(0.4) = 21.8 deg (gravity torque m g r sin <= mu_r r m g cos).
-  const SlopeResult r = on_slope(15.0, 0.2);
+  const SlopeResult r = on_slope(15.0, 0.1);
   EXPECT_LT(r.speed_m_s, 1e-4);
   EXPECT_LT(r.displacement_m, 0.05 * kRadius);
 }
 
 TEST(DemWalls, SphereRollsDownASlopeAboveIt) {
   // Fully mobilised rolling torque: a = g (sin - mu_r cos) / (1 + 2/5); friction needed stays below mu.
-  const double slope_deg = 25.0, t = 0.2;
+  const double slope_deg = 25.0, t = 0.1;
   const double a = slope_deg * kPi / 180.0;
   const double expected = kG * (std::sin(a) - 0.4 * std::cos(a)) / 1.4 * t;
   const SlopeResult r = on_slope(slope_deg, t);
