@@ -4,7 +4,8 @@
 #
 #   bench/dem-vs-liggghts.sh [BUILD_DIR]        (default build-dem; needs bin/afsd-dem built Release)
 #   env: REPEAT=3 (timed runs of ours per thread count), PARTICLES=10000, SETTLE=150000, STEPS=20000,
-#        DECK=../shared/bench/liggghts/in.settled-bed, LIGGGHTS=/usr/bin/liggghts, WORK=(temp dir)
+#        DECK=../shared/bench/liggghts/in.settled-bed, LIGGGHTS=/usr/bin/liggghts, WORK=(temp dir),
+#        SETTLED=(a settled-bed checkpoint of an earlier run: skips our pour, saving minutes)
 #
 # LIGGGHTS pours, settles and times the bed once (its "Loop time" of the last run). Ours pours and
 # settles once (that run is timed too, exactly as the deck), checkpoints the settled bed, then times
@@ -32,9 +33,16 @@ max_rss_kb() { awk -F': ' '/Maximum resident set size/ {print $2}' "$1"; }
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# work dir: $WORK"
 
-echo "# afsd-dem: pour + settle $SETTLE steps, then $STEPS timed steps (1 thread), checkpoint"
-/usr/bin/time -v "$DEM" bench settled-bed --particles "$PARTICLES" --settle-steps "$SETTLE" --steps "$STEPS" \
-  --threads 1 --json --save-settled "$WORK/settled.ckpt" > "$WORK/ours-full.json" 2> "$WORK/ours-full.time"
+if [ -n "${SETTLED:-}" ]; then
+  echo "# afsd-dem: settled bed from $SETTLED, $STEPS timed steps (1 thread)"
+  cp "$SETTLED" "$WORK/settled.ckpt"
+  /usr/bin/time -v "$DEM" bench settled-bed --particles "$PARTICLES" --steps "$STEPS" --threads 1 --json \
+    --load-settled "$WORK/settled.ckpt" > "$WORK/ours-full.json" 2> "$WORK/ours-full.time"
+else
+  echo "# afsd-dem: pour + settle $SETTLE steps, then $STEPS timed steps (1 thread), checkpoint"
+  /usr/bin/time -v "$DEM" bench settled-bed --particles "$PARTICLES" --settle-steps "$SETTLE" --steps "$STEPS" \
+    --threads 1 --json --save-settled "$WORK/settled.ckpt" > "$WORK/ours-full.json" 2> "$WORK/ours-full.time"
+fi
 ours_full=$(field "$WORK/ours-full.json" particle_steps_per_s)
 
 declare -a ours1 ours2
@@ -67,7 +75,7 @@ rss_lig=$(max_rss_kb "$WORK/liggghts.time")
 echo
 echo "settled bed, $PARTICLES particles, $STEPS timed steps (particle-steps/s)"
 printf '  %-36s %12.4g\n' "LIGGGHTS 3.8, 1 thread" "$lig"
-printf '  %-36s %12.4g\n' "afsd-dem, 1 thread (after own settle)" "$ours_full"
+printf '  %-36s %12.4g\n' "afsd-dem, 1 thread (first run)" "$ours_full"
 printf '  %-36s %12.4g   (median of %s)\n' "afsd-dem, 1 thread" "$o1" "$REPEAT"
 printf '  %-36s %12.4g   (median of %s)\n' "afsd-dem, 2 threads" "$o2" "$REPEAT"
 printf '  %-36s %12.2f   (target >= 3)\n' "ratio afsd-dem 1 thread / LIGGGHTS" "$(python3 -c "print($o1 / $lig)")"

@@ -487,7 +487,6 @@ void Engine::rebuild() {
     cell_m_ *= 1.25;
     dims(cell_m_, nx_, ny_, nz_);
   }
-  grid_lo_ = lo;
   const std::size_t ncells = static_cast<std::size_t>(nx_) * ny_ * nz_;
   const double inv_cell = 1.0 / cell_m_;
   auto cell_of = [&](double x, double y, double z) {

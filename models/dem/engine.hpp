@@ -163,7 +163,6 @@ class Engine {
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
 
   // Cell grid of the last rebuild (also used to bin mesh triangles).
-  Vec3 grid_lo_;
   double cell_m_ = 0.0;
   int nx_ = 0, ny_ = 0, nz_ = 0;
 };

@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "models/dem/engine.hpp"
 #include "models/dem/material.hpp"
+#include "models/dem/size_distribution.hpp"
 #include "tests/dem/dem_test_util.hpp"
 
 namespace afsd::dem {
@@ -46,6 +48,26 @@ TEST(DemContact, DampingCalibrationInvertsRestitution) {
   }
   EXPECT_EQ(damping_ratio_for_restitution(1.0), 0.0);
   EXPECT_GT(damping_ratio_for_restitution(0.25), damping_ratio_for_restitution(0.5));
+}
+
+TEST(DemContact, PowderAClassesReproduceTable1) {
+  const SizeDistribution a = SizeDistribution::powder_a();
+  ASSERT_EQ(a.classes().size(), 10u);
+  EXPECT_NEAR(a.mass_quantile_m(0.1), 0.82e-3, 0.01 * 0.82e-3);
+  EXPECT_NEAR(a.mass_quantile_m(0.5), 0.91e-3, 0.01 * 0.91e-3);
+  EXPECT_NEAR(a.mass_quantile_m(0.9), 1.02e-3, 0.01 * 1.02e-3);
+  // Drawn by number so that the mass follows the classes: small spheres come more often.
+  Rng rng(1);
+  std::vector<double> mass(10, 0.0);
+  double total = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    const double d = a.sample_diameter_m(rng);
+    for (std::size_t c = 0; c < 10; ++c) {
+      if (d == a.classes()[c].diameter_m) mass[c] += d * d * d;
+    }
+    total += d * d * d;
+  }
+  for (std::size_t c = 0; c < 10; ++c) EXPECT_NEAR(mass[c] / total, 0.1, 0.005) << "class " << c;
 }
 
 TEST(DemContact, RayleighTimeOfPowderA) {

@@ -104,8 +104,8 @@ TEST(DemIo, CheckpointMismatchesAreClearErrors) {
   EXPECT_EQ(load_error(*fewer, bytes), "cp.bin: written for 2 walls, the case has 1");
   EXPECT_EQ(load_error(*fewer, "not a checkpoint at all"), "cp.bin: not an afsd-dem checkpoint (bad magic)");
   std::string newer = bytes;
-  newer[8] = 2;  // version field
-  EXPECT_EQ(load_error(*fewer, newer), "cp.bin: checkpoint format version 2, this build reads version 1");
+  newer[8] = 3;  // version field
+  EXPECT_EQ(load_error(*fewer, newer), "cp.bin: checkpoint format version 3, this build reads version 2");
   auto same = engine_with_walls(2);
   EXPECT_NE(load_error(*same, bytes.substr(0, bytes.size() / 2)).find("truncated"), std::string::npos);
   EngineConfig other_dt;

@@ -123,7 +123,6 @@ struct CheckpointAccess {
     w.pod(e.rebuilds_);
     w.pod<std::uint64_t>(e.pair_contacts_);
     w.pod<std::uint64_t>(e.wall_contacts_);
-    w.pod(e.grid_lo_);
     w.pod(e.cell_m_);
     w.pod(e.nx_);
     w.pod(e.ny_);
@@ -237,7 +236,6 @@ struct CheckpointAccess {
     e.rebuilds_ = r.pod<std::uint64_t>("rebuild count");
     e.pair_contacts_ = r.pod<std::uint64_t>("contact count");
     e.wall_contacts_ = r.pod<std::uint64_t>("wall contact count");
-    e.grid_lo_ = r.pod<Vec3>("grid");
     e.cell_m_ = r.pod<double>("grid");
     e.nx_ = r.pod<int>("grid");
     e.ny_ = r.pod<int>("grid");

@@ -13,7 +13,7 @@
 
 namespace afsd::dem::io {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
