@@ -1,9 +1,10 @@
 include(GoogleTest)
 
-# afsd_add_gtest(NAME LABEL unit|integration|hil SOURCES ... LIBS ...)
-# One GoogleTest executable whose tests CTest discovers and labels.
+# afsd_add_gtest(NAME LABEL unit|integration|hil [PREFIX P] SOURCES ... LIBS ...)
+# One GoogleTest executable whose tests CTest discovers and labels; PREFIX goes before each CTest
+# name (for a second build of the same test source).
 function(afsd_add_gtest name)
-  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL;PREFIX" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABEL MATCHES "^(unit|integration|hil)$")
     message(FATAL_ERROR "afsd_add_gtest(${name}): LABEL must be unit, integration or hil")
   endif()
@@ -12,8 +13,15 @@ function(afsd_add_gtest name)
   target_compile_definitions(${name} PRIVATE
     AFSD_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
     AFSD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  add_dependencies(${T_LABEL}_tests ${name})
 endfunction()
+
+# One target per label, so a build can make just what `ctest -L LABEL` runs (CI's sanitizer pass
+# builds unit_tests only).
+add_custom_target(unit_tests)
+add_custom_target(integration_tests)
+add_custom_target(hil_tests)
 
 add_subdirectory(models)
 add_subdirectory(config)

@@ -11,3 +11,13 @@ afsd_add_gtest(test_daemon_closed_loop LABEL integration
   SOURCES test_daemon_closed_loop.cpp
   LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_daemon_closed_loop afsd-feederd afsd-cmd afsd-monitor)
+
+# The closed-loop scenarios on real vcan: each test boots User-Mode Linux (scripts/uml-run.sh as the
+# emulator), with afsd-sim-drive as a separate process.
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh)
+afsd_add_gtest(test_daemon_hil LABEL hil PREFIX vcan.
+  SOURCES test_daemon_closed_loop.cpp
+  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+unset(CMAKE_CROSSCOMPILING_EMULATOR)
+target_compile_definitions(test_daemon_hil PRIVATE AFSD_DAEMON_HIL=1)
+add_dependencies(test_daemon_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-drive)

@@ -1,12 +1,15 @@
-// afsd-feederd in simulation mode (drives simulated in-process, over the in-process CAN bus), as a
-// real process, steered with afsd-cmd and observed with afsd-monitor --json over real DDS: the
-// closed-loop scenarios of issue 4.
+// afsd-feederd as a real process, steered with afsd-cmd and observed with afsd-monitor --json over
+// real DDS: the closed-loop scenarios of issue 4. Built twice:
+//   test_daemon_closed_loop (integration): can.interface sim, the drives simulated in-process;
+//   test_daemon_hil (hil, AFSD_DAEMON_HIL): inside User-Mode Linux on real vcan0, the drives in a
+//   separate afsd-sim-drive process, plus a bus-off.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
+
 
 #include <chrono>
 #include <cmath>
@@ -17,6 +20,9 @@
 
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/process.hpp"
+#ifdef AFSD_DAEMON_HIL
+#include "tests/support/vcan.hpp"
+#endif
 
 namespace {
 
@@ -26,6 +32,11 @@ using afsd::test::run_process;
 using nlohmann::json;
 
 const std::string kBin = AFSD_BIN_DIR;
+#ifdef AFSD_DAEMON_HIL
+constexpr bool kHil = true;
+#else
+constexpr bool kHil = false;
+#endif
 const afsd::feeder::FeederModel kModelA({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
 
 std::string read_text(const fs::path& p) {
@@ -70,7 +81,14 @@ class Daemon : public ::testing::Test {
     domain_ = 100 + static_cast<int>(::getpid() % 100);
     replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain_) + " ");
     config_text_ += "\n";
-    replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
+    if (kHil) {
+      replace("  interface: sim ", "  interface: vcan0 ");
+      // A User-Mode Linux guest on a busy host can stall for a few hundred milliseconds.
+      heartbeat_timeout_ms_ = 1000.0;
+      replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
+    } else {
+      replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
+    }
   }
   void TearDown() override {
     if (daemon_) {
@@ -94,6 +112,14 @@ class Daemon : public ::testing::Test {
 
   void start(const std::vector<std::string>& env = {}) {
     std::ofstream(config()) << config_text_;
+    if (kHil) {
+      // The plant in a process of its own on vcan0, as on the rig.
+      sim_drive_ = std::make_unique<BackgroundProcess>(
+          std::vector<std::string>{kBin + "/afsd-sim-drive", "--interface", "vcan0", "--config", config(), "--control",
+                                   (dir_ / "sim.sock").string()},
+          (dir_ / "sim.out").string(), (dir_ / "sim.err").string());
+      sleep_s(0.2);
+    }
     daemon_ = std::make_unique<BackgroundProcess>(
         std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()}, (dir_ / "daemon.out").string(),
         (dir_ / "daemon.err").string(), env);
@@ -115,15 +141,19 @@ class Daemon : public ::testing::Test {
     ASSERT_EQ(r.exit_code, 0) << args[0] << ": " << r.err << r.out;
   }
 
-  void start_monitor(double duration_s) {
+  // The observer runs until the test has seen enough, so slow discovery (a loaded machine, User-Mode
+  // Linux) cuts nothing short.
+  void start_monitor() {
     monitor_ = std::make_unique<BackgroundProcess>(
-        std::vector<std::string>{kBin + "/afsd-monitor", "--config", config(), "--json", "--duration-s",
-                                 std::to_string(duration_s)},
+        std::vector<std::string>{kBin + "/afsd-monitor", "--config", config(), "--json"},
         (dir_ / "monitor.jsonl").string(), (dir_ / "monitor.err").string());
     sleep_s(1.0);  // discovery
   }
 
-  std::vector<json> monitor_samples() {
+  // Watches `settle_s` longer, then stops the monitor and returns what it saw.
+  std::vector<json> samples_after(double settle_s) {
+    sleep_s(settle_s);
+    monitor_->signal(SIGINT);
     EXPECT_EQ(monitor_->wait(), 0) << read_text(dir_ / "monitor.err");
     return read_samples(dir_ / "monitor.jsonl");
   }
@@ -142,18 +172,20 @@ class Daemon : public ::testing::Test {
   fs::path dir_;
   std::string config_text_;
   int domain_ = 0;
+  double heartbeat_timeout_ms_ = 250.0;  // canopen.heartbeat_consumer_timeout_ms of the test config
+  std::unique_ptr<BackgroundProcess> sim_drive_;
   std::unique_ptr<BackgroundProcess> daemon_;
   std::unique_ptr<BackgroundProcess> monitor_;
 };
 
 TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
   start();
-  start_monitor(9.0);
+  start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "20"});
   sleep_s(4.0);
   ok({"set", "--u-mm-s", "5"});
-  const auto samples = monitor_samples();
+  const auto samples = samples_after(3.0);
   const auto setpoints = of_topic(samples, "setpoint");
   ASSERT_GT(setpoints.size(), 100u);
 
@@ -182,12 +214,13 @@ TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
   EXPECT_EQ(last["clamp_reason"], "jam_margin");
 }
 
+#ifndef AFSD_DAEMON_HIL
 TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
   start();
-  start_monitor(6.0);
+  start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "110", "--u-mm-s", "10"});
-  const auto setpoints = of_topic(monitor_samples(), "setpoint");
+  const auto setpoints = of_topic(samples_after(5.0), "setpoint");
   ASSERT_FALSE(setpoints.empty());
   const auto last = setpoints.back();
   EXPECT_EQ(last["clamp_reason"], "jam_margin");
@@ -195,17 +228,19 @@ TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
   EXPECT_NEAR(last["omega_cmd_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0), 1e-6);
 }
 
+#endif
+
 // The operator tells the daemon a wider gap than the rig has (the simulated rig keeps the config's
 // 3 mm): the daemon allows a speed that jams the real gap. The jam is detected from the torque,
 // cleared by the manoeuvre, and feeding resumes at the reduced speed.
 TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
   replace("  resume_factor: 0.7", "  resume_factor: 0.5");
   start();
-  start_monitor(16.0);
+  start_monitor();
   ok({"gap", "--gap-mm", "6"});
   ok({"enable"});
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "10"});
-  const auto samples = monitor_samples();
+  const auto samples = samples_after(11.0);
   bool detected = false;
   bool cleared = false;
   for (const auto& a : of_topic(samples, "alarm")) {
@@ -237,21 +272,23 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
 
 TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   start();
-  start_monitor(7.0);
+  start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
   sleep_s(2.5);
   sim("heartbeat 2 off");
-  const auto samples = monitor_samples();
+  const auto samples = samples_after(2.5);
   bool lost = false;
   for (const auto& a : of_topic(samples, "alarm")) {
     if (a["code"].get<int>() != 0xA010) continue;
     lost = true;
-    // "none for X ms": the master noticed within heartbeat_consumer_timeout_ms (250) + one loop period.
+    // "none for X ms": the master noticed within heartbeat_consumer_timeout_ms + one loop period.
     const std::string message = a["message"];
     const double silent_ms = std::stod(message.substr(message.find("none for ") + 9));
-    EXPECT_LE(silent_ms, 250.0 + 2.0 + 0.5) << message;
-    EXPECT_GE(silent_ms, 250.0) << message;
+    // Under User-Mode Linux the guest's own scheduling adds to it; the strict bound is checked in the
+    // in-process variant of this test.
+    EXPECT_LE(silent_ms, heartbeat_timeout_ms_ + 2.0 + 0.5 + (kHil ? 50.0 : 0.0)) << message;
+    EXPECT_GE(silent_ms, heartbeat_timeout_ms_) << message;
   }
   EXPECT_TRUE(lost);
   const auto last = of_topic(samples, "setpoint").back();
@@ -264,9 +301,10 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   EXPECT_NE(refused.err.find("safe stop"), std::string::npos) << refused.err;
 }
 
+#ifndef AFSD_DAEMON_HIL
 TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   start();
-  start_monitor(12.0);
+  start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
   const auto too_fast = cmd({"set", "--omega-rpm", "500"});
@@ -279,7 +317,7 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   const auto unknown_powder = cmd({"powder", "Q"});
   EXPECT_EQ(unknown_powder.exit_code, 1);
   EXPECT_NE(unknown_powder.err.find("powder_name"), std::string::npos) << unknown_powder.err;
-  const auto samples = monitor_samples();
+  const auto samples = samples_after(1.5);
   int rejections = 0;
   for (const auto& a : of_topic(samples, "alarm")) {
     if (a["code"].get<int>() == 0xA020) ++rejections;
@@ -290,17 +328,19 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   EXPECT_DOUBLE_EQ(last["gap_mm"].get<double>(), 3.0);
 }
 
+#endif
+
 TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   // Slow drives, so the sequence spans many telemetry samples.
   replace("  acceleration_limit_rpm_s: 6000.0", "  acceleration_limit_rpm_s: 300.0");
   start();
-  start_monitor(8.0);
+  start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "60", "--u-mm-s", "20"});
   sleep_s(3.0);
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait(), 0);
-  const auto samples = monitor_samples();
+  const auto samples = samples_after(1.0);
   std::int64_t screw_stopped = -1;
   std::int64_t traverse_stopped = -1;
   bool stop_began = false;
@@ -323,6 +363,7 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   daemon_.reset();
 }
 
+#ifndef AFSD_DAEMON_HIL
 // READY=1 and WATCHDOG=1 on a notify socket of the test's, as systemd would see them.
 TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
   const std::string path = (dir_ / "notify.sock").string();
@@ -362,5 +403,39 @@ TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
   EXPECT_GE(watchdog, 5);  // every 100 ms while the loop beats
   EXPECT_EQ(stopping, 1);
 }
+
+#endif
+
+#ifdef AFSD_DAEMON_HIL
+using afsd::test::inject_error_frame;
+
+TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {
+  start();
+  start_monitor();
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
+  sleep_s(2.5);
+  inject_error_frame(CAN_ERR_BUSOFF);
+  sleep_s(1.0);
+  inject_error_frame(CAN_ERR_RESTARTED);  // what the kernel says after restart-ms / ip link restart
+  sleep_s(2.0);
+  ok({"enable"});  // the cause is gone: the drives restart
+  ok({"set", "--omega-rpm", "30"});
+  const auto samples = samples_after(3.0);
+  bool bus_off_alarm = false;
+  for (const auto& a : of_topic(samples, "alarm")) {
+    const std::string message = a["message"];
+    bus_off_alarm |= a["code"].get<int>() == 0xA012 && a["severity"] == "critical" &&
+                     message.find("-> bus-off") != std::string::npos;
+  }
+  EXPECT_TRUE(bus_off_alarm);
+  bool safe_stopped = false;
+  for (const auto& s : of_topic(samples, "setpoint")) safe_stopped |= s["clamp_reason"] == "fault";
+  EXPECT_TRUE(safe_stopped);
+  const auto last = of_topic(samples, "setpoint").back();
+  EXPECT_TRUE(last["enabled"].get<bool>());
+  EXPECT_NEAR(last["omega_measured_rpm"].get<double>(), 30.0, 0.5);
+}
+#endif
 
 }  // namespace

@@ -24,6 +24,7 @@
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/canopen/master.hpp"
 #include "drivers/from_config.hpp"
+#include "tests/support/vcan.hpp"
 #include "recording_drive.hpp"
 
 extern char** environ;
@@ -251,22 +252,7 @@ TEST_F(Hil, InterfaceDownIsReportedAndRecovered) {
   EXPECT_EQ(bus_->statistics().recoveries, 1u);
 }
 
-// Error frames as a CAN controller reports them, sent from another raw socket: every socket with
-// an error filter on vcan0 (the master's and the simulated drives') receives them.
-void inject_error_frame(canid_t error_class, std::uint8_t controller_bits) {
-  const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
-  ASSERT_GE(fd, 0);
-  sockaddr_can addr{};
-  addr.can_family = AF_CAN;
-  addr.can_ifindex = static_cast<int>(::if_nametoindex("vcan0"));
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)), 0);
-  can_frame f{};
-  f.can_id = CAN_ERR_FLAG | error_class;
-  f.len = CAN_ERR_DLC;
-  f.data[1] = controller_bits;
-  ASSERT_EQ(::write(fd, &f, sizeof(f)), static_cast<ssize_t>(sizeof(f)));
-  ::close(fd);
-}
+using afsd::test::inject_error_frame;
 
 TEST_F(Hil, ErrorFramesDriveBusStatesAndBusOffRecovers) {
   boot();
