@@ -364,6 +364,31 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
 }
 
 #ifndef AFSD_DAEMON_HIL
+// SIGHUP reloads a file that validates (new parameters reach the loop) and refuses one that does not.
+TEST_F(Daemon, SighupReloadsOnlyAValidFile) {
+  start();
+  start_monitor();
+  replace("  jam_margin_fraction: 0.2 ", "  jam_margin_fraction: 0.3 ");
+  std::ofstream(config()) << config_text_;
+  daemon_->signal(SIGHUP);
+  sleep_s(1.5);
+  replace("  jam_margin_fraction: 0.3 ", "  jam_margin_fraction: 3.0 ");
+  std::ofstream(config()) << config_text_;
+  daemon_->signal(SIGHUP);
+  const auto samples = samples_after(2.0);
+  const auto configurations = of_topic(samples, "configuration");
+  ASSERT_FALSE(configurations.empty());
+  EXPECT_DOUBLE_EQ(configurations.back()["jam_margin_fraction"].get<double>(), 0.3);
+  EXPECT_EQ(of_topic(samples, "prediction").back()["model_version"].get<int>(), 2);
+  const std::string log = read_text(dir_ / "daemon.err");
+  EXPECT_NE(log.find("reloaded"), std::string::npos) << log;
+  EXPECT_NE(log.find("reload refused, the running config stays"), std::string::npos) << log;
+  EXPECT_NE(log.find("control.jam_margin_fraction: 3 is out of range"), std::string::npos) << log;
+  EXPECT_TRUE(daemon_->running());
+}
+#endif
+
+#ifndef AFSD_DAEMON_HIL
 // READY=1 and WATCHDOG=1 on a notify socket of the test's, as systemd would see them.
 TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
   const std::string path = (dir_ / "notify.sock").string();
