@@ -3,7 +3,7 @@
 # dynamic repose angle for a grid of mu_r and drum speeds. Long (minutes per point): not for CI.
 #
 #   bench/dem-drum-validation.sh [BUILD_DIR] [OUT_DIR]
-#   env: MU_R="0.1 0.4" RPM="10 20" JOBS=2 STIFFNESS_SCALE=0.001 SETTLE_S=0.35 ROTATE_S=2.0 AVERAGE_FROM_S=0.8
+#   env: MU_R="0.1 0.4" RPM="10 20" JOBS=2 STIFFNESS_SCALE=0.001 SETTLE_S=0.3 ROTATE_S=1.5 AVERAGE_FROM_S=1.0
 #
 # Writes OUT_DIR/drum.csv (mu_r, rpm, angle, sd, samples) and one angle time series per point.
 set -euo pipefail
@@ -13,9 +13,9 @@ MU_R=${MU_R:-"0.1 0.4"}
 RPM=${RPM:-"10 20"}
 JOBS=${JOBS:-2}
 STIFFNESS_SCALE=${STIFFNESS_SCALE:-0.001}
-SETTLE_S=${SETTLE_S:-0.35}
-ROTATE_S=${ROTATE_S:-2.0}
-AVERAGE_FROM_S=${AVERAGE_FROM_S:-0.8}
+SETTLE_S=${SETTLE_S:-0.3}
+ROTATE_S=${ROTATE_S:-1.5}
+AVERAGE_FROM_S=${AVERAGE_FROM_S:-1.0}
 DEM="$BUILD/bin/afsd-dem"
 mkdir -p "$OUT"
 

@@ -26,9 +26,11 @@ struct CylinderRegion {
   double volume_m3() const { return kPi * radius_m * radius_m * height_m; }
 };
 
+// Insertion stops at whichever comes first: count particles, mass_kg inserted, or a particle that
+// finds no room in attempts_per_particle tries (with neither limit set, the region is filled).
 struct InsertRequest {
-  std::size_t count = 0;  // stop after this many particles ...
-  double mass_kg = std::numeric_limits<double>::infinity();  // ... or once this mass is inserted
+  std::size_t count = std::numeric_limits<std::size_t>::max();
+  double mass_kg = std::numeric_limits<double>::infinity();
   int material = 0;
   Vec3 velocity_m_s;
   std::size_t attempts_per_particle = 1000;  // random tries before giving up (region full)

@@ -45,7 +45,6 @@ std::unique_ptr<Engine> make_drum(const DrumCase& c) {
   e->add_wall(Wall("front", PlaneGeometry{{0, c.depth_m, 0}, {0, -1, 0}}));
   Rng rng(c.seed);
   InsertRequest req;
-  req.count = static_cast<std::size_t>(-1);
   req.mass_kg = c.mass_kg;
   insert_random(*e, CylinderRegion{{0, 0, 0}, {0, 1, 0}, radius_m, c.depth_m}, sizes, req, rng);
   return e;

@@ -139,7 +139,6 @@ Case load_case(const std::string& path) {
       if (in.has("count")) {
         ins.request.count = static_cast<std::size_t>(in.integer("count", 1, 10000000));
       } else {
-        ins.request.count = static_cast<std::size_t>(-1);
         ins.request.mass_kg = in.number("mass_g", {0.0, 1e6, "g", true}) * 1e-3;
       }
       if (in.has("velocity_mm_s")) ins.request.velocity_m_s = vec3(in, "velocity_mm_s", kMm);
