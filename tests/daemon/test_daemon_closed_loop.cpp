@@ -83,9 +83,14 @@ class Daemon : public ::testing::Test {
     config_text_ += "\n";
     if (kHil) {
       replace("  interface: sim ", "  interface: vcan0 ");
-      // A User-Mode Linux guest on a busy host can stall for a few hundred milliseconds.
+      // A User-Mode Linux guest is one slow virtual CPU (every system call is a ptrace round trip) and
+      // can stall for hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant
+      // and a longer heartbeat timeout keep the guest's load and the test's verdicts apart.
       heartbeat_timeout_ms_ = 1000.0;
+      loop_period_ms_ = 10.0;
       replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
+      replace("  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0");
+      replace("  sync_period_us: 2000 ", "  sync_period_us: 10000 ");
     } else {
       replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
     }
@@ -116,7 +121,7 @@ class Daemon : public ::testing::Test {
       // The plant in a process of its own on vcan0, as on the rig.
       sim_drive_ = std::make_unique<BackgroundProcess>(
           std::vector<std::string>{kBin + "/afsd-sim-drive", "--interface", "vcan0", "--config", config(), "--control",
-                                   (dir_ / "sim.sock").string()},
+                                   (dir_ / "sim.sock").string(), "--period-us", "2000"},
           (dir_ / "sim.out").string(), (dir_ / "sim.err").string());
       sleep_s(0.2);
     }
@@ -173,6 +178,7 @@ class Daemon : public ::testing::Test {
   std::string config_text_;
   int domain_ = 0;
   double heartbeat_timeout_ms_ = 250.0;  // canopen.heartbeat_consumer_timeout_ms of the test config
+  double loop_period_ms_ = 2.0;          // 1 / control.loop_rate_hz
   std::unique_ptr<BackgroundProcess> sim_drive_;
   std::unique_ptr<BackgroundProcess> daemon_;
   std::unique_ptr<BackgroundProcess> monitor_;
@@ -287,7 +293,7 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
     const double silent_ms = std::stod(message.substr(message.find("none for ") + 9));
     // Under User-Mode Linux the guest's own scheduling adds to it; the strict bound is checked in the
     // in-process variant of this test.
-    EXPECT_LE(silent_ms, heartbeat_timeout_ms_ + 2.0 + 0.5 + (kHil ? 50.0 : 0.0)) << message;
+    EXPECT_LE(silent_ms, heartbeat_timeout_ms_ + loop_period_ms_ + 0.5 + (kHil ? 50.0 : 0.0)) << message;
     EXPECT_GE(silent_ms, heartbeat_timeout_ms_) << message;
   }
   EXPECT_TRUE(lost);
