@@ -5,6 +5,8 @@
 # the loop_health topic; cyclictest writes a histogram. Prints p99 and max of both and the ratios.
 #
 # Usage: bench/loop-vs-cyclictest.sh [seconds per run, default 60] [build dir, default build]
+# MODE=sequential (default): cyclictest runs alone after the daemon. MODE=concurrent: cyclictest runs
+# beside the daemon, so both see the same DDS, simulation and monitor load.
 # Run as root (or with RT limits) so both get SCHED_FIFO.
 set -euo pipefail
 seconds=${1:-60}
@@ -20,15 +22,22 @@ domain=$((150 + RANDOM % 50))
 sed -e "s/^  domain_id: 0 /  domain_id: $domain /" "$here/config/afsd-feeder.yaml" >"$work/afsd-feeder.yaml"
 cp -r "$here/config/powders" "$here/config/fastdds-profile.xml" "$work/"
 
+mode=${MODE:-sequential}
+run_cyclictest() {
+  cyclictest --quiet --mlockall --priority=$priority --interval=$period_us --duration="${seconds}s" \
+    --histogram=20000 --histfile="$work/cyclictest.hist" >/dev/null
+}
 echo "afsd-feederd: ${seconds} s at ${rate_hz} Hz, SCHED_FIFO ${priority}, DDS domain ${domain}, monitor attached"
+echo "cyclictest: ${seconds} s at ${period_us} us, SCHED_FIFO ${priority}, ${mode}"
 "$build/bin/afsd-monitor" --config "$work/afsd-feeder.yaml" --json --duration-s $((seconds + 8)) >"$work/monitor.jsonl" 2>/dev/null &
 monitor=$!
+if [ "$mode" = concurrent ]; then
+  (sleep 2; run_cyclictest) &
+  cyclic=$!
+fi
 "$build/bin/afsd-feederd" --config "$work/afsd-feeder.yaml" --duration-s "$seconds" 2>"$work/daemon.log"
 wait "$monitor" || true
-
-echo "cyclictest: ${seconds} s at ${period_us} us, SCHED_FIFO ${priority}"
-cyclictest --quiet --mlockall --priority=$priority --interval=$period_us --duration="${seconds}s" \
-  --histogram=20000 --histfile="$work/cyclictest.hist" >/dev/null
+if [ "$mode" = concurrent ]; then wait "$cyclic"; else run_cyclictest; fi
 
 python3 - "$work/monitor.jsonl" "$work/cyclictest.hist" <<'PY'
 import json, sys
