@@ -280,6 +280,14 @@ void FeederLoop::enter_safe_stop(const char* why) {
   raise(dds::AlarmSeverity::kCritical, alarm_code::kDriveFault, "daemon", "", "safe stop: %s", why);
 }
 
+bool FeederLoop::disable_drives_once_stopped(bool stopped) {
+  if (drives_disabled_ || !(stopped || lifecycle_time_s_ > options_.stop_timeout_s)) return false;
+  screw_.disable();
+  traverse_.disable();
+  drives_disabled_ = true;
+  return true;
+}
+
 void FeederLoop::advance_lifecycle(canopen::TimePoint) {
   const bool stopped = std::abs(plant_.omega_rpm) < parameters_.limits.stopped_omega_rpm &&
                        std::abs(plant_.u_mm_s) < 0.01 && setpoint_.u_cmd_mm_s == 0.0;
@@ -324,17 +332,10 @@ void FeederLoop::advance_lifecycle(canopen::TimePoint) {
     }
     case Lifecycle::kSafeStop:
       // Screw first (the policy holds U while the screw turns), then both drives disabled.
-      if (!drives_disabled_ && (stopped || lifecycle_time_s_ > options_.stop_timeout_s)) {
-        screw_.disable();
-        traverse_.disable();
-        drives_disabled_ = true;
-      }
+      disable_drives_once_stopped(stopped);
       break;
     case Lifecycle::kStopping:
-      if (!drives_disabled_ && (stopped || lifecycle_time_s_ > options_.stop_timeout_s)) {
-        screw_.disable();
-        traverse_.disable();
-        drives_disabled_ = true;
+      if (disable_drives_once_stopped(stopped)) {
         lifecycle_time_s_ = 0.0;
       } else if (drives_disabled_) {
         const bool screw_off = screw_.state() != ds402::State::kOperationEnabled || !screw_.heartbeat_ok();

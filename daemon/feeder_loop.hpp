@@ -167,6 +167,8 @@ class FeederLoop {
   void take_parameters(const LoopParameters& next);
   void advance_lifecycle(canopen::TimePoint now);
   void enter_safe_stop(const char* why);
+  // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
+  bool disable_drives_once_stopped(bool stopped);
   bool fault_present() const;
   void publish_telemetry();
   void publish_health();

@@ -10,66 +10,14 @@
 
 #include "config/feeder_config.hpp"
 #include "config/yaml_reader.hpp"
+#include "tests/support/config_files.hpp"
 
 namespace afsd::config {
 namespace {
 
 namespace fs = std::filesystem;
 
-class CanConfigFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("afsd-can-config-test-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    // The whole shipped directory, so every file the config names comes along.
-    fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir_, fs::copy_options::recursive);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path config() const { return dir_ / "afsd-feeder.yaml"; }
-  std::string text() const {
-    std::ifstream in(config());
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  void replace(const std::string& from, const std::string& to) {
-    std::string t = text();
-    const auto at = t.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    t.replace(at, from.size(), to);
-    std::ofstream(config()) << t;
-  }
-  // Removes every line containing `needle`.
-  void drop_lines(const std::string& needle) {
-    std::istringstream in(text());
-    std::string out, line;
-    while (std::getline(in, line)) {
-      if (line.find(needle) == std::string::npos) out += line + "\n";
-    }
-    std::ofstream(config()) << out;
-  }
-  int line_of(const std::string& needle) const {
-    std::istringstream in(text());
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      if (line.find(needle) != std::string::npos) return n;
-    }
-    return -1;
-  }
-  ConfigError expect_error() {
-    try {
-      load_feeder_config(config());
-    } catch (const ConfigError& e) {
-      return e;
-    }
-    ADD_FAILURE() << "config loaded but should have been refused";
-    return ConfigError("", 0, "", "");
-  }
-
-  fs::path dir_;
-};
+using CanConfigFiles = test::ConfigFiles;
 
 TEST_F(CanConfigFiles, ShippedValuesLoad) {
   replace("sdo_timeout_ms: 100", "sdo_timeout_ms: 150");

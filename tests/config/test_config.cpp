@@ -3,81 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
-
-#include <unistd.h>
 
 #include "config/feeder_config.hpp"
 #include "config/yaml_reader.hpp"
+#include "tests/support/config_files.hpp"
 
 namespace afsd::config {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p);
-  out << text;
-}
-
-// A private copy of the shipped config directory that each test may edit.
-class ConfigFiles : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("afsd-config-test-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "powders");
-    const fs::path shipped = fs::path(AFSD_SOURCE_DIR) / "config";
-    fs::copy_file(shipped / "afsd-feeder.yaml", config());
-    for (const char* p : {"A", "B", "C"}) fs::copy_file(shipped / "powders" / (std::string(p) + ".yaml"), powder(p));
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path config() const { return dir_ / "afsd-feeder.yaml"; }
-  fs::path powder(const std::string& name) const { return dir_ / "powders" / (name + ".yaml"); }
-
-  // Replaces the first occurrence of `from` in a file; the test fails if it is not there.
-  void edit(const fs::path& file, const std::string& from, const std::string& to) {
-    std::string text = read_text(file);
-    const auto at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    write_text(file, text);
-  }
-
-  // Loads the config expecting a ConfigError; returns it.
-  ConfigError expect_error() {
-    try {
-      load_feeder_config(config());
-    } catch (const ConfigError& e) {
-      return e;
-    }
-    ADD_FAILURE() << "config loaded but should have been refused";
-    return ConfigError("", 0, "", "");
-  }
-
-  fs::path dir_;
-};
-
-int line_of(const fs::path& file, const std::string& needle) {
-  std::ifstream in(file);
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    if (line.find(needle) != std::string::npos) return n;
-  }
-  return -1;
-}
+using ConfigFiles = test::ConfigFiles;
 
 TEST_F(ConfigFiles, ShippedConfigLoads) {
   const FeederConfig c = load_feeder_config(config());

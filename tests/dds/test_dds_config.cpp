@@ -9,34 +9,16 @@
 
 #include "config/feeder_config.hpp"
 #include "config/yaml_reader.hpp"
+#include "tests/support/config_files.hpp"
 
 namespace afsd::config {
 namespace {
 
 namespace fs = std::filesystem;
 
-class DdsConfigFiles : public ::testing::Test {
+class DdsConfigFiles : public test::ConfigFiles {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("afsd-dds-config-test-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir_, fs::copy_options::recursive);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path config() const { return dir_ / "afsd-feeder.yaml"; }
-
-  void edit(const std::string& from, const std::string& to) {
-    std::ifstream in(config());
-    std::stringstream s;
-    s << in.rdbuf();
-    std::string text = s.str();
-    const auto at = text.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    std::ofstream(config()) << text;
-  }
+  void edit(const std::string& from, const std::string& to) { replace(from, to); }
 
   // The key the error names, or "" when the config loaded.
   std::string error_key() {
@@ -47,8 +29,6 @@ class DdsConfigFiles : public ::testing::Test {
     }
     return "";
   }
-
-  fs::path dir_;
 };
 
 TEST_F(DdsConfigFiles, ShippedValues) {
