@@ -163,7 +163,7 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
 void FeederLoop::cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) {
   read(now);
   const std::int64_t read_done_ns = rt::monotonic_ns();
-  update(now, dt_s);
+  update(dt_s);
   const std::int64_t update_done_ns = rt::monotonic_ns();
   write(now);
   const std::int64_t write_done_ns = rt::monotonic_ns();
@@ -184,12 +184,12 @@ void FeederLoop::read(canopen::TimePoint now) {
 }
 
 // update: estimate, decide.
-void FeederLoop::update(canopen::TimePoint now, double dt_s) {
+void FeederLoop::update(double dt_s) {
   lifecycle_time_s_ += dt_s;
   plant_.u_mm_s = traverse_.heartbeat_ok() ? traverse_.actual_speed_mm_s() : 0.0;
   plant_.omega_rpm = screw_.heartbeat_ok() ? screw_.actual_output_rpm() : 0.0;
   screw_torque_percent_ = screw_.actual_torque_percent();
-  advance_lifecycle(now);
+  advance_lifecycle();
 
   // The model at the measured operating point (the twin's prediction).
   const double gap_mm = settings_.gap_mm;
@@ -205,8 +205,7 @@ void FeederLoop::update(canopen::TimePoint now, double dt_s) {
     jam_in.screw_torque_percent = screw_torque_percent_;
     jam_in.screw_omega_rpm = plant_.omega_rpm;
     jam_in.omega_cmd_rpm = setpoint_.omega_cmd_rpm;
-    const asda_a2::Alarm* alarm = screw_.alarm();
-    jam_in.overload_alarm = screw_.overload_emcy() || (alarm != nullptr && alarm->jam_signature);
+    jam_in.overload_alarm = screw_.overloaded();
     jam_in.drive_faulted = screw_.state() == ds402::State::kFault;
     jam_in.feeding = settings_.request.enabled && setpoint_.omega_cmd_rpm > 0.0;
     jam_out_ = jam_.update(jam_in, dt_s);
@@ -265,7 +264,7 @@ void FeederLoop::write(canopen::TimePoint now) {
 
 bool FeederLoop::fault_present() const {
   const bool screw_fault = screw_.state() == ds402::State::kFault && jam_out_.phase == control::JamPhase::kMonitoring &&
-                           !screw_.overload_emcy() && !(screw_.alarm() != nullptr && screw_.alarm()->jam_signature);
+                           !screw_.overloaded();
   return !screw_.heartbeat_ok() || !traverse_.heartbeat_ok() || !bus_usable(bus_state_) || screw_fault ||
          traverse_.state() == ds402::State::kFault;
 }
@@ -288,7 +287,7 @@ bool FeederLoop::disable_drives_once_stopped(bool stopped) {
   return true;
 }
 
-void FeederLoop::advance_lifecycle(canopen::TimePoint) {
+void FeederLoop::advance_lifecycle() {
   const bool stopped = std::abs(plant_.omega_rpm) < parameters_.limits.stopped_omega_rpm &&
                        std::abs(plant_.u_mm_s) < 0.01 && setpoint_.u_cmd_mm_s == 0.0;
   switch (lifecycle_) {
@@ -411,7 +410,6 @@ void FeederLoop::handle_command(const dds::CommandSample& command) {
   context.safe_stopped = lifecycle_ == Lifecycle::kSafeStop;
   context.fault_present = fault_present();
   context.jam_locked_out = jam_out_.phase == control::JamPhase::kLockedOut;
-  if (lifecycle_ == Lifecycle::kStopping) context.running = false;
 
   const std::size_t powder_before = settings_.powder_index;
   const double gap_before = settings_.gap_mm;

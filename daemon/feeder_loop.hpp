@@ -108,7 +108,8 @@ class LoopDrive final : public asda_a2::AsdaA2Drive {
   bool boot_done() const { return boot_done_; }
   bool boot_ok() const { return boot_ok_; }
   bool heartbeat_ok() const { return !heartbeat_lost_; }
-  bool overload_emcy() const { return overload_emcy_; }
+  // The jam signature: an overload EMCY since the last fault reset, or AL006/AL023 in 0x603F.
+  bool overloaded() const { return overload_emcy_ || (alarm() != nullptr && alarm()->jam_signature); }
   void clear_overload_emcy() { overload_emcy_ = false; }
 
   void on_boot(const canopen::BootResult& result) override;
@@ -160,12 +161,12 @@ class FeederLoop {
  private:
   void cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s);
   void read(canopen::TimePoint now);
-  void update(canopen::TimePoint now, double dt_s);
+  void update(double dt_s);
   void write(canopen::TimePoint now);
 
   void handle_command(const dds::CommandSample& command);
   void take_parameters(const LoopParameters& next);
-  void advance_lifecycle(canopen::TimePoint now);
+  void advance_lifecycle();
   void enter_safe_stop(const char* why);
   // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
   bool disable_drives_once_stopped(bool stopped);
