@@ -95,3 +95,25 @@ jam:
   resume_factor: 0.7
   clean_interval_s: 10.0
   max_tries: 3
+
+# The DEM twin (optional section; these are the defaults). The feeder case uses the rig: section above
+# and the powder in use; the daemon runs it for the present operating point in a background thread
+# (mode: thread), hands refitted model coefficients to the loop, and publishes afsd/dem_result.
+dem:
+  mode: thread                     # thread | off | remote (requests to afsd-dem worker processes over DDS)
+  outlet: straight                 # straight | contracting (the paper's section 4 funnel, which jams worse)
+  screw_bottom_above_outlet_mm: 4.0   # ASSUMED (not in the paper): cell I is the 4 mm between it and the outlet
+  blade_turns: 2.0                 # blade length in pitches above the screw's bottom end
+  fill_height_mm: 28.0             # bed level above the outlet, kept by feeding from the top
+  contracting_outlet_diameter_mm: 12.0   # ASSUMED: outlet of the contracting funnel
+  removal_margin_mm: 4.0           # powder counted as delivered is removed this far beyond the funnel
+  duration_s: 0.5                  # simulated time per operating point
+  transient_s: 0.1                 # start-up skipped by every average
+  phi_jam: 0.6                     # jammed: time-averaged cell I packing fraction above this (section 3.1.2)
+  threads: 1                       # engine threads for one operating point (the loop keeps a core)
+  rerun_u_mm_s: 2.0                # run the point again when U moves this much,
+  rerun_omega_rpm: 10.0            # or omega this much,
+  rerun_gap_mm: 0.25               # or the gap this much
+  # cache_dir: /var/cache/afsd-feeder   # settled beds; default $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
+  # measured_points_file: measured.csv  # u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed rows for the calibration
+  remote_timeout_s: 1800.0         # remote: a request without a result this long goes to another worker

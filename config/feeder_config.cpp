@@ -184,6 +184,59 @@ void check_gap_passes_particles(double gap_mm, const PowderConfig& powder, const
   }
 }
 
+DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, const FeederConfig& c) {
+  DemConfig d;
+  if (!root.has("dem")) return d;
+  YamlMap m = root.map("dem");
+  if (m.has("mode")) {
+    const std::string mode = m.choice("mode", {"thread", "off", "remote"});
+    d.mode = mode == "thread" ? DemMode::kThread : (mode == "off" ? DemMode::kOff : DemMode::kRemote);
+  }
+  if (m.has("outlet")) d.outlet = m.choice("outlet", {"straight", "contracting"});
+  d.screw_bottom_above_outlet_mm =
+      optional_number(m, "screw_bottom_above_outlet_mm", {0.0, 100.0, "mm"}, d.screw_bottom_above_outlet_mm);
+  d.blade_turns = optional_number(m, "blade_turns", {0.0, 50.0, "", true}, d.blade_turns);
+  d.fill_height_mm = optional_number(m, "fill_height_mm", {0.0, 500.0, "mm", true}, d.fill_height_mm);
+  if (d.fill_height_mm <= d.screw_bottom_above_outlet_mm) {
+    throw m.error("fill_height_mm", number_text(d.fill_height_mm) + " mm must exceed screw_bottom_above_outlet_mm " +
+                                        number_text(d.screw_bottom_above_outlet_mm) + " mm: the screw would run empty");
+  }
+  d.contracting_outlet_diameter_mm = optional_number(m, "contracting_outlet_diameter_mm", kDiameterMm,
+                                                     d.contracting_outlet_diameter_mm);
+  if (d.contracting_outlet_diameter_mm > c.geometry.funnel_inner_diameter_mm) {
+    throw m.error("contracting_outlet_diameter_mm",
+                  number_text(d.contracting_outlet_diameter_mm) + " mm must not exceed rig.funnel_inner_diameter_mm " +
+                      number_text(c.geometry.funnel_inner_diameter_mm) + " mm");
+  }
+  if (d.outlet == "contracting" && d.contracting_outlet_diameter_mm <= c.powder.d90_mm * 2.0) {
+    throw m.error("contracting_outlet_diameter_mm", number_text(d.contracting_outlet_diameter_mm) +
+                                                         " mm must exceed twice the powder's d90_mm " +
+                                                         number_text(c.powder.d90_mm) + " mm");
+  }
+  d.removal_margin_mm = optional_number(m, "removal_margin_mm", {0.0, 100.0, "mm", true}, d.removal_margin_mm);
+  d.duration_s = optional_number(m, "duration_s", {0.0, 100.0, "s", true}, d.duration_s);
+  d.transient_s = optional_number(m, "transient_s", {0.0, 100.0, "s"}, d.transient_s);
+  if (d.transient_s >= d.duration_s) {
+    throw m.error("transient_s", number_text(d.transient_s) + " s must be shorter than duration_s " +
+                                     number_text(d.duration_s) + " s: nothing would be averaged");
+  }
+  d.phi_jam = optional_number(m, "phi_jam", {0.0, 0.74, "", true}, d.phi_jam);
+  d.threads = optional_integer(m, "threads", 1, 256, d.threads);
+  d.rerun_u_mm_s = optional_number(m, "rerun_u_mm_s", {0.0, 1000.0, "mm/s", true}, d.rerun_u_mm_s);
+  d.rerun_omega_rpm = optional_number(m, "rerun_omega_rpm", {0.0, 3000.0, "rpm", true}, d.rerun_omega_rpm);
+  d.rerun_gap_mm = optional_number(m, "rerun_gap_mm", {0.0, 50.0, "mm", true}, d.rerun_gap_mm);
+  // Paths are relative to the config file, like dds.profile_file.
+  auto resolve = [&](const std::string& key) {
+    const std::filesystem::path p(m.text(key));
+    return (p.is_absolute() ? p : config_file.parent_path() / p).lexically_normal().string();
+  };
+  if (m.has("cache_dir")) d.cache_dir = resolve("cache_dir");
+  if (m.has("measured_points_file")) d.measured_points_file = resolve("measured_points_file");
+  d.remote_timeout_s = optional_number(m, "remote_timeout_s", {0.0, 86400.0, "s", true}, d.remote_timeout_s);
+  m.finish();
+  return d;
+}
+
 FeederConfig load_feeder_config(const std::filesystem::path& path) {
   YamlMap root = YamlMap::load_file(path.string());
   FeederConfig c;
@@ -241,6 +294,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   c.canopen = read_canopen(root, c.control.loop_rate_hz);
   c.simulation = read_simulation(root);
   c.jam = read_jam(root);
+  c.dem = read_dem(root, path, c);
 
   YamlMap dds = root.map("dds");
   c.dds.domain_id = dds.integer("domain_id", 0, 232);  // 232: the highest ID the RTPS UDP port formula allows

@@ -102,6 +102,30 @@ struct DdsConfig {
   bool clean_shm_on_start = true;     // remove shared-memory files left by crashed participants
 };
 
+// The DEM twin (models/dem/feeder_case.hpp, the daemon's DEM thread). Optional section; these are the
+// defaults. Geometry beyond the rig: section is marked ASSUMED where the paper does not give it.
+enum class DemMode { kThread, kOff, kRemote };
+
+struct DemConfig {
+  DemMode mode = DemMode::kThread;          // thread: in the daemon; off; remote: afsd-dem worker processes over DDS
+  std::string outlet = "straight";          // straight | contracting (section 4)
+  double screw_bottom_above_outlet_mm = 4.0;     // ASSUMED: cell I (4 mm high) lies between it and the outlet
+  double blade_turns = 2.0;                      // blade length in pitches
+  double fill_height_mm = 28.0;                  // bed level above the outlet kept by the top feed
+  double contracting_outlet_diameter_mm = 12.0;  // ASSUMED: outlet of the contracting funnel
+  double removal_margin_mm = 4.0;                // counted outflow removed this far beyond the funnel
+  double duration_s = 0.5;                       // simulated time per operating point
+  double transient_s = 0.1;                      // skipped by the averages
+  double phi_jam = 0.6;                          // jammed: time-averaged cell I packing fraction above this
+  long threads = 1;                              // engine threads of one operating point
+  double rerun_u_mm_s = 2.0;                     // the point is run again when U moves this much,
+  double rerun_omega_rpm = 10.0;                 // or omega this much,
+  double rerun_gap_mm = 0.25;                    // or the gap this much
+  std::string cache_dir;                         // settled beds; empty: $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
+  std::string measured_points_file;              // CSV of measured points for the calibration; empty: none
+  double remote_timeout_s = 1800.0;              // remote: a request without result this long goes to another worker
+};
+
 struct FeederConfig {
   std::string source_file;
   feeder::ScrewGeometry geometry;
@@ -115,6 +139,7 @@ struct FeederConfig {
   DriveConfig screw_drive;
   TraverseDriveConfig traverse_drive;
   DdsConfig dds;
+  DemConfig dem;
 
   feeder::FeederModel model() const { return {geometry, powder.physics, powder.mfr}; }
 };

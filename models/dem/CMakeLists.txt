@@ -7,6 +7,7 @@ add_library(afsd_dem
   engine.cpp
   insertion.cpp
   scenarios.cpp
+  feeder_case.cpp
 )
 target_include_directories(afsd_dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_dem PUBLIC Threads::Threads)
@@ -21,5 +22,6 @@ add_library(afsd_dem_io
   io/vtk.cpp
   io/checkpoint.cpp
   io/case_file.cpp
+  io/feeder_cache.cpp
 )
 target_link_libraries(afsd_dem_io PUBLIC afsd_dem afsd_config)

@@ -53,18 +53,38 @@ void frame(const Vec3& axis, Vec3& u, Vec3& v) {
   v = cross(axis, u);
 }
 
+// The existing particles in a grid for overlap checks, with the region's frame.
+struct Placement {
+  SphereGrid grid;
+  Vec3 u, v;
+  Placement(const Engine& engine, const CylinderRegion& region, const SizeDistribution& sizes)
+      : grid(2.0 * max_radius(engine, sizes)) {
+    for (std::size_t i = 0; i < engine.size(); ++i) {
+      if (!engine.removed(i)) grid.add(engine.position_m(i), engine.radius_m(i));
+    }
+    frame(region.axis, u, v);
+  }
+  static double max_radius(const Engine& engine, const SizeDistribution& sizes) {
+    double r_max = 0.5 * sizes.max_diameter_m();
+    for (std::size_t i = 0; i < engine.size(); ++i) r_max = std::max(r_max, engine.radius_m(i));
+    return r_max;
+  }
+  // Places the particle when it overlaps nothing; true if placed.
+  bool place(Engine& engine, const Vec3& p, double r, const InsertRequest& request, InsertResult& out) {
+    if (grid.overlaps(p, r) || (request.blocked && request.blocked(p, r))) return false;
+    grid.add(p, r);
+    engine.add_particle({p, request.velocity_m_s, {}, r, request.material});
+    ++out.count;
+    out.mass_kg += engine.mass_kg(engine.size() - 1);
+    return true;
+  }
+};
+
 }  // namespace
 
 InsertResult insert_random(Engine& engine, const CylinderRegion& region, const SizeDistribution& sizes,
                            const InsertRequest& request, Rng& rng) {
-  double r_max = 0.5 * sizes.max_diameter_m();
-  for (std::size_t i = 0; i < engine.size(); ++i) r_max = std::max(r_max, engine.radius_m(i));
-  SphereGrid grid(2.0 * r_max);
-  for (std::size_t i = 0; i < engine.size(); ++i) {
-    if (!engine.removed(i)) grid.add(engine.position_m(i), engine.radius_m(i));
-  }
-  Vec3 u, v;
-  frame(region.axis, u, v);
+  Placement placement(engine, region, sizes);
   InsertResult out;
   while (out.count < request.count && out.mass_kg < request.mass_kg) {
     const double r = 0.5 * sizes.sample_diameter_m(rng);
@@ -76,15 +96,39 @@ InsertResult insert_random(Engine& engine, const CylinderRegion& region, const S
       const double a = rng.uniform(-r_room, r_room), b = rng.uniform(-r_room, r_room);
       const double s = rng.uniform(r, region.height_m - r);
       if (a * a + b * b > r_room * r_room) continue;
-      const Vec3 p = region.base_center_m + region.axis * s + u * a + v * b;
-      if (grid.overlaps(p, r)) continue;
-      grid.add(p, r);
-      engine.add_particle({p, request.velocity_m_s, {}, r, request.material});
-      ++out.count;
-      out.mass_kg += engine.mass_kg(engine.size() - 1);
-      placed = true;
+      placed = placement.place(engine, region.base_center_m + region.axis * s + placement.u * a + placement.v * b, r,
+                               request, out);
     }
     if (!placed) break;
+  }
+  return out;
+}
+
+InsertResult insert_lattice(Engine& engine, const CylinderRegion& region, const SizeDistribution& sizes,
+                            const InsertRequest& request, Rng& rng) {
+  Placement placement(engine, region, sizes);
+  InsertResult out;
+  const double spacing = 1.01 * sizes.max_diameter_m();
+  const double r_max = 0.5 * sizes.max_diameter_m();
+  const double room = region.radius_m - r_max;
+  if (room <= 0.0 || region.height_m <= 2.0 * r_max) return out;
+  // HCP: layers spacing sqrt(2/3) apart, rows sqrt(3)/2 apart, every other row and layer shifted.
+  const double row = spacing * std::sqrt(3.0) / 2.0, layer = spacing * std::sqrt(2.0 / 3.0);
+  const int half = static_cast<int>(room / row) + 1;
+  for (int k = 0; r_max + k * layer <= region.height_m - r_max; ++k) {
+    const double s = r_max + k * layer;
+    const double shift_a = (k % 2) * 0.5 * spacing, shift_b = (k % 2) * row / 3.0;
+    for (int jb = -half; jb <= half; ++jb) {
+      const double b = jb * row + shift_b;
+      for (int ja = -half - 1; ja <= half + 1; ++ja) {
+        if (out.count >= request.count || out.mass_kg >= request.mass_kg) return out;
+        const double a = ja * spacing + ((jb % 2) != 0 ? 0.5 * spacing : 0.0) + shift_a;
+        if (a * a + b * b > room * room) continue;
+        const double r = 0.5 * sizes.sample_diameter_m(rng);
+        placement.place(engine, region.base_center_m + region.axis * s + placement.u * a + placement.v * b, r, request,
+                        out);
+      }
+    }
   }
   return out;
 }

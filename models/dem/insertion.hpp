@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <limits>
 
 #include "models/dem/engine.hpp"
@@ -34,6 +35,9 @@ struct InsertRequest {
   int material = 0;
   Vec3 velocity_m_s;
   std::size_t attempts_per_particle = 1000;  // random tries before giving up (region full)
+  // Candidates for which this is true (centre, radius) are rejected: how a case keeps particles out
+  // of its walls (insertion itself only checks particles).
+  std::function<bool(const Vec3& centre_m, double radius_m)> blocked;
 };
 
 struct InsertResult {
@@ -45,6 +49,13 @@ struct InsertResult {
 // the particles already in the engine (as LIGGGHTS' insert/pack with overlapcheck and all_in).
 InsertResult insert_random(Engine& engine, const CylinderRegion& region, const SizeDistribution& sizes,
                            const InsertRequest& request, Rng& rng);
+
+// Placement on a hexagonal close-packed lattice of spacing max diameter (packing fraction about 0.5
+// for a narrow distribution, against about 0.35 for random placement), so a poured bed has little
+// left to settle. Lattice sites overlapping existing particles or blocked are skipped; each site gets
+// a diameter drawn from the distribution; attempts_per_particle is not used.
+InsertResult insert_lattice(Engine& engine, const CylinderRegion& region, const SizeDistribution& sizes,
+                            const InsertRequest& request, Rng& rng);
 
 struct RegionProbe {
   std::size_t particles = 0;

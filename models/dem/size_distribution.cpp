@@ -55,8 +55,12 @@ SizeDistribution::SizeDistribution(std::vector<SizeClass> classes) : classes_(st
 
 SizeDistribution SizeDistribution::mono(double diameter_m) { return SizeDistribution({{diameter_m, 1.0}}); }
 
-SizeDistribution SizeDistribution::powder_a() {
-  const double d10_m = 0.82e-3, d50_m = 0.91e-3, d90_m = 1.02e-3;
+SizeDistribution SizeDistribution::powder_a() { return from_quantiles(0.82e-3, 0.91e-3, 1.02e-3); }
+
+SizeDistribution SizeDistribution::from_quantiles(double d10_m, double d50_m, double d90_m) {
+  if (!(d10_m > 0.0 && d10_m <= d50_m && d50_m <= d90_m)) {
+    throw std::invalid_argument("size distribution: need 0 < d10 <= d50 <= d90");
+  }
   const double z90 = inverse_normal_cdf(0.9);
   const double sigma_low = std::log(d50_m / d10_m) / z90;
   const double sigma_high = std::log(d90_m / d50_m) / z90;

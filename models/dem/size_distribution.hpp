@@ -33,6 +33,8 @@ class SizeDistribution {
   // 5 %, 15 %, ..., 95 % mass quantiles of a log-normal split at the median (one width fitted to
   // D10/D50, the other to D50/D90). The paper's exact class table (Fig. 5a) is not in the text.
   static SizeDistribution powder_a();
+  // The same construction for any powder's D10, D50, D90 (Table 1's columns).
+  static SizeDistribution from_quantiles(double d10_m, double d50_m, double d90_m);
 
   const std::vector<SizeClass>& classes() const { return classes_; }
   double max_diameter_m() const;

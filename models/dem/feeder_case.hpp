@@ -1,0 +1,145 @@
+// The screw-feeder DEM case of the paper's section 2.2 (Fig. 5): funnel, screw, moving base, powder.
+//
+// Frame: the feeder's. z up along the screw axis, origin on the axis at the funnel outlet; the base
+// plate lies a gap delta below the outlet (z = -delta) and moves at -U along x under the funnel
+// (the funnel travels at +U over the base). The screw's bottom end sits screw_bottom_above_outlet_mm
+// above the outlet and turns at omega (positive: the blade pushes powder down, towards the outlet).
+//
+// The bed is poured and settled once per rig and powder with the outlet closed (the base plate at
+// z = 0); every operating point starts from that settled state by lowering the base to -delta,
+// so one settled bed serves every gap, speed and traverse rate (io/feeder_cache.hpp caches it).
+//
+// Probes (section 2.2.1, Fig. 5b; Eq. 10): cell I, 18 mm diameter and 4 mm high, directly under the
+// screw's bottom end; cell II, 18 mm diameter and 8 mm high, the screw's last pitch above its bottom
+// end. Powder that leaves the funnel's footprint below the outlet is counted once (mass flow, Eq. 14)
+// and removed removal_margin_mm further out. The funnel is topped up from above to fill_height_mm.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "models/dem/engine.hpp"
+#include "models/dem/material.hpp"
+#include "models/dem/size_distribution.hpp"
+#include "models/dem/walls.hpp"
+
+namespace afsd::dem {
+
+enum class Outlet { kStraight, kContracting };
+
+// The rig's geometry (lengths in mm, as in the daemon's config rig: and dem: sections).
+struct FeederRig {
+  double funnel_inner_diameter_mm = 20.0;  // D_i
+  double blade_diameter_mm = 16.0;         // D_b
+  double shaft_diameter_mm = 8.0;          // D_s
+  double pitch_mm = 8.0;                   // p
+  double blade_thickness_mm = 2.0;         // t_s
+  double screw_bottom_above_outlet_mm = 4.0;
+  double blade_turns = 2.0;                // blade length in pitches, from the screw's bottom end up
+  double fill_height_mm = 28.0;            // bed level above the outlet the top feed keeps
+  Outlet outlet = Outlet::kStraight;
+  // Contracting outlet (section 4, Fig. 20a): the funnel narrows as a cone from D_i at the screw's
+  // bottom end to this diameter at the outlet.
+  double contracting_outlet_diameter_mm = 12.0;
+};
+
+// The powder: its size distribution (ten classes by mass from D10/D50/D90, as Fig. 5a) and contact
+// material (Table 2 unless the powder says otherwise; density is the powder's).
+struct FeederPowder {
+  std::string name = "A";
+  double d10_mm = 0.82, d50_mm = 0.91, d90_mm = 1.02;
+  Material material = table2_material();
+};
+
+struct FeederSettings {
+  double duration_s = 0.5;           // simulated time per operating point
+  double transient_s = 0.1;          // start-up skipped by every average
+  double phi_jam = 0.6;              // jammed: time-averaged cell I packing fraction above this
+  double sample_interval_s = 1e-3;   // probes sampled this often
+  double feed_interval_s = 5e-3;     // the funnel is topped up this often
+  double removal_margin_mm = 4.0;    // counted outflow is removed this far beyond the funnel wall
+  double settle_time_s = 0.15;       // per pour of the settling (three pours)
+  double rayleigh_fraction = 0.2;
+  int threads = 1;
+  std::uint64_t seed = 1;
+};
+
+struct FeederPoint {
+  double u_mm_s = 20.0;
+  double omega_rpm = 100.0;
+  double gap_mm = 3.0;
+};
+
+struct FeederResult {
+  FeederPoint point;
+  double mfr_g_s = 0.0;
+  double nmfr_mm_s = 0.0;             // Eq. (14): MFR / (pi/4 rho_p (D_i^2 - D_s^2))
+  double phi_cell1_mean = 0.0, phi_cell1_min = 0.0, phi_cell1_max = 0.0;  // Eq. (10), cell I
+  double phi_cell2_mean = 0.0, phi_cell2_min = 0.0, phi_cell2_max = 0.0;  // cell II
+  double base_force_ratio_mean = 0.0;  // vertical force on the base / weight of the settled bed
+  double base_force_ratio_max = 0.0;
+  double screw_torque_n_m_mean = 0.0;  // about the screw axis, resisting the turning (positive)
+  bool jammed = false;                 // phi_cell1_mean > phi_jam
+  double transient_s = 0.0;            // skipped by the averages
+  double measured_s = 0.0;             // averaged over
+  double outflow_g = 0.0;              // counted in the measured window
+  std::size_t particles = 0;           // in the engine at the end
+  std::uint64_t steps = 0;
+  double dt_s = 0.0;
+  double wall_s = 0.0;
+  double particle_steps_per_s = 0.0;
+  bool cancelled = false;              // stopped early by the cancel flag; averages cover what ran
+};
+
+// Called between chunks of steps (never inside one): for VTK snapshots and progress lines.
+struct FeederHooks {
+  double snapshot_every_s = 0.0;  // 0: no snapshots
+  std::function<void(const Engine&, double time_s)> on_snapshot;
+  std::function<void(double simulated_s, double total_s, double particle_steps_per_s)> on_progress;
+  const std::atomic<bool>* cancel = nullptr;  // set: stop at the next chunk boundary
+};
+
+class FeederCase {
+ public:
+  // Throws std::invalid_argument naming the field for an impossible rig (blade wider than the funnel,
+  // shaft not inside the blade, blade thicker than the pitch, contracting outlet narrower than a
+  // particle, ...).
+  FeederCase(FeederRig rig, FeederPowder powder, FeederSettings settings);
+
+  const FeederRig& rig() const { return rig_; }
+  const FeederPowder& powder() const { return powder_; }
+  const FeederSettings& settings() const { return settings_; }
+  const SizeDistribution& sizes() const { return sizes_; }
+
+  // An engine with the case's walls (base, funnel, screw) and no particles; the base at z = -gap.
+  std::unique_ptr<Engine> make_engine(double gap_mm) const;
+  // Pours the bed into a make_engine(0) engine (outlet closed) in three pours and lets it settle.
+  void settle(Engine& engine) const;
+  // Runs one operating point on an engine that holds the settled bed (make_engine(point.gap_mm) with
+  // the settled checkpoint loaded). Throws std::invalid_argument naming a field out of range.
+  FeederResult run(Engine& engine, const FeederPoint& point, const FeederHooks& hooks = {}) const;
+
+  // Everything that shapes the settled bed, as text: two cases with the same key settle the same.
+  std::string settled_bed_key() const;
+
+  // The geometry for export (STL) and for other DEM codes, in the feeder frame, metres.
+  TriangleMesh screw_mesh() const;
+  TriangleMesh funnel_mesh() const;
+
+  // Indices of the walls in make_engine()'s engines.
+  static constexpr std::size_t kBaseWall = 0, kFunnelWall = 1, kScrewWall = 2;
+
+ private:
+  bool inside_solid(const Vec3& centre_m, double radius_m) const;  // overlaps the screw or is outside the funnel
+  double funnel_radius_m(double z_m) const;
+
+  FeederRig rig_;
+  FeederPowder powder_;
+  FeederSettings settings_;
+  SizeDistribution sizes_;
+};
+
+}  // namespace afsd::dem
