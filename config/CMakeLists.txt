@@ -2,6 +2,7 @@
 add_library(afsd_config
   yaml_reader.cpp
   feeder_config.cpp
+  measured_points.cpp
 )
 target_include_directories(afsd_config PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_config PUBLIC afsd_models yaml-cpp)

@@ -19,6 +19,7 @@
 #include "config/feeder_config.hpp"
 #include "config/yaml_reader.hpp"
 #include "daemon/dds/dds_bridge.hpp"
+#include "daemon/dem/dem_service.hpp"
 #include "daemon/feeder_loop.hpp"
 #include "daemon/loop_parameters.hpp"
 #include "daemon/systemd/notifier.hpp"
@@ -136,6 +137,13 @@ int run(const std::string& config_path, double duration_s) {
 
   std::atomic<bool> stop_requested{false};
   std::thread loop_thread([&] { loop.run(stop_requested); });
+  // The DEM twin at the lowest priority; it talks to the loop through wait-free hand-offs only.
+  std::unique_ptr<afsd::daemon::DemService> dem;
+  if (config.dem.mode != afsd::config::DemMode::kOff) {
+    dem = std::make_unique<afsd::daemon::DemService>(config, loop, bridge);
+  } else {
+    spdlog::info("dem.mode off: no DEM thread; the loop runs on the model alone");
+  }
 
   afsd::systemd::Notifier notifier;
   std::unique_ptr<afsd::systemd::WatchdogSupervisor> watchdog;
@@ -168,6 +176,7 @@ int run(const std::string& config_path, double duration_s) {
       spdlog::info("{}: stopping in sequence (omega, then U, then the drives)",
                    duration_over ? "duration over" : (signal == SIGTERM ? "SIGTERM" : "SIGINT"));
       stop_requested = true;
+      if (dem) dem->request_stop();  // cancels a running point; joined once the loop has stopped
     } else if (signal == SIGHUP) {
       notifier.reloading();
       try {
@@ -187,6 +196,7 @@ int run(const std::string& config_path, double duration_s) {
     }
   }
   loop_thread.join();
+  dem.reset();
   drain_logs(loop);
   const afsd::daemon::LoopStatus last = loop.status();
   if (last.lifecycle == Lifecycle::kFailed) {
@@ -201,7 +211,8 @@ int run(const std::string& config_path, double duration_s) {
 
 int main(int argc, char** argv) {
   // The log goes to stderr: journald takes it there, and stdout stays free.
-  spdlog::set_default_logger(spdlog::stderr_color_st("afsd-feederd"));
+  // Thread-safe sink: the DEM thread logs too.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("afsd-feederd"));
   CLI::App app{"afsd-feederd: AFSD powder screw feeder controller and digital twin"};
   std::string config_path = afsd::config::default_config_path().string();
   double duration_s = 0.0;

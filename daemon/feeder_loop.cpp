@@ -106,6 +106,7 @@ FeederLoop::FeederLoop(canopen::Master& master, dds::DdsBridge& bridge, const as
       screw_(*this, dds::DriveRole::kScrew, screw_node, screw_profile),
       traverse_(*this, dds::DriveRole::kTraverse, traverse_node, traverse_profile),
       parameters_(initial),
+      model_version_(initial.version),
       model_(initial.model()),
       policy_(initial.limits),
       jam_(initial.jam),
@@ -179,6 +180,10 @@ void FeederLoop::read(canopen::TimePoint now) {
   master_.poll(now);
   LoopParameters next;
   if (parameters_input_.take(next)) take_parameters(next);
+  ModelCalibration calibration;
+  if (calibration_input_.take(calibration)) take_calibration(calibration);
+  dds::AlarmSample alarm;
+  while (alarm_input_.try_pop(alarm)) emit_alarm(alarm);
   dds::CommandSample command;
   while (bridge_.pop_command(command)) handle_command(command);
 }
@@ -458,10 +463,29 @@ void FeederLoop::take_parameters(const LoopParameters& next) {
   parameters_ = next;
   settings_.gap_mm = next.gap_mm;
   settings_.powder_index = next.powder_index;
-  model_ = parameters_.model();
+  // A reload brings the powder files' coefficients; the calibration is newer knowledge and stays.
+  apply_calibration();
+  ++model_version_;
   policy_.set_limits(next.limits);
-  log(LogEvent::Level::kInfo, "parameters version %u in use (powder %s, gap %.3f mm)", next.version,
-      next.powder().name.data, next.gap_mm);
+  log(LogEvent::Level::kInfo, "parameters version %u in use (powder %s, gap %.3f mm), model version %u", next.version,
+      next.powder().name.data, next.gap_mm, model_version_);
+}
+
+void FeederLoop::take_calibration(const ModelCalibration& next) {
+  calibration_ = next;
+  apply_calibration();
+  ++model_version_;
+  log(LogEvent::Level::kInfo,
+      "calibration %u for powder %s in use: phi_gap %.4f, phi_screw_eta %.4f (model version %u)", next.version,
+      next.powder_name.data, next.mfr.phi_gap, next.mfr.phi_screw_eta, model_version_);
+}
+
+void FeederLoop::apply_calibration() {
+  if (calibration_.version != 0) {
+    const std::size_t i = parameters_.find_powder(calibration_.powder_name.view());
+    if (i < parameters_.powder_count) parameters_.powders[i].mfr = calibration_.mfr;
+  }
+  model_ = parameters_.model();
 }
 
 // ---- telemetry ------------------------------------------------------------------------------
@@ -512,9 +536,12 @@ void FeederLoop::publish_telemetry() {
   p.nmfr_mm_s = prediction_.nmfr_mm_s;
   p.margin = prediction_.margin;
   p.jam_predicted = prediction_.jammed && plant_.omega_rpm > parameters_.limits.stopped_omega_rpm;
-  p.model_version = parameters_.version;
+  p.model_version = model_version_;
   p.phi_gap = parameters_.powder().mfr.phi_gap;
   p.phi_screw_eta = parameters_.powder().mfr.phi_screw_eta;
+  p.rf_crit_dem = calibration_.version != 0 && calibration_.powder_name.view() == parameters_.powder().name.view()
+                      ? calibration_.rf_crit_dem
+                      : 0.0;
   p.deposited_g = deposited_g_;
   p.travel_mm = travel_mm_;
   p.deposited_g_per_mm = travel_mm_ > 0.0 ? deposited_g_ / travel_mm_ : 0.0;
@@ -568,6 +595,7 @@ void FeederLoop::publish_status() {
   st.overruns = overruns_;
   st.bus_state = bus_state_;
   st.parameters_version = parameters_.version;
+  st.model_version = model_version_;
   st.failure = failure_;
   status_.store(st);
 }
@@ -575,7 +603,6 @@ void FeederLoop::publish_status() {
 void FeederLoop::raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field,
                        const char* format, ...) {
   dds::AlarmSample a;
-  a.alarm_id = next_alarm_id_++;
   a.severity = severity;
   a.code = code;
   a.source.set(source);
@@ -586,20 +613,25 @@ void FeederLoop::raise(dds::AlarmSeverity severity, std::uint32_t code, const ch
   std::vsnprintf(text, sizeof text, format, args);
   va_end(args);
   a.message.set(text);
-  a.active = severity != dds::AlarmSeverity::kInfo;
+  emit_alarm(a);
+}
+
+void FeederLoop::emit_alarm(dds::AlarmSample& a) {
+  a.alarm_id = next_alarm_id_++;
+  a.active = a.severity != dds::AlarmSeverity::kInfo;
   bridge_.push_alarm(a);
   if (a.active) {
     ActiveAlarm* slot = &active_alarms_[a.alarm_id % active_alarms_.size()];
     for (auto& existing : active_alarms_) {
-      if (existing.code == code && existing.source.view() == a.source.view()) slot = &existing;
+      if (existing.code == a.code && existing.source.view() == a.source.view()) slot = &existing;
     }
-    slot->code = code;
+    slot->code = a.code;
     slot->source = a.source;
   }
-  log(severity >= dds::AlarmSeverity::kError ? LogEvent::Level::kError
-      : severity == dds::AlarmSeverity::kWarning ? LogEvent::Level::kWarning
-                                                 : LogEvent::Level::kInfo,
-      "alarm 0x%04X [%s] %s", code, source, text);
+  log(a.severity >= dds::AlarmSeverity::kError ? LogEvent::Level::kError
+      : a.severity == dds::AlarmSeverity::kWarning ? LogEvent::Level::kWarning
+                                                   : LogEvent::Level::kInfo,
+      "alarm 0x%04X [%s] %s", a.code, a.source.data, a.message.data);
 }
 
 void FeederLoop::clear_alarm(std::uint32_t code, const char* source) {

@@ -53,6 +53,11 @@ inline constexpr std::uint32_t kCommandRejected = 0xA020;
 inline constexpr std::uint32_t kConfigReloaded = 0xA030;
 inline constexpr std::uint32_t kConfigRejected = 0xA031;
 inline constexpr std::uint32_t kOverrun = 0xA040;
+// The DEM twin (daemon/dem): raised by the DEM thread, published through the loop.
+inline constexpr std::uint32_t kDemFailed = 0xA050;         // error: the DEM thread stopped; the model runs alone
+inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;   // warning: DEM jam verdict contradicts the model's
+inline constexpr std::uint32_t kDemCalibrated = 0xA052;     // info: new model coefficients in use
+inline constexpr std::uint32_t kDemWorkerLost = 0xA053;     // warning: a remote worker vanished or timed out
 }  // namespace alarm_code
 
 // What the main thread sees of the loop (systemd STATUS=, stop sequencing, tests).
@@ -78,6 +83,7 @@ struct LoopStatus {
   double wake_latency_max_us = 0.0;
   can::BusState bus_state = can::BusState::kErrorActive;
   std::uint32_t parameters_version = 0;
+  std::uint32_t model_version = 0;  // as on the prediction topic
   dds::FixedText<160> failure;  // why the loop failed or safe-stopped
 };
 
@@ -144,6 +150,10 @@ class FeederLoop {
 
   // Other threads: new parameters in (one writer: the main thread), status and log lines out.
   rt::TripleBuffer<LoopParameters>& parameters_input() { return parameters_input_; }
+  // The DEM thread's hand-offs (one writer each: the DEM thread): refitted coefficients, and alarms
+  // the loop numbers and publishes with its own (alarm_id, acknowledge). A full alarm queue drops.
+  rt::TripleBuffer<ModelCalibration>& calibration_input() { return calibration_input_; }
+  bool push_alarm(const dds::AlarmSample& alarm) { return alarm_input_.try_push(alarm); }
   LoopStatus status() const { return status_.load(); }
   const std::atomic<std::uint64_t>& heartbeat() const { return heartbeat_; }
   bool pop_log(LogEvent& event) { return log_queue_.try_pop(event); }
@@ -166,6 +176,8 @@ class FeederLoop {
 
   void handle_command(const dds::CommandSample& command);
   void take_parameters(const LoopParameters& next);
+  void take_calibration(const ModelCalibration& next);
+  void apply_calibration();
   void advance_lifecycle();
   void enter_safe_stop(const char* why);
   // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
@@ -176,6 +188,7 @@ class FeederLoop {
   void publish_status();
   void raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field,
              const char* format, ...) __attribute__((format(printf, 6, 7)));
+  void emit_alarm(dds::AlarmSample& alarm);  // numbers, publishes, tracks and logs one alarm
   void clear_alarm(std::uint32_t code, const char* source);
   void log(LogEvent::Level level, const char* format, ...) __attribute__((format(printf, 3, 4)));
 
@@ -186,6 +199,8 @@ class FeederLoop {
   LoopDrive traverse_;
 
   LoopParameters parameters_;
+  ModelCalibration calibration_;     // the newest from the DEM thread; version 0: none yet
+  std::uint32_t model_version_ = 0;  // +1 for every coefficient set taken (reload or calibration)
   feeder::FeederModel model_;
   OperatorSettings settings_;
   control::ControlPolicy policy_;
@@ -228,6 +243,8 @@ class FeederLoop {
   std::uint64_t next_alarm_id_ = 1;
 
   rt::TripleBuffer<LoopParameters> parameters_input_;
+  rt::TripleBuffer<ModelCalibration> calibration_input_;
+  SpscQueue<dds::AlarmSample, 16> alarm_input_;
   rt::Seqlock<LoopStatus> status_;
   std::atomic<std::uint64_t> heartbeat_{0};
   std::atomic<bool> ready_{false};

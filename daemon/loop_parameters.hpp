@@ -48,6 +48,16 @@ struct LoopParameters {
   }
 };
 
+// Model coefficients refitted by the DEM thread's calibration (daemon/dem), for one powder. The loop
+// applies them to that powder's entry and keeps them across a reload (SIGHUP) of the config.
+struct ModelCalibration {
+  std::uint32_t version = 0;  // 1, 2, ... per daemon run; 0: no calibration
+  dds::FixedText<32> powder_name;
+  feeder::MfrCoefficients mfr;
+  double rf_crit_dem = 0.0;   // RF_crit fitted to the DEM's (and measured) jam verdicts; 0: none yet.
+                              // Reported only: the jam margin keeps the powder file's RF_crit.
+};
+
 // Builds the loop's parameters from a loaded config: every powder file in the config's powders/
 // folder is loaded and validated (a bad one is a ConfigError naming it), and the config's powder is
 // the one in use. Boundary code: throws ConfigError.

@@ -70,6 +70,7 @@ nlohmann::json to_json(const msg::FeederPrediction& s) {
   AFSD_NUM(model_version);
   AFSD_NUM(phi_gap);
   AFSD_NUM(phi_screw_eta);
+  AFSD_NUM(rf_crit_dem);
   AFSD_NUM(deposited_g_per_mm);
   AFSD_NUM(deposited_g);
   AFSD_NUM(travel_mm);
@@ -80,6 +81,8 @@ nlohmann::json to_json(const msg::FeederPrediction& s) {
 nlohmann::json to_json(const msg::DemResult& s) {
   nlohmann::json j;
   AFSD_NUM(case_id);
+  AFSD_NUM(request_id);
+  AFSD_STR(worker_name);
   AFSD_STR(powder_name);
   AFSD_NUM(u_mm_s);
   AFSD_NUM(omega_rpm);

@@ -75,6 +75,7 @@ void to_idl(const PredictionSample& in, msg::FeederPrediction& out) {
   out.model_version(in.model_version);
   out.phi_gap(in.phi_gap);
   out.phi_screw_eta(in.phi_screw_eta);
+  out.rf_crit_dem(in.rf_crit_dem);
   out.deposited_g_per_mm(in.deposited_g_per_mm);
   out.deposited_g(in.deposited_g);
   out.travel_mm(in.travel_mm);
@@ -83,6 +84,8 @@ void to_idl(const PredictionSample& in, msg::FeederPrediction& out) {
 
 void to_idl(const DemResultSample& in, msg::DemResult& out) {
   out.case_id(in.case_id);
+  out.request_id(in.request_id);
+  out.worker_name() = in.worker_name.data;
   out.powder_name() = in.powder_name.data;
   out.u_mm_s(in.u_mm_s);
   out.omega_rpm(in.omega_rpm);

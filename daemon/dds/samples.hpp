@@ -102,6 +102,7 @@ struct PredictionSample {
   std::uint32_t model_version = 0;
   double phi_gap = 0.0;
   double phi_screw_eta = 0.0;
+  double rf_crit_dem = 0.0;
   double deposited_g_per_mm = 0.0;
   double deposited_g = 0.0;
   double travel_mm = 0.0;
@@ -110,6 +111,8 @@ struct PredictionSample {
 
 struct DemResultSample {
   std::uint64_t case_id = 0;
+  std::uint64_t request_id = 0;
+  FixedText<64> worker_name;
   FixedText<32> powder_name;
   double u_mm_s = 0.0;
   double omega_rpm = 0.0;

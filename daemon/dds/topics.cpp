@@ -16,6 +16,7 @@ struct QosParts {
   fdds::ReliabilityQosPolicyKind reliability;
   fdds::DurabilityQosPolicyKind durability;
   int depth;
+  double lease_s = 0.0;  // > 0: automatic liveliness with this lease
 };
 
 QosParts parts(TopicQos qos) {
@@ -30,6 +31,8 @@ QosParts parts(TopicQos qos) {
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, kAlarmHistoryDepth};
     case TopicQos::kState:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1};
+    case TopicQos::kPresence:
+      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, kPresenceLeaseS};
   }
   throw std::logic_error("unknown TopicQos");
 }
@@ -44,6 +47,10 @@ void apply(Qos& q, const QosParts& p) {
   q.durability().kind = p.durability;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = p.depth;
+  if (p.lease_s > 0.0) {
+    q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    q.liveliness().lease_duration = eprosima::fastrtps::Duration_t(p.lease_s);
+  }
 }
 
 }  // namespace
@@ -51,6 +58,10 @@ void apply(Qos& q, const QosParts& p) {
 fdds::DataWriterQos writer_qos(TopicQos qos) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   apply(q, parts(qos));
+  if (qos == TopicQos::kPresence) {
+    // Asserted by the participant itself, several times per lease.
+    q.liveliness().announcement_period = eprosima::fastrtps::Duration_t(kPresenceLeaseS / 4.0);
+  }
   return q;
 }
 

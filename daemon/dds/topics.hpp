@@ -22,12 +22,19 @@ enum class TopicQos {
                // the sender's reader (discovery is not symmetric); the history still delivers it
   kAlarm,      // reliable, transient-local keep-last 32: a late monitor sees the recent alarms
   kState,      // reliable, transient-local keep-last 1: health, configuration, DEM result
+  kPresence,   // kState plus automatic liveliness with a kPresenceLeaseS lease: a DEM worker's
+               // announcement, whose liveliness tells the daemon the worker is still there
 };
+
+// A worker killed without goodbye is noticed this long after its last liveliness assertion.
+inline constexpr double kPresenceLeaseS = 2.0;
 
 inline constexpr const char* kDriveStateTopic = "afsd/drive_state";
 inline constexpr const char* kSetpointTopic = "afsd/setpoint";
 inline constexpr const char* kPredictionTopic = "afsd/prediction";
 inline constexpr const char* kDemResultTopic = "afsd/dem_result";
+inline constexpr const char* kDemRequestTopic = "afsd/dem_request";  // kReply QoS: a worker matched late still gets it
+inline constexpr const char* kDemWorkerTopic = "afsd/dem_worker";    // kPresence QoS
 inline constexpr const char* kAlarmTopic = "afsd/alarm";
 inline constexpr const char* kLoopHealthTopic = "afsd/loop_health";
 inline constexpr const char* kConfigurationTopic = "afsd/configuration";

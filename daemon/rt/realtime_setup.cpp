@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -35,11 +36,17 @@ bool make_thread_fifo(int priority, std::string& warning) {
   return false;
 }
 
-void make_thread_background() {
+std::string make_thread_background() {
   sched_param param{};
-  if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &param) != 0) {
-    setpriority(PRIO_PROCESS, 0, 19);
+  const int idle_error = pthread_setschedparam(pthread_self(), SCHED_IDLE, &param);
+  if (idle_error == 0) return "SCHED_IDLE";
+  // Linux keeps the nice value per thread: this lowers only the calling thread.
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  if (setpriority(PRIO_PROCESS, tid, 19) == 0) {
+    return std::string("nice 19 (SCHED_IDLE refused: ") + std::strerror(idle_error) + ")";
   }
+  return std::string("normal priority (SCHED_IDLE refused: ") + std::strerror(idle_error) +
+         ", nice 19 refused: " + std::strerror(errno) + ")";
 }
 
 }  // namespace afsd::rt

@@ -28,7 +28,8 @@ void prefault_stack();
 // Moves the calling thread to SCHED_FIFO at `priority` (1..99) if permitted.
 bool make_thread_fifo(int priority, std::string& warning);
 
-// Lowest priority for background work (the DEM thread): SCHED_IDLE, else nice 19.
-void make_thread_background();
+// Lowest priority for background work (the DEM thread): SCHED_IDLE, else nice 19. Threads the caller
+// starts afterwards inherit it. Returns what was granted, for the log ("SCHED_IDLE", "nice 19 (...)").
+std::string make_thread_background();
 
 }  // namespace afsd::rt

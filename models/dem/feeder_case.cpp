@@ -251,7 +251,7 @@ std::unique_ptr<Engine> FeederCase::make_engine(double gap_mm) const {
   return e;
 }
 
-void FeederCase::settle(Engine& e) const {
+void FeederCase::settle(Engine& e, const std::atomic<bool>* cancel) const {
   require(e.size() == 0, "settle", "needs an engine without particles");
   Rng rng(settings_.seed);
   const double fill_m = rig_.fill_height_mm * kMm;
@@ -260,13 +260,21 @@ void FeederCase::settle(Engine& e) const {
   request.material = 0;
   request.blocked = [this](const Vec3& c, double r) { return inside_solid(c, r); };
   const auto steps = static_cast<std::uint64_t>(std::ceil(settings_.settle_time_s / e.dt_s()));
+  // Settling takes minutes: run it in chunks so a shutdown need not wait for it.
+  auto run_cancellable = [&](std::uint64_t total) {
+    constexpr std::uint64_t kChunkSteps = 1000;
+    for (std::uint64_t done = 0; done < total; done += kChunkSteps) {
+      if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) throw Cancelled("settle: cancelled");
+      e.run(std::min(kChunkSteps, total - done));
+    }
+  };
   // Each round fills the room the last one's settling left, so the settled bed reaches the fill level.
   for (int round = 0; round < kSettleRounds; ++round) {
     insert_lattice(e, bed, sizes_, request, rng);
-    e.run(steps);
+    run_cancellable(steps);
   }
   e.remove_particles_if([&](std::size_t i) { return e.position_m(i).z > fill_m; });
-  e.run(steps / 2);
+  run_cancellable(steps / 2);
 }
 
 FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHooks& hooks) const {

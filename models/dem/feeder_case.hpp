@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "models/dem/engine.hpp"
@@ -102,6 +103,11 @@ struct FeederHooks {
   const std::atomic<bool>* cancel = nullptr;  // set: stop at the next chunk boundary
 };
 
+// Thrown by FeederCase::settle when its cancel flag is set (a daemon shutting down mid-settle).
+struct Cancelled : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class FeederCase {
  public:
   // Throws std::invalid_argument naming the field for an impossible rig (blade wider than the funnel,
@@ -117,7 +123,8 @@ class FeederCase {
   // An engine with the case's walls (base, funnel, screw) and no particles; the base at z = -gap.
   std::unique_ptr<Engine> make_engine(double gap_mm) const;
   // Pours the bed into a make_engine(0) engine (outlet closed) in three pours and lets it settle.
-  void settle(Engine& engine) const;
+  // `cancel` set: stops between chunks of steps and throws Cancelled (the bed is unfinished).
+  void settle(Engine& engine, const std::atomic<bool>* cancel = nullptr) const;
   // Runs one operating point on an engine that holds the settled bed (make_engine(point.gap_mm) with
   // the settled checkpoint loaded). Throws std::invalid_argument naming a field out of range.
   FeederResult run(Engine& engine, const FeederPoint& point, const FeederHooks& hooks = {}) const;

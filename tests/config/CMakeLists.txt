@@ -4,3 +4,6 @@ afsd_add_gtest(test_config LABEL unit
 afsd_add_gtest(test_can_config LABEL unit
   SOURCES test_can_config.cpp
   LIBS afsd_config)
+afsd_add_gtest(test_measured_points LABEL unit
+  SOURCES test_measured_points.cpp
+  LIBS afsd_config)

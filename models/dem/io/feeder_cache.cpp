@@ -70,13 +70,14 @@ std::filesystem::path settled_bed_path(const FeederCase& c, const std::filesyste
   return cache_dir / ("feeder-bed-" + c.powder().name + "-" + hex + ".ckpt");
 }
 
-SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir) {
+SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir,
+                                    const std::atomic<bool>* cancel) {
   SettledEngine out;
   out.file = settled_bed_path(c, cache_dir);
   if (!std::filesystem::exists(out.file)) {
     std::filesystem::create_directories(cache_dir);
     auto bed = c.make_engine(0.0);
-    c.settle(*bed);
+    c.settle(*bed, cancel);
     // Written beside the final name and renamed: readers never see a partial file, and two
     // processes settling the same bed at once both end with a complete one.
     const std::filesystem::path tmp = out.file.string() + ".tmp." + std::to_string(::getpid());
@@ -91,7 +92,7 @@ SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const st
 
 FeederResult run_feeder_point(const FeederCase& c, const FeederPoint& point, const std::filesystem::path& cache_dir,
                               const FeederHooks& hooks) {
-  SettledEngine settled = settled_feeder_engine(c, point.gap_mm, cache_dir);
+  SettledEngine settled = settled_feeder_engine(c, point.gap_mm, cache_dir, hooks.cancel);
   return c.run(*settled.engine, point, hooks);
 }
 

@@ -32,9 +32,11 @@ struct SettledEngine {
   bool settled_now = false;  // false: loaded from the cache
   std::filesystem::path file;
 };
-SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir);
+// `cancel` set while settling: throws Cancelled and leaves no file.
+SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir,
+                                    const std::atomic<bool>* cancel = nullptr);
 
-// One operating point from the settled bed.
+// One operating point from the settled bed (hooks.cancel also stops a settle on the way).
 FeederResult run_feeder_point(const FeederCase& c, const FeederPoint& point, const std::filesystem::path& cache_dir,
                               const FeederHooks& hooks = {});
 

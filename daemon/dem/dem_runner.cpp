@@ -1,0 +1,48 @@
+#include "daemon/dem/dem_runner.hpp"
+
+#include "models/dem/io/feeder_cache.hpp"
+
+namespace afsd::daemon {
+
+LocalDemRunner::LocalDemRunner(std::filesystem::path cache_dir, std::string worker_name, const std::atomic<bool>& cancel)
+    : cache_dir_(std::move(cache_dir)), worker_name_(std::move(worker_name)), cancel_(cancel) {}
+
+DemRun LocalDemRunner::run(const config::FeederConfig& case_config, const dem::FeederPoint& point) {
+  dem::FeederCase built = dem::io::feeder_case_from_config(case_config);
+  auto [it, inserted] = cases_.try_emplace(built.settled_bed_key() + " duration " + std::to_string(built.settings().duration_s),
+                                           std::move(built));
+  dem::FeederHooks hooks;
+  hooks.cancel = &cancel_;
+  DemRun out;
+  out.result = dem::io::run_feeder_point(it->second, point, cache_dir_, hooks);
+  out.worker_name = worker_name_;
+  return out;
+}
+
+dds::DemResultSample make_dem_result_sample(std::uint64_t case_id, const std::string& powder_name, const DemRun& run) {
+  const dem::FeederResult& r = run.result;
+  dds::DemResultSample s;
+  s.case_id = case_id;
+  s.request_id = run.request_id;
+  s.worker_name.set(run.worker_name);
+  s.powder_name.set(powder_name);
+  s.u_mm_s = r.point.u_mm_s;
+  s.omega_rpm = r.point.omega_rpm;
+  s.gap_mm = r.point.gap_mm;
+  s.mfr_g_s = r.mfr_g_s;
+  s.nmfr_mm_s = r.nmfr_mm_s;
+  s.phi_cell1_mean = r.phi_cell1_mean;
+  s.phi_cell1_min = r.phi_cell1_min;
+  s.phi_cell1_max = r.phi_cell1_max;
+  s.phi_cell2_mean = r.phi_cell2_mean;
+  s.base_force_ratio_mean = r.base_force_ratio_mean;
+  s.base_force_ratio_max = r.base_force_ratio_max;
+  s.screw_torque_n_m_mean = r.screw_torque_n_m_mean;
+  s.jammed = r.jammed;
+  s.particles = static_cast<std::uint32_t>(r.particles);
+  s.steps = r.steps;
+  s.wall_s = r.wall_s;
+  return s;
+}
+
+}  // namespace afsd::daemon

@@ -1,0 +1,236 @@
+#include "daemon/dem/dem_service.hpp"
+
+#include <cxxabi.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "config/yaml_reader.hpp"
+#include "daemon/dem/remote_runner.hpp"
+#include "daemon/rt/realtime_setup.hpp"
+#include "models/dem/io/feeder_cache.hpp"
+#include "models/feeder/mfr_fit.hpp"
+#include "models/feeder/rf_fit.hpp"
+
+namespace afsd::daemon {
+
+namespace {
+
+bool lifecycle_in_control(Lifecycle l) { return l == Lifecycle::kRunning; }
+
+bool moved(const dem::FeederPoint& a, const dem::FeederPoint& b, const config::DemConfig& d, double share) {
+  return std::abs(a.u_mm_s - b.u_mm_s) >= share * d.rerun_u_mm_s ||
+         std::abs(a.omega_rpm - b.omega_rpm) >= share * d.rerun_omega_rpm ||
+         std::abs(a.gap_mm - b.gap_mm) >= share * d.rerun_gap_mm;
+}
+
+std::string describe(const dem::FeederPoint& p) {
+  char text[96];
+  std::snprintf(text, sizeof text, "U %.2f mm/s, omega %.1f rpm, gap %.2f mm", p.u_mm_s, p.omega_rpm, p.gap_mm);
+  return text;
+}
+
+}  // namespace
+
+DemService::DemService(const config::FeederConfig& config, FeederLoop& loop, dds::DdsBridge& bridge)
+    : config_(config), loop_(loop), bridge_(bridge), powders_(make_loop_parameters(config, 0)) {
+  thread_ = std::thread([this] { run(); });
+}
+
+DemService::~DemService() {
+  request_stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+void DemService::request_stop() {
+  {
+    std::lock_guard<std::mutex> lock(wake_mutex_);
+    stop_.store(true);
+  }
+  wake_.notify_all();
+}
+
+bool DemService::sleep_s(double seconds) {
+  std::unique_lock<std::mutex> lock(wake_mutex_);
+  return !wake_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return stop_.load(); });
+}
+
+void DemService::raise(dds::AlarmSeverity severity, std::uint32_t code, const char* field, const std::string& message) {
+  dds::AlarmSample a;
+  a.severity = severity;
+  a.code = code;
+  a.source.set("dem");
+  a.field.set(field);
+  a.message.set(message);
+  if (!loop_.push_alarm(a)) spdlog::warn("dem: alarm queue full, alarm 0x{:04X} not published: {}", code, message);
+}
+
+// The thread body. Whatever ends it other than a stop request is reported: an exception by its
+// message, anything else (a thread cancelled or exited from below) by the guard's destructor, which
+// also runs during the forced unwinding of pthread_cancel / pthread_exit.
+void DemService::run() {
+  struct EndGuard {
+    DemService& service;
+    bool reported = false;
+    ~EndGuard() {
+      if (!reported && !service.stop_.load()) {
+        service.raise(dds::AlarmSeverity::kError, alarm_code::kDemFailed, "",
+                      "DEM thread ended unexpectedly; the daemon runs on the model alone");
+      }
+    }
+  } guard{*this};
+  try {
+    const std::string priority = rt::make_thread_background();
+    spdlog::info("dem: thread started at {} (mode {})", priority,
+                 config_.dem.mode == config::DemMode::kRemote ? "remote" : "thread");
+    if (config_.dem.mode == config::DemMode::kRemote) {
+      runner_ = std::make_unique<RemoteDemRunner>(config_, stop_, [this](const std::string& why) {
+        spdlog::warn("dem: {}", why);
+        raise(dds::AlarmSeverity::kWarning, alarm_code::kDemWorkerLost, "", why);
+      });
+    } else {
+      runner_ = std::make_unique<LocalDemRunner>(dem::io::default_cache_dir(config_.dem), "afsd-feederd", stop_);
+    }
+    if (!config_.dem.measured_points_file.empty()) {
+      measured_ = config::load_measured_points(config_.dem.measured_points_file,
+                                               config_.powder.physics.particle_size_mm);
+      spdlog::info("dem: {} measured points from {}", measured_.size(), config_.dem.measured_points_file);
+      calibrate(config_.powder.name);
+    }
+    follow_loop();
+    guard.reported = true;
+  } catch (const abi::__forced_unwind&) {
+    throw;  // pthread_cancel / pthread_exit: must propagate; the guard reports it
+  } catch (const dem::Cancelled&) {
+    guard.reported = true;  // stopping during a settle
+  } catch (const std::exception& e) {
+    guard.reported = true;
+    if (!stop_.load()) {
+      spdlog::error("dem: {}; the DEM thread stops, the daemon runs on the model alone", e.what());
+      raise(dds::AlarmSeverity::kError, alarm_code::kDemFailed, "",
+            std::string("DEM thread stopped: ") + e.what() + "; the daemon runs on the model alone");
+    }
+  }
+}
+
+void DemService::follow_loop() {
+  while (sleep_s(kPollS)) {
+    const LoopStatus status = loop_.status();
+    if (!point_due(status, std::chrono::steady_clock::now())) continue;
+    const std::string powder = candidate_powder_;
+    const dem::FeederPoint point = candidate_;
+    // The loop's model at the same instant: its jam verdict is what the DEM's is checked against.
+    const bool model_jam = status.rf > status.rf_crit;
+    config::FeederConfig case_config = config_;
+    if (powder != config_.powder.name) {
+      case_config.powder = config::load_powder(config::resolve_powder(config_.source_file, powder));
+    }
+    spdlog::info("dem: running {} (powder {}, {} s simulated)", describe(point), powder, config_.dem.duration_s);
+    const DemRun run = runner_->run(case_config, point);
+    if (run.result.cancelled) return;
+    have_last_run_ = true;
+    last_run_ = point;
+    last_run_powder_ = powder;
+    handle(powder, run, model_jam, status);
+  }
+}
+
+// True when the loop has held one operating point for kSteadyS and it differs from the last point
+// run by at least one rerun threshold (or the powder changed). A stopped screw is no point.
+bool DemService::point_due(const LoopStatus& status, std::chrono::steady_clock::time_point now) {
+  const bool feeding = lifecycle_in_control(status.lifecycle) && status.omega_rpm > config_.jam.stopped_omega_rpm;
+  if (!feeding) {
+    have_candidate_ = false;
+    return false;
+  }
+  const dem::FeederPoint p{std::max(0.0, status.u_mm_s), status.omega_rpm, status.gap_mm};
+  const std::string powder(status.powder_name.view());
+  if (!have_candidate_ || powder != candidate_powder_ || moved(p, candidate_, config_.dem, 0.5)) {
+    have_candidate_ = true;
+    candidate_ = p;
+    candidate_powder_ = powder;
+    candidate_since_ = now;
+    return false;
+  }
+  if (now - candidate_since_ < std::chrono::duration<double>(kSteadyS)) return false;
+  return !have_last_run_ || powder != last_run_powder_ || moved(candidate_, last_run_, config_.dem, 1.0);
+}
+
+void DemService::handle(const std::string& powder, const DemRun& run, bool model_jam_predicted, const LoopStatus& status) {
+  const dem::FeederResult& r = run.result;
+  const std::uint64_t case_id = next_case_id_++;
+  spdlog::info("dem: case {} by {}: {}: MFR {:.4f} g/s, phi_I {:.3f}, {} ({} particles, {} steps, {:.1f} s wall)",
+               case_id, run.worker_name, describe(r.point), r.mfr_g_s, r.phi_cell1_mean, r.jammed ? "jammed" : "free",
+               r.particles, r.steps, r.wall_s);
+  if (!run.published && !bridge_.push_dem_result(make_dem_result_sample(case_id, powder, run))) {
+    spdlog::warn("dem: case {} not published: DEM result queue full", case_id);
+  }
+  if (table_.size() == kMaxTableEntries) table_.erase(table_.begin());
+  table_.push_back({powder, r, model_jam_predicted});
+
+  if (r.jammed != model_jam_predicted) {
+    char text[193];
+    std::snprintf(text, sizeof text,
+                  "DEM case %llu at %s: DEM %s (phi_I %.3f vs phi_j %.2f), model %s (RF %.2f vs RF_crit %.2f)",
+                  static_cast<unsigned long long>(case_id), describe(r.point).c_str(), r.jammed ? "jammed" : "free",
+                  r.phi_cell1_mean, config_.dem.phi_jam, model_jam_predicted ? "jammed" : "free", status.rf,
+                  status.rf_crit);
+    raise(dds::AlarmSeverity::kWarning, alarm_code::kDemJamDisagrees, "jammed", text);
+  }
+  calibrate(powder);
+}
+
+// Refits the powder's coefficients from its table entries and (for the config's powder) the
+// measured points; hands a changed set to the loop under a new version.
+void DemService::calibrate(const std::string& powder) {
+  const std::size_t index = powders_.find_powder(powder);
+  if (index >= powders_.powder_count) return;
+  PowderEntry& entry = powders_.powders[index];
+  const feeder::FeederModel model(powders_.geometry, entry.physics, entry.mfr);
+
+  std::vector<feeder::MfrObservation> flows;
+  std::vector<feeder::JamObservation> verdicts;
+  for (const DemTableEntry& e : table_) {
+    if (e.powder_name != powder) continue;
+    const feeder::OperatingPoint op{e.result.point.u_mm_s, e.result.point.omega_rpm, e.result.point.gap_mm};
+    verdicts.push_back({op, e.result.jammed});
+    if (!e.result.jammed) flows.push_back({op, e.result.mfr_g_s});
+  }
+  if (powder == config_.powder.name) {
+    for (const config::MeasuredPoint& m : measured_) {
+      verdicts.push_back({m.point, m.jammed});
+      if (!m.jammed) flows.push_back({m.point, m.mfr_g_s});
+    }
+  }
+
+  const feeder::MfrFit fit = feeder::fit_mfr_coefficients(model, flows);
+  bool changed = fit.coefficients.phi_gap != entry.mfr.phi_gap || fit.coefficients.phi_screw_eta != entry.mfr.phi_screw_eta;
+  std::size_t jammed = 0;
+  for (const auto& v : verdicts) jammed += v.jammed ? 1 : 0;
+  if (jammed > 0 && jammed < verdicts.size()) {
+    const double rf_crit = feeder::fit_rf_crit(model, verdicts).rf_crit;
+    changed = changed || rf_crit != rf_crit_dem_ || powder != rf_crit_powder_;
+    rf_crit_dem_ = rf_crit;
+    rf_crit_powder_ = powder;
+  }
+  if (!changed) return;
+  entry.mfr = fit.coefficients;
+
+  ModelCalibration c;
+  c.version = ++calibration_version_;
+  c.powder_name.set(powder);
+  c.mfr = entry.mfr;
+  c.rf_crit_dem = rf_crit_powder_ == powder ? rf_crit_dem_ : 0.0;
+  loop_.calibration_input().publish(c);
+  char text[193];
+  std::snprintf(text, sizeof text,
+                "calibration %u for powder %s: phi_gap %.4f%s, phi_screw_eta %.4f%s from %zu points (rms %.3g g/s), "
+                "RF_crit(DEM) %.3g",
+                c.version, powder.c_str(), c.mfr.phi_gap, fit.phi_gap_fitted ? "" : " (kept)", c.mfr.phi_screw_eta,
+                fit.phi_screw_eta_fitted ? "" : " (kept)", fit.used_points, fit.rms_residual_g_s, c.rf_crit_dem);
+  spdlog::info("dem: {}", text);
+  raise(dds::AlarmSeverity::kInfo, alarm_code::kDemCalibrated, "", text);
+}
+
+}  // namespace afsd::daemon
