@@ -21,3 +21,11 @@ afsd_add_gtest(test_daemon_hil LABEL hil PREFIX vcan.
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
 target_compile_definitions(test_daemon_hil PRIVATE AFSD_DAEMON_HIL=1)
 add_dependencies(test_daemon_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-drive)
+
+# The DEM twin with the daemon as a process: the reduced case from the settled bed the
+# dem_settled_bed fixture leaves; serial, since a busy DEM would load the cores other tests time.
+afsd_add_gtest(test_daemon_dem LABEL integration
+  SOURCES test_daemon_dem.cpp
+  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads
+  PROPERTIES FIXTURES_REQUIRED dem_settled_bed RUN_SERIAL TRUE TIMEOUT 900)
+add_dependencies(test_daemon_dem afsd-feederd afsd-cmd afsd-monitor afsd-dem)

@@ -2,6 +2,7 @@
 //   afsd-dem run CASE.yaml              run a case file
 //   afsd-dem bench settled-bed ...      the settled-bed benchmark (shared/bench/liggghts/in.settled-bed)
 //   afsd-dem drum --rpm 10 --mu-r 0.4   rotating-drum dynamic repose angle (paper section 2.2.3)
+//   afsd-dem worker --config FILE       serve the daemon's dem.mode remote (worker.cpp)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -21,6 +22,7 @@
 #include "models/dem/scenarios.hpp"
 #include "tools/afsd-dem/progress.hpp"
 #include "tools/afsd-dem/run_case.hpp"
+#include "tools/afsd-dem/worker.hpp"
 
 namespace {
 
@@ -191,11 +193,15 @@ int main(int argc, char** argv) {
   drum_cmd->add_option("--vtk", drum_opt.vtk, "write the final particles as VTK");
   drum_cmd->add_flag("--json", drum_opt.json, "print JSON");
 
+  cli::WorkerOptions worker_opt;
+  auto* worker_cmd = cli::add_worker_command(app, worker_opt);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cli::run_case(case_path, run_threads > 0 ? run_threads : hardware_threads(), std::cout);
     if (*bed) return bench_settled_bed(bench);
     if (*drum_cmd) return drum(drum_opt);
+    if (*worker_cmd) return cli::run_worker(worker_opt);
   } catch (const afsd::config::ConfigError& e) {
     std::fprintf(stderr, "afsd-dem: %s\n", e.what());
     return 2;

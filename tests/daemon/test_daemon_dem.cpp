@@ -1,0 +1,262 @@
+// The daemon's DEM twin end to end: afsd-feederd as a process with the reduced feeder DEM case
+// (tests/support/dem_config.hpp; the bed settled once by the dem_settled_bed fixture), observed over
+// real DDS with afsd-monitor --json. dem.mode thread: results on afsd/dem_result, the loop's deadlines
+// kept while the DEM thread is busy, a calibration reaching the loop as a new model version, a DEM
+// failure leaving the daemon on the model, SIGTERM cancelling a run; dem.mode remote: two
+// `afsd-dem worker` processes, one killed mid-run.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+
+#include "models/feeder/feeder_model.hpp"
+#include "tests/support/daemon_fixture.hpp"
+
+namespace {
+
+using namespace afsd::test;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr std::uint32_t kDemFailed = 0xA050;
+constexpr std::uint32_t kDemCalibrated = 0xA052;
+constexpr std::uint32_t kDemWorkerLost = 0xA053;
+// Generous: a DEM point of the reduced case takes seconds, more when other builds share the cores.
+constexpr double kDemWaitS = 300.0;
+
+class DemDaemon : public Daemon {
+ protected:
+  void SetUp() override {
+    Daemon::SetUp();
+    dem_section_ = reduced_dem_section("thread", dem_test_cache_dir());
+  }
+
+  // Polls the monitor's output until `done` holds for what it has seen so far, or `timeout_s`.
+  bool wait_for(const std::function<bool(const std::vector<json>&)>& done, double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < until) {
+      if (done(read_samples_lenient(dir_ / "monitor.jsonl"))) return true;
+      if (!daemon_->running()) return false;
+      sleep_s(0.5);
+    }
+    return false;
+  }
+
+  // The monitor may be mid-line while it writes: skip a line that does not parse yet.
+  static std::vector<json> read_samples_lenient(const fs::path& p) {
+    std::vector<json> samples;
+    std::ifstream in(p);
+    for (std::string line; std::getline(in, line);) {
+      const json j = json::parse(line, nullptr, false);
+      if (!j.is_discarded()) samples.push_back(j);
+    }
+    return samples;
+  }
+
+  static std::vector<json> alarms_with_code(const std::vector<json>& samples, std::uint32_t code) {
+    std::vector<json> out;
+    for (const auto& a : of_topic(samples, "alarm")) {
+      if (a["code"].get<std::uint32_t>() == code) out.push_back(a);
+    }
+    return out;
+  }
+
+  void feed_at(const std::string& omega_rpm, const std::string& u_mm_s) {
+    ok({"enable"});
+    ok({"set", "--omega-rpm", omega_rpm, "--u-mm-s", u_mm_s});
+  }
+
+  // No overruns in any loop_health sample of the run, at the configured 500 Hz.
+  static void expect_no_overruns(const std::vector<json>& samples) {
+    const auto health = of_topic(samples, "loop_health");
+    ASSERT_FALSE(health.empty());
+    for (const auto& h : health) {
+      EXPECT_DOUBLE_EQ(h["period_us"].get<double>(), 2000.0);
+      EXPECT_EQ(h["overruns"].get<std::uint64_t>(), 0u) << h.dump();
+    }
+    std::cout << "loop: " << health.back()["cycles"] << " cycles at 500 Hz, " << health.back()["overruns"]
+              << " overruns, wake-up p99 " << health.back()["wake_latency_p99_us"] << " us, max "
+              << health.back()["wake_latency_max_us"] << " us (" << health.back()["sched_policy"] << ")\n";
+  }
+};
+
+TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
+  start();
+  start_monitor();
+  feed_at("100", "20");
+  ASSERT_TRUE(wait_for([](const std::vector<json>& s) { return !of_topic(s, "dem_result").empty(); }, kDemWaitS))
+      << read_text(dir_ / "daemon.err");
+  const auto samples = samples_after(1.0);
+
+  const json r = of_topic(samples, "dem_result").front();
+  EXPECT_EQ(r["case_id"].get<int>(), 1);
+  EXPECT_EQ(r["request_id"].get<int>(), 0);
+  EXPECT_EQ(r["worker_name"], "afsd-feederd");
+  EXPECT_EQ(r["powder_name"], "A");
+  EXPECT_NEAR(r["u_mm_s"].get<double>(), 20.0, 1.0);
+  EXPECT_NEAR(r["omega_rpm"].get<double>(), 100.0, 5.0);
+  EXPECT_DOUBLE_EQ(r["gap_mm"].get<double>(), 3.0);
+  EXPECT_GE(r["mfr_g_s"].get<double>(), 0.0);
+  EXPECT_GT(r["phi_cell1_mean"].get<double>(), 0.0);
+  EXPECT_LT(r["phi_cell1_max"].get<double>(), 0.75);
+  EXPECT_GT(r["particles"].get<int>(), 100);
+  EXPECT_GT(r["steps"].get<int>(), 0);
+  EXPECT_GT(r["wall_s"].get<double>(), 0.0);
+  std::cout << "DEM result: " << r.dump() << "\n";
+  expect_no_overruns(samples);
+
+  const std::string log = read_text(dir_ / "daemon.err");
+  const auto at = log.find("dem: thread started at ");
+  ASSERT_NE(at, std::string::npos) << log;
+  std::cout << log.substr(at, log.find('\n', at) - at) << "\n";
+}
+
+TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
+  // Measured points made with known coefficients: the first calibration recovers them; the DEM's
+  // first result refits again and the loop's model version moves on once more.
+  const afsd::feeder::MfrCoefficients truth{0.47, 0.31, 0.3};
+  const afsd::feeder::FeederModel model({}, {2700.0, 0.91, 5.0}, truth);
+  std::ofstream csv(dir_ / "measured.csv");
+  csv << "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n";
+  for (const double u : {5.0, 10.0, 20.0}) {
+    for (double omega = 10.0; omega <= 120.0; omega += 10.0) {
+      csv << u << "," << omega << ",3," << model.mfr_g_s({u, omega, 3.0}) << ",0\n";
+    }
+  }
+  csv.close();
+  dem_section_ = reduced_dem_section("thread", dem_test_cache_dir(),
+                                     "  measured_points_file: " + (dir_ / "measured.csv").string() + "\n");
+  start();
+  start_monitor();
+  feed_at("100", "20");
+  ASSERT_TRUE(wait_for(
+      [](const std::vector<json>& s) {
+        const auto p = of_topic(s, "prediction");
+        return !of_topic(s, "dem_result").empty() && !p.empty() && p.back()["model_version"].get<int>() >= 3;
+      },
+      kDemWaitS))
+      << read_text(dir_ / "daemon.err");
+  const auto samples = samples_after(0.5);
+  const auto predictions = of_topic(samples, "prediction");
+
+  // Version 1 is the config; 2 the measured points' calibration, in use from before the monitor came.
+  const auto first = predictions.front();
+  EXPECT_EQ(first["model_version"].get<int>(), 2);
+  EXPECT_NEAR(first["phi_gap"].get<double>(), truth.phi_gap, 1e-6);
+  EXPECT_NEAR(first["phi_screw_eta"].get<double>(), truth.phi_screw_eta, 1e-6);
+  const auto last = predictions.back();
+  EXPECT_GE(last["model_version"].get<int>(), 3);
+  EXPECT_TRUE(last["phi_gap"].get<double>() != truth.phi_gap || last["phi_screw_eta"].get<double>() != truth.phi_screw_eta ||
+              last["rf_crit_dem"].get<double>() > 0.0)
+      << last.dump();
+  EXPECT_GE(alarms_with_code(samples, kDemCalibrated).size(), 1u);
+  std::cout << "calibrated: " << last.dump() << "\n";
+  expect_no_overruns(samples);
+}
+
+TEST_F(DemDaemon, DemFailureLeavesTheDaemonOnTheModelWithAnAlarm) {
+  // A file where the cache directory should be: the DEM thread cannot settle or load a bed.
+  const fs::path not_a_dir = dir_ / "cache-is-a-file";
+  std::ofstream(not_a_dir) << "not a directory\n";
+  dem_section_ = reduced_dem_section("thread", not_a_dir.string());
+  start();
+  start_monitor();
+  feed_at("60", "20");
+  ASSERT_TRUE(wait_for([](const std::vector<json>& s) { return !alarms_with_code(s, kDemFailed).empty(); }, 60.0))
+      << read_text(dir_ / "daemon.err");
+  sleep_s(2.0);
+  ASSERT_TRUE(daemon_->running());
+  ok({"set", "--omega-rpm", "80"});  // still steered, on the model alone
+  const auto samples = samples_after(2.0);
+  const json alarm = alarms_with_code(samples, kDemFailed).front();
+  EXPECT_EQ(alarm["severity"], "error");
+  EXPECT_EQ(alarm["source"], "dem");
+  EXPECT_NE(alarm["message"].get<std::string>().find("cache-is-a-file"), std::string::npos) << alarm.dump();
+  EXPECT_NE(alarm["message"].get<std::string>().find("model alone"), std::string::npos) << alarm.dump();
+  EXPECT_NEAR(of_topic(samples, "setpoint").back()["omega_cmd_rpm"].get<double>(), 80.0, 1e-6);
+  EXPECT_TRUE(of_topic(samples, "dem_result").empty());
+  expect_no_overruns(samples);
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+}
+
+TEST_F(DemDaemon, SigtermCancelsARunningPointAndJoinsPromptly) {
+  // A long point (the same settled bed: duration does not shape it), so SIGTERM finds it running.
+  dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 30.0");
+  start();
+  feed_at("100", "20");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (read_text(dir_ / "daemon.err").find("dem: running") == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    sleep_s(0.2);
+  }
+  ASSERT_NE(read_text(dir_ / "daemon.err").find("dem: running"), std::string::npos) << read_text(dir_ / "daemon.err");
+  sleep_s(1.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "SIGTERM to exit with a DEM point running: " << stop_s << " s\n";
+  EXPECT_LT(stop_s, 10.0);
+  const std::string log = read_text(dir_ / "daemon.err");
+  EXPECT_EQ(log.find("DEM thread stopped"), std::string::npos) << log;
+  EXPECT_EQ(log.find("dem: case 1"), std::string::npos) << log;  // cancelled, not finished
+  daemon_.reset();
+}
+
+TEST_F(DemDaemon, RemoteWorkersServeRequestsAndOneKilledMidRunIsReplaced) {
+  // Points long enough to kill a worker in the middle of one.
+  dem_section_ = reduced_dem_section("remote", dem_test_cache_dir(), "  remote_timeout_s: 600\n");
+  dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 0.10");
+  std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+  std::map<std::string, std::unique_ptr<BackgroundProcess>> workers;
+  for (const std::string name : {"w1", "w2"}) {
+    workers[name] = std::make_unique<BackgroundProcess>(
+        std::vector<std::string>{kBin + "/afsd-dem", "worker", "--config", config(), "--name", name},
+        (dir_ / (name + ".out")).string(), (dir_ / (name + ".err")).string());
+  }
+  start();
+  start_monitor();
+  feed_at("100", "20");
+
+  // The first request goes to one worker; kill it while it runs the point.
+  std::string first;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (first.empty() && std::chrono::steady_clock::now() < until) {
+    for (const auto& [name, w] : workers) {
+      if (read_text(dir_ / (name + ".err")).find("request 1 from") != std::string::npos) first = name;
+    }
+    sleep_s(0.2);
+  }
+  ASSERT_FALSE(first.empty()) << read_text(dir_ / "daemon.err");
+  const std::string other = first == "w1" ? "w2" : "w1";
+  workers[first]->signal(SIGKILL);
+  workers[first]->wait();
+
+  ASSERT_TRUE(wait_for(
+      [&](const std::vector<json>& s) {
+        for (const auto& r : of_topic(s, "dem_result")) {
+          if (r["request_id"].get<int>() == 1 && r["worker_name"] == other) return true;
+        }
+        return false;
+      },
+      kDemWaitS))
+      << read_text(dir_ / "daemon.err") << read_text(dir_ / (other + ".err"));
+  const auto samples = samples_after(0.5);
+  const auto lost = alarms_with_code(samples, kDemWorkerLost);
+  ASSERT_FALSE(lost.empty());
+  EXPECT_NE(lost.front()["message"].get<std::string>().find("'" + first + "'"), std::string::npos) << lost.front().dump();
+  EXPECT_EQ(lost.front()["severity"], "warning");
+  const std::string log = read_text(dir_ / "daemon.err");
+  EXPECT_NE(log.find("request 1 to worker '" + other + "'"), std::string::npos) << log;
+  EXPECT_NE(read_text(dir_ / (other + ".err")).find("request 1 done"), std::string::npos);
+  expect_no_overruns(samples);
+}
+
+}  // namespace

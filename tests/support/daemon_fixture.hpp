@@ -1,0 +1,186 @@
+// afsd-feederd as a real process on a private copy of the shipped config, with afsd-cmd to steer
+// it and afsd-monitor --json to observe it over real DDS. Shared by the closed-loop tests
+// (test_daemon_closed_loop.cpp, also built for HIL with AFSD_DAEMON_HIL) and the DEM tests.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "tests/support/dem_config.hpp"
+#include "tests/support/process.hpp"
+#ifdef AFSD_DAEMON_HIL
+#include "tests/support/vcan.hpp"
+#endif
+
+namespace afsd::test {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+inline const std::string kBin = AFSD_BIN_DIR;
+#ifdef AFSD_DAEMON_HIL
+inline constexpr bool kHil = true;
+#else
+inline constexpr bool kHil = false;
+#endif
+
+inline std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline std::vector<json> read_samples(const fs::path& p) {
+  std::vector<json> samples;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) samples.push_back(json::parse(line));
+  }
+  return samples;
+}
+
+inline std::vector<json> of_topic(const std::vector<json>& samples, const std::string& topic) {
+  std::vector<json> out;
+  for (const auto& s : samples) {
+    if (s["topic"] == topic) out.push_back(s);
+  }
+  return out;
+}
+
+inline void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+// A private config directory, a daemon on it, and the tools pointed at it.
+class Daemon : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = fs::temp_directory_path() / ("afsd-daemon-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const fs::path shipped = fs::path(AFSD_SOURCE_DIR) / "config";
+    fs::copy(shipped / "powders", dir_ / "powders", fs::copy_options::recursive);
+    fs::copy_file(shipped / "fastdds-profile.xml", dir_ / "fastdds-profile.xml");
+    config_text_ = read_text(shipped / "afsd-feeder.yaml");
+    // A domain of its own per test process, so parallel tests do not hear each other.
+    domain_ = 100 + static_cast<int>(::getpid() % 100);
+    replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain_) + " ");
+    config_text_ += "\n";
+    if (kHil) {
+      replace("  interface: sim ", "  interface: vcan0 ");
+      // A User-Mode Linux guest is one slow virtual CPU (every system call is a ptrace round trip) and
+      // can stall for hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant
+      // and a longer heartbeat timeout keep the guest's load and the test's verdicts apart.
+      heartbeat_timeout_ms_ = 1000.0;
+      loop_period_ms_ = 10.0;
+      replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
+      replace("  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0");
+      replace("  sync_period_us: 2000 ", "  sync_period_us: 10000 ");
+    } else {
+      replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
+    }
+  }
+  void TearDown() override {
+    if (daemon_) {
+      daemon_->signal(SIGTERM);
+      daemon_->wait();
+    }
+    if (HasFailure()) {
+      std::cerr << "---- daemon log ----\n" << read_text(dir_ / "daemon.err") << "--------------------\n";
+      for (const auto& a : of_topic(read_samples(dir_ / "monitor.jsonl"), "alarm")) std::cerr << a.dump() << "\n";
+    }
+    fs::remove_all(dir_);
+  }
+
+  void replace(const std::string& from, const std::string& to) {
+    const auto at = config_text_.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    config_text_.replace(at, from.size(), to);
+  }
+
+  std::string config() const { return (dir_ / "afsd-feeder.yaml").string(); }
+
+  void start(const std::vector<std::string>& env = {}) {
+    std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+    if (kHil) {
+      // The plant in a process of its own on vcan0, as on the rig.
+      sim_drive_ = std::make_unique<BackgroundProcess>(
+          std::vector<std::string>{kBin + "/afsd-sim-drive", "--interface", "vcan0", "--config", config(), "--control",
+                                   (dir_ / "sim.sock").string(), "--period-us", "2000"},
+          (dir_ / "sim.out").string(), (dir_ / "sim.err").string());
+      sleep_s(0.2);
+    }
+    daemon_ = std::make_unique<BackgroundProcess>(
+        std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()}, (dir_ / "daemon.out").string(),
+        (dir_ / "daemon.err").string(), env);
+    // Ready when the daemon says so in its log (READY=1 is checked on a notify socket elsewhere).
+    for (int i = 0; i < 200 && read_text(dir_ / "daemon.err").find("] ready:") == std::string::npos; ++i) {
+      ASSERT_TRUE(daemon_->running()) << read_text(dir_ / "daemon.err");
+      sleep_s(0.05);
+    }
+    ASSERT_NE(read_text(dir_ / "daemon.err").find("] ready:"), std::string::npos);
+  }
+
+  afsd::test::ProcessResult cmd(std::vector<std::string> args) {
+    args.insert(args.begin(), {kBin + "/afsd-cmd", "--config", config(), "--timeout-s", "10"});
+    return run_process(args);
+  }
+
+  void ok(const std::vector<std::string>& args) {
+    const auto r = cmd(args);
+    ASSERT_EQ(r.exit_code, 0) << args[0] << ": " << r.err << r.out;
+  }
+
+  // The observer runs until the test has seen enough, so slow discovery (a loaded machine, User-Mode
+  // Linux) cuts nothing short.
+  void start_monitor() {
+    monitor_ = std::make_unique<BackgroundProcess>(
+        std::vector<std::string>{kBin + "/afsd-monitor", "--config", config(), "--json"},
+        (dir_ / "monitor.jsonl").string(), (dir_ / "monitor.err").string());
+    sleep_s(1.0);  // discovery
+  }
+
+  // Watches `settle_s` longer, then stops the monitor and returns what it saw.
+  std::vector<json> samples_after(double settle_s) {
+    sleep_s(settle_s);
+    monitor_->signal(SIGINT);
+    EXPECT_EQ(monitor_->wait(), 0) << read_text(dir_ / "monitor.err");
+    return read_samples(dir_ / "monitor.jsonl");
+  }
+
+  // One fault command to the simulated drives.
+  void sim(const std::string& command) {
+    const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    (dir_ / "sim.sock").string().copy(addr.sun_path, sizeof(addr.sun_path) - 1);
+    ASSERT_EQ(::sendto(fd, command.data(), command.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof addr),
+              static_cast<ssize_t>(command.size()));
+    ::close(fd);
+  }
+
+  fs::path dir_;
+  std::string config_text_;
+  // No DEM thread by default: it would compete for the cores with the loop (and, in User-Mode Linux,
+  // with the guest's heartbeats); tests/daemon/test_daemon_dem.cpp sets a reduced DEM case here.
+  std::string dem_section_ = "dem:\n  mode: off\n";
+  int domain_ = 0;
+  double heartbeat_timeout_ms_ = 250.0;  // canopen.heartbeat_consumer_timeout_ms of the test config
+  double loop_period_ms_ = 2.0;          // 1 / control.loop_rate_hz
+  std::unique_ptr<BackgroundProcess> sim_drive_;
+  std::unique_ptr<BackgroundProcess> daemon_;
+  std::unique_ptr<BackgroundProcess> monitor_;
+};
+
+}  // namespace afsd::test
