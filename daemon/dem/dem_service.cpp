@@ -109,7 +109,7 @@ void DemService::run() {
     if (!stop_.load()) {
       spdlog::error("dem: {}; the DEM thread stops, the daemon runs on the model alone", e.what());
       raise(dds::AlarmSeverity::kError, alarm_code::kDemFailed, "",
-            std::string("DEM thread stopped: ") + e.what() + "; the daemon runs on the model alone");
+            std::string("DEM stopped, on the model alone: ") + e.what());
     }
   }
 }
