@@ -14,16 +14,8 @@ namespace {
 constexpr int kFields = 5;
 
 double parse_number(const std::string& text, const std::string& file, int line, const char* field, const Range& range) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) {
-    throw ConfigError(file, line, field, "'" + text + "' is not a number; " + range.describe());
-  }
+  if (!parse_number_text(text, v)) throw ConfigError(file, line, field, "'" + text + "' is not a number; " + range.describe());
   if (!range.contains(v)) throw ConfigError(file, line, field, text + " is out of range; " + range.describe());
   return v;
 }

@@ -32,6 +32,16 @@ ConfigError::ConfigError(std::string file, int line, std::string key, const std:
       line_(line),
       key_(std::move(key)) {}
 
+bool parse_number_text(const std::string& text, double& value) {
+  std::size_t used = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == text.size() && std::isfinite(value);
+}
+
 std::string Range::describe() const {
   std::string unit_suffix = unit[0] ? std::string(" ") + unit : "";
   return "allowed " + format_number(min) + (min_exclusive ? " < value <= " : " <= value <= ") +

@@ -26,6 +26,9 @@ class ConfigError : public std::runtime_error {
   std::string key_;
 };
 
+// A number written out in full (the whole text, finite), as CSV fields need it; false otherwise.
+bool parse_number_text(const std::string& text, double& value);
+
 // An inclusive or exclusive interval for numbers, with its unit for messages.
 struct Range {
   double min;

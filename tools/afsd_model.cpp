@@ -178,14 +178,8 @@ bool parse_bool(const std::string& text, bool& value) {
 }
 
 double parse_field(const std::string& text, const std::string& where, const char* column) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v) || v < 0.0) {
+  if (!afsd::config::parse_number_text(text, v) || v < 0.0) {
     throw UsageError(where + ": " + column + " '" + text + "' is not a number >= 0");
   }
   return v;
