@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "config/feeder_config.hpp"
+#include "config/measured_points.hpp"
 #include "config/yaml_reader.hpp"
 #include "daemon/dds/dds_bridge.hpp"
 #include "daemon/dem/dem_service.hpp"
@@ -100,6 +101,12 @@ int run(const std::string& config_path, double duration_s) {
   const afsd::daemon::LoopParameters parameters = afsd::daemon::make_loop_parameters(config, version);
   spdlog::info("config {} loaded: powder {}, gap {} mm, CAN {}, loop {} Hz", config_path, config.powder.name,
                config.gap_mm, config.can.interface, config.control.loop_rate_hz);
+  // Validated now, before any thread starts: a bad row is a config error (exit 2).
+  std::vector<afsd::config::MeasuredPoint> measured_points;
+  if (config.dem.mode != afsd::config::DemMode::kOff && !config.dem.measured_points_file.empty()) {
+    measured_points =
+        afsd::config::load_measured_points(config.dem.measured_points_file, config.powder.physics.particle_size_mm);
+  }
 
   // Signals go to the main thread only: block them before any thread starts.
   sigset_t signals;
@@ -140,7 +147,7 @@ int run(const std::string& config_path, double duration_s) {
   // The DEM twin at the lowest priority; it talks to the loop through wait-free hand-offs only.
   std::unique_ptr<afsd::daemon::DemService> dem;
   if (config.dem.mode != afsd::config::DemMode::kOff) {
-    dem = std::make_unique<afsd::daemon::DemService>(config, loop, bridge);
+    dem = std::make_unique<afsd::daemon::DemService>(config, std::move(measured_points), loop, bridge);
   } else {
     spdlog::info("dem.mode off: no DEM thread; the loop runs on the model alone");
   }

@@ -1,6 +1,7 @@
 #include "daemon/dem/dem_service.hpp"
 
 #include <cxxabi.h>
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -33,8 +34,13 @@ std::string describe(const dem::FeederPoint& p) {
 
 }  // namespace
 
-DemService::DemService(const config::FeederConfig& config, FeederLoop& loop, dds::DdsBridge& bridge)
-    : config_(config), loop_(loop), bridge_(bridge), powders_(make_loop_parameters(config, 0)) {
+DemService::DemService(const config::FeederConfig& config, std::vector<config::MeasuredPoint> measured,
+                       FeederLoop& loop, dds::DdsBridge& bridge)
+    : config_(config),
+      loop_(loop),
+      bridge_(bridge),
+      powders_(make_loop_parameters(config, 0)),
+      measured_(std::move(measured)) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -80,6 +86,7 @@ void DemService::run() {
       }
     }
   } guard{*this};
+  pthread_setname_np(pthread_self(), "afsd-dem");  // for top -H and /proc/PID/task
   try {
     const std::string priority = rt::make_thread_background();
     spdlog::info("dem: thread started at {} (mode {})", priority,
@@ -92,9 +99,7 @@ void DemService::run() {
     } else {
       runner_ = std::make_unique<LocalDemRunner>(dem::io::default_cache_dir(config_.dem), "afsd-feederd", stop_);
     }
-    if (!config_.dem.measured_points_file.empty()) {
-      measured_ = config::load_measured_points(config_.dem.measured_points_file,
-                                               config_.powder.physics.particle_size_mm);
+    if (!measured_.empty()) {
       spdlog::info("dem: {} measured points from {}", measured_.size(), config_.dem.measured_points_file);
       calibrate(config_.powder.name);
     }

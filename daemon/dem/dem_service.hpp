@@ -46,8 +46,10 @@ class DemService {
   static constexpr double kPollS = 0.1;
 
   // Starts the thread (dem.mode thread or remote; off starts nothing and is not constructed). The loop
-  // and the bridge must outlive the service.
-  DemService(const config::FeederConfig& config, FeederLoop& loop, dds::DdsBridge& bridge);
+  // and the bridge must outlive the service. `measured` are the config's measured points (loaded and
+  // validated by the caller before anything starts: a bad file is a config error).
+  DemService(const config::FeederConfig& config, std::vector<config::MeasuredPoint> measured, FeederLoop& loop,
+             dds::DdsBridge& bridge);
   ~DemService();  // request_stop() and join
   DemService(const DemService&) = delete;
   DemService& operator=(const DemService&) = delete;

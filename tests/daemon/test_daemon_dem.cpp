@@ -191,6 +191,18 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
   loop_while_dem_ran(samples, of_topic(samples, "dem_result").back());
 }
 
+TEST_F(DemDaemon, BadMeasuredPointsFileIsRefusedAtStartNamingFileLineAndField) {
+  const fs::path csv = dir_ / "measured.csv";
+  std::ofstream(csv) << "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n20,100,3,2.3,0\n20,100,3,lots,0\n";
+  dem_section_ = reduced_dem_section("thread", dem_test_cache_dir(), "  measured_points_file: " + csv.string() + "\n");
+  std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+  const auto r = run_process({kBin + "/afsd-feederd", "--config", config(), "--duration-s", "5"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(csv.string() + ":3: mfr_g_s: 'lots' is not a number; allowed 0 <= value <= 10000 g/s"),
+            std::string::npos)
+      << r.err;
+}
+
 TEST_F(DemDaemon, DemFailureLeavesTheDaemonOnTheModelWithAnAlarm) {
   // A file where the cache directory should be: the DEM thread cannot settle or load a bed.
   const fs::path not_a_dir = dir_ / "cache-is-a-file";
