@@ -80,10 +80,7 @@ void DemService::run() {
     DemService& service;
     bool reported = false;
     ~EndGuard() {
-      if (!reported && !service.stop_.load()) {
-        service.raise(dds::AlarmSeverity::kError, alarm_code::kDemFailed, "",
-                      "DEM thread ended unexpectedly; the daemon runs on the model alone");
-      }
+      if (!reported) service.report_failure("the DEM thread ended unexpectedly (cancelled or exited)");
     }
   } guard{*this};
   pthread_setname_np(pthread_self(), "afsd-dem");  // for top -H and /proc/PID/task
@@ -111,12 +108,17 @@ void DemService::run() {
     guard.reported = true;  // stopping during a settle
   } catch (const std::exception& e) {
     guard.reported = true;
-    if (!stop_.load()) {
-      spdlog::error("dem: {}; the DEM thread stops, the daemon runs on the model alone", e.what());
-      raise(dds::AlarmSeverity::kError, alarm_code::kDemFailed, "",
-            std::string("DEM stopped, on the model alone: ") + e.what());
-    }
+    report_failure(e.what());
+  } catch (...) {
+    guard.reported = true;
+    report_failure("an exception that is not a std::exception");
   }
+}
+
+void DemService::report_failure(const std::string& why) {
+  if (stop_.load()) return;  // stopping: a cancelled point is no failure
+  spdlog::error("dem: {}; the DEM thread stops, the daemon runs on the model alone", why);
+  raise(dds::AlarmSeverity::kError, alarm_code::kDemFailed, "", "DEM stopped, on the model alone: " + why);
 }
 
 void DemService::follow_loop() {

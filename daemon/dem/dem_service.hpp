@@ -64,6 +64,7 @@ class DemService {
   bool point_due(const LoopStatus& status, std::chrono::steady_clock::time_point now);
   void handle(const std::string& powder, const DemRun& run, bool model_jam_predicted, const LoopStatus& status);
   void calibrate(const std::string& powder);
+  void report_failure(const std::string& why);  // alarm 0xA050 unless stopping
   void raise(dds::AlarmSeverity severity, std::uint32_t code, const char* field, const std::string& message);
   bool sleep_s(double seconds);  // false when stopping
 
