@@ -108,9 +108,10 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   feed_at("100", "20");
   ASSERT_TRUE(wait_for([](const std::vector<json>& s) { return !of_topic(s, "dem_result").empty(); }, kDemWaitS))
       << read_text(dir_ / "daemon.err");
-  // Then as long again with the DEM idle (the point stays, nothing reruns): the machine's own record.
+  // Then twice as long with the DEM idle (the point stays, nothing reruns): the machine's own record.
   const double wall_s = of_topic(read_samples_lenient(dir_ / "monitor.jsonl"), "dem_result").front()["wall_s"];
-  const auto samples = samples_after(std::max(wall_s, 5.0) + 1.0);
+  const double idle_s = std::max(2.0 * wall_s, 10.0);
+  const auto samples = samples_after(idle_s + 1.0);
 
   const json r = of_topic(samples, "dem_result").front();
   EXPECT_EQ(r["case_id"].get<int>(), 1);
@@ -138,7 +139,7 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   // against the DEM when the idle window after it was clean.
   const LoopWindow busy = loop_while_dem_ran(samples, r);
   const double result_ns = r["time_unix_ns"].get<double>();
-  const LoopWindow idle = loop_between(samples, result_ns, result_ns + std::max(wall_s, 5.0) * 1e9);
+  const LoopWindow idle = loop_between(samples, result_ns, result_ns + idle_s * 1e9);
   std::cout << "loop with the DEM idle afterwards: " << idle.cycles << " cycles, " << idle.overruns << " overruns\n";
   EXPECT_GT(busy.cycles, 0u);
   if (busy.overruns > 0 && idle.overruns > 0) {
@@ -249,6 +250,31 @@ TEST_F(DemDaemon, SigtermCancelsARunningPointAndJoinsPromptly) {
   const std::string log = read_text(dir_ / "daemon.err");
   EXPECT_EQ(log.find("DEM thread stopped"), std::string::npos) << log;
   EXPECT_EQ(log.find("dem: case 1"), std::string::npos) << log;  // cancelled, not finished
+  daemon_.reset();
+}
+
+TEST_F(DemDaemon, SigtermDuringASettleStopsItAndLeavesNoBed) {
+  // An empty cache: the first point settles a bed first (minutes), which SIGTERM must not wait for.
+  const fs::path cache = dir_ / "empty-cache";
+  dem_section_ = reduced_dem_section("thread", cache.string());
+  start();
+  feed_at("100", "20");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (read_text(dir_ / "daemon.err").find("dem: running") == std::string::npos &&
+         std::chrono::steady_clock::now() < until) {
+    sleep_s(0.2);
+  }
+  ASSERT_NE(read_text(dir_ / "daemon.err").find("dem: running"), std::string::npos) << read_text(dir_ / "daemon.err");
+  sleep_s(1.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "SIGTERM to exit with a bed settling: " << stop_s << " s\n";
+  EXPECT_LT(stop_s, 10.0);
+  ASSERT_TRUE(fs::is_directory(cache));
+  EXPECT_TRUE(fs::is_empty(cache));  // no bed, no half-written file
+  EXPECT_EQ(read_text(dir_ / "daemon.err").find("DEM stopped"), std::string::npos);
   daemon_.reset();
 }
 
