@@ -278,10 +278,10 @@ TEST_F(DemDaemon, SigtermDuringASettleStopsItAndLeavesNoBed) {
   daemon_.reset();
 }
 
-TEST_F(DemDaemon, RemoteWorkersServeRequestsAndOneKilledMidRunIsReplaced) {
+TEST_F(DemDaemon, RemoteWorkersShareRequestsRoundRobinAndOneKilledMidRunIsReplaced) {
   // Points long enough to kill a worker in the middle of one.
   dem_section_ = reduced_dem_section("remote", dem_test_cache_dir(), "  remote_timeout_s: 600\n");
-  dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 0.10");
+  dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 0.06");
   std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
   std::map<std::string, std::unique_ptr<BackgroundProcess>> workers;
   for (const std::string name : {"w1", "w2"}) {
@@ -289,42 +289,60 @@ TEST_F(DemDaemon, RemoteWorkersServeRequestsAndOneKilledMidRunIsReplaced) {
         std::vector<std::string>{kBin + "/afsd-dem", "worker", "--config", config(), "--name", name},
         (dir_ / (name + ".out")).string(), (dir_ / (name + ".err")).string());
   }
+  auto worker_of = [&](int request) {  // the worker that started `request`; empty: none yet
+    for (const auto& [name, w] : workers) {
+      if (read_text(dir_ / (name + ".err")).find("request " + std::to_string(request) + " from") != std::string::npos) {
+        return name;
+      }
+    }
+    return std::string();
+  };
+  auto result_of = [&](int request, const std::string& worker) {
+    return wait_for(
+        [&](const std::vector<json>& s) {
+          for (const auto& r : of_topic(s, "dem_result")) {
+            if (r["request_id"].get<int>() == request && r["worker_name"] == worker) return true;
+          }
+          return false;
+        },
+        kDemWaitS);
+  };
   start();
   start_monitor();
+
+  // Two points, one after the other: one to each worker.
   feed_at("100", "20");
+  ASSERT_TRUE(wait_for([&](const std::vector<json>&) { return !worker_of(1).empty(); }, 60.0))
+      << read_text(dir_ / "daemon.err");
+  ASSERT_TRUE(result_of(1, worker_of(1))) << read_text(dir_ / "daemon.err");
+  ok({"set", "--omega-rpm", "60"});
+  ASSERT_TRUE(wait_for([&](const std::vector<json>&) { return !worker_of(2).empty(); }, 60.0))
+      << read_text(dir_ / "daemon.err");
+  const std::string second = worker_of(2);
+  EXPECT_NE(second, worker_of(1));
+  ASSERT_TRUE(result_of(2, second)) << read_text(dir_ / "daemon.err");
 
-  // The first request goes to one worker; kill it while it runs the point.
-  std::string first;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (first.empty() && std::chrono::steady_clock::now() < until) {
-    for (const auto& [name, w] : workers) {
-      if (read_text(dir_ / (name + ".err")).find("request 1 from") != std::string::npos) first = name;
-    }
-    sleep_s(0.2);
-  }
-  ASSERT_FALSE(first.empty()) << read_text(dir_ / "daemon.err");
-  const std::string other = first == "w1" ? "w2" : "w1";
-  workers[first]->signal(SIGKILL);
-  workers[first]->wait();
+  // The third goes round to the first worker again: kill it while it runs the point.
+  ok({"set", "--omega-rpm", "90"});
+  ASSERT_TRUE(wait_for([&](const std::vector<json>&) { return !worker_of(3).empty(); }, 60.0))
+      << read_text(dir_ / "daemon.err");
+  const std::string killed = worker_of(3);
+  const std::string other = killed == "w1" ? "w2" : "w1";
+  EXPECT_EQ(killed, worker_of(1));
+  workers[killed]->signal(SIGKILL);
+  workers[killed]->wait();
+  ASSERT_TRUE(result_of(3, other)) << read_text(dir_ / "daemon.err") << read_text(dir_ / (other + ".err"));
 
-  ASSERT_TRUE(wait_for(
-      [&](const std::vector<json>& s) {
-        for (const auto& r : of_topic(s, "dem_result")) {
-          if (r["request_id"].get<int>() == 1 && r["worker_name"] == other) return true;
-        }
-        return false;
-      },
-      kDemWaitS))
-      << read_text(dir_ / "daemon.err") << read_text(dir_ / (other + ".err"));
   const auto samples = samples_after(0.5);
+  EXPECT_EQ(of_topic(samples, "dem_result").size(), 3u);
   const auto lost = alarms_with_code(samples, kDemWorkerLost);
   ASSERT_FALSE(lost.empty());
-  EXPECT_NE(lost.front()["message"].get<std::string>().find("'" + first + "'"), std::string::npos) << lost.front().dump();
+  EXPECT_NE(lost.front()["message"].get<std::string>().find("'" + killed + "'"), std::string::npos) << lost.front().dump();
   EXPECT_EQ(lost.front()["severity"], "warning");
   const std::string log = read_text(dir_ / "daemon.err");
-  EXPECT_NE(log.find("request 1 to worker '" + other + "'"), std::string::npos) << log;
-  EXPECT_NE(read_text(dir_ / (other + ".err")).find("request 1 done"), std::string::npos);
-  loop_while_dem_ran(samples, of_topic(samples, "dem_result").back());
+  EXPECT_NE(log.find("request 3 to worker '" + other + "'"), std::string::npos) << log;
+  EXPECT_NE(read_text(dir_ / (other + ".err")).find("request 3 done"), std::string::npos);
+  for (const auto& r : of_topic(samples, "dem_result")) loop_while_dem_ran(samples, r);
 }
 
 }  // namespace
