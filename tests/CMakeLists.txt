@@ -1,10 +1,11 @@
 include(GoogleTest)
 
-# afsd_add_gtest(NAME LABEL unit|integration|hil [PREFIX P] SOURCES ... LIBS ...)
+# afsd_add_gtest(NAME LABEL unit|integration|hil [PREFIX P] SOURCES ... LIBS ... [PROPERTIES k v ...])
 # One GoogleTest executable whose tests CTest discovers and labels; PREFIX goes before each CTest
-# name (for a second build of the same test source).
+# name (for a second build of the same test source); PROPERTIES are further CTest properties of
+# every test in it (fixtures).
 function(afsd_add_gtest name)
-  cmake_parse_arguments(T "" "LABEL;PREFIX" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL;PREFIX" "SOURCES;LIBS;PROPERTIES" ${ARGN})
   if(NOT T_LABEL MATCHES "^(unit|integration|hil)$")
     message(FATAL_ERROR "afsd_add_gtest(${name}): LABEL must be unit, integration or hil")
   endif()
@@ -12,8 +13,9 @@ function(afsd_add_gtest name)
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     AFSD_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
-    AFSD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+    AFSD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    AFSD_TEST_DEM_CACHE="${CMAKE_BINARY_DIR}/test-dem-cache")
+  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" PROPERTIES LABELS ${T_LABEL} ${T_PROPERTIES} DISCOVERY_TIMEOUT 60)
   add_dependencies(${T_LABEL}_tests ${name})
 endfunction()
 

@@ -22,7 +22,8 @@ constexpr double kFunnelHeadroom_m = 4e-3;  // funnel wall above the feed zone
 constexpr double kCellDiameter_m = 18e-3;   // cells I and II, section 2.2.1
 constexpr double kCellIHeight_m = 4e-3, kCellIIHeight_m = 8e-3;
 constexpr double kSkin_m = 0.2e-3;
-constexpr int kSettleRounds = 3;
+constexpr int kMaxSettleRounds = 6;
+constexpr double kSettledRoundFraction = 0.03;  // a pour adding less than this share of the bed is the last
 
 void require(bool ok, const std::string& field, const std::string& problem) {
   if (!ok) throw std::invalid_argument(field + ": " + problem);
@@ -260,10 +261,13 @@ void FeederCase::settle(Engine& e) const {
   request.material = 0;
   request.blocked = [this](const Vec3& c, double r) { return inside_solid(c, r); };
   const auto steps = static_cast<std::uint64_t>(std::ceil(settings_.settle_time_s / e.dt_s()));
-  // Each round fills the room the last one's settling left, so the settled bed reaches the fill level.
-  for (int round = 0; round < kSettleRounds; ++round) {
-    insert_lattice(e, bed, sizes_, request, rng);
+  // Each round fills the room the last one's settling left, until a round adds little: the settled
+  // bed then reaches the fill level.
+  for (int round = 0; round < kMaxSettleRounds; ++round) {
+    const std::size_t before = e.size();
+    const std::size_t added = insert_lattice(e, bed, sizes_, request, rng).count;
     e.run(steps);
+    if (static_cast<double>(added) < kSettledRoundFraction * static_cast<double>(before)) break;
   }
   e.remove_particles_if([&](std::size_t i) { return e.position_m(i).z > fill_m; });
   e.run(steps / 2);
@@ -319,7 +323,7 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
                                   : 0;
   Series phi_1, phi_2, base_ratio, torque;
   std::vector<std::uint8_t> counted;  // by particle id: already counted as delivered
-  double outflow_kg = 0.0, particle_steps = 0.0;
+  double outflow_kg = 0.0, delivered_kg = 0.0, particle_steps = 0.0;
   Rng rng(settings_.seed ^ 0x9E3779B97F4A7C15ull);
   InsertRequest feed;
   const double sign = point.omega_rpm < 0.0 ? -1.0 : 1.0;
@@ -349,6 +353,7 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
       if (id >= counted.size()) counted.resize(id + 1024, 0);
       if (counted[id]) continue;
       counted[id] = 1;
+      delivered_kg += e.mass_kg(i);
       if (measuring) outflow_kg += e.mass_kg(i);
     }
     e.remove_particles_if([&](std::size_t i) {
@@ -356,14 +361,20 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
       return x.x * x.x + x.y * x.y > r_remove * r_remove || x.z < -point.gap_mm * kMm - 5e-3;
     });
 
+    FeederSample sample;
+    sample.time_s = t;
+    sample.phi_cell1 = probe(e, cell_1).packing_fraction;
+    sample.phi_cell2 = probe(e, cell_2).packing_fraction;
+    const double base_steps = static_cast<double>(std::max<std::uint64_t>(1, e.wall(kBaseWall).load_steps()));
+    const double screw_steps = static_cast<double>(std::max<std::uint64_t>(1, e.wall(kScrewWall).load_steps()));
+    sample.base_force_ratio = -e.wall(kBaseWall).force_n().z / base_steps / weight_n;
+    sample.screw_torque_n_m = -sign * e.wall(kScrewWall).torque_nm().z / screw_steps;
+    sample.delivered_g = delivered_kg * 1e3;
     if (measuring) {
-      phi_1.add(probe(e, cell_1).packing_fraction);
-      phi_2.add(probe(e, cell_2).packing_fraction);
-      const Wall& b = e.wall(kBaseWall);
-      const Wall& s = e.wall(kScrewWall);
-      const double steps_loaded = static_cast<double>(std::max<std::uint64_t>(1, b.load_steps()));
-      base_ratio.add(-b.force_n().z / steps_loaded / weight_n);
-      torque.add(-sign * s.torque_nm().z / steps_loaded);
+      phi_1.add(sample.phi_cell1);
+      phi_2.add(sample.phi_cell2);
+      base_ratio.add(sample.base_force_ratio);
+      torque.add(sample.screw_torque_n_m);
     }
     if (done % feed_every < n) {
       std::size_t in_funnel = 0;
@@ -378,6 +389,10 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
       }
     }
     if (hooks.on_snapshot && snapshot_every > 0 && done % snapshot_every < n) hooks.on_snapshot(e, t);
+    if (hooks.on_sample) {
+      sample.particles = e.size();
+      hooks.on_sample(sample);
+    }
     if (hooks.on_progress) {
       const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       hooks.on_progress(t, settings_.duration_s, wall_s > 0.0 ? particle_steps / wall_s : 0.0);

@@ -61,7 +61,7 @@ struct FeederSettings {
   double sample_interval_s = 1e-3;   // probes sampled this often
   double feed_interval_s = 5e-3;     // the funnel is topped up this often
   double removal_margin_mm = 4.0;    // counted outflow is removed this far beyond the funnel wall
-  double settle_time_s = 0.15;       // per pour of the settling (three pours)
+  double settle_time_s = 0.04;       // per pour of the settling (pours until one adds < 3 %, then half of it after the trim)
   double rayleigh_fraction = 0.2;
   int threads = 1;
   std::uint64_t seed = 1;
@@ -94,8 +94,19 @@ struct FeederResult {
   bool cancelled = false;              // stopped early by the cancel flag; averages cover what ran
 };
 
-// Called between chunks of steps (never inside one): for VTK snapshots and progress lines.
+// One probe sample (every sample_interval_s, the transient included), for time series.
+struct FeederSample {
+  double time_s = 0.0;
+  double phi_cell1 = 0.0, phi_cell2 = 0.0;
+  double base_force_ratio = 0.0;
+  double screw_torque_n_m = 0.0;
+  double delivered_g = 0.0;          // counted outflow since the start, transient included
+  std::size_t particles = 0;
+};
+
+// Called between chunks of steps (never inside one): for VTK snapshots, CSV series, progress lines.
 struct FeederHooks {
+  std::function<void(const FeederSample&)> on_sample;
   double snapshot_every_s = 0.0;  // 0: no snapshots
   std::function<void(const Engine&, double time_s)> on_snapshot;
   std::function<void(double simulated_s, double total_s, double particle_steps_per_s)> on_progress;
@@ -116,7 +127,7 @@ class FeederCase {
 
   // An engine with the case's walls (base, funnel, screw) and no particles; the base at z = -gap.
   std::unique_ptr<Engine> make_engine(double gap_mm) const;
-  // Pours the bed into a make_engine(0) engine (outlet closed) in three pours and lets it settle.
+  // Pours the bed into a make_engine(0) engine (outlet closed) in pours until it reaches the fill level, and lets it settle.
   void settle(Engine& engine) const;
   // Runs one operating point on an engine that holds the settled bed (make_engine(point.gap_mm) with
   // the settled checkpoint loaded). Throws std::invalid_argument naming a field out of range.

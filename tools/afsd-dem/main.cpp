@@ -2,6 +2,8 @@
 //   afsd-dem run CASE.yaml              run a case file
 //   afsd-dem bench settled-bed ...      the settled-bed benchmark (shared/bench/liggghts/in.settled-bed)
 //   afsd-dem drum --rpm 10 --mu-r 0.4   rotating-drum dynamic repose angle (paper section 2.2.3)
+//   afsd-dem feeder --gap-mm 3 ...      one operating point of the screw feeder (paper section 3)
+//   afsd-dem export-stl --part screw    the feeder's geometry for LIGGGHTS or ParaView
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -19,6 +21,7 @@
 #include "models/dem/io/checkpoint.hpp"
 #include "models/dem/io/vtk.hpp"
 #include "models/dem/scenarios.hpp"
+#include "tools/afsd-dem/feeder.hpp"
 #include "tools/afsd-dem/progress.hpp"
 #include "tools/afsd-dem/run_case.hpp"
 
@@ -191,12 +194,48 @@ int main(int argc, char** argv) {
   drum_cmd->add_option("--vtk", drum_opt.vtk, "write the final particles as VTK");
   drum_cmd->add_flag("--json", drum_opt.json, "print JSON");
 
+  cli::FeederOptions feeder;
+  auto* feeder_cmd = app.add_subcommand("feeder", "one operating point of the screw-feeder case (from the daemon's config)");
+  feeder_cmd->add_option("--config", feeder.config_path, "feeder config (default: the shipped one)");
+  feeder_cmd->add_option("--powder", feeder.powder, "powder name or file (default: the config's)");
+  feeder_cmd->add_option("--gap-mm", feeder.point.gap_mm, "gap delta between funnel outlet and base")
+      ->check(CLI::Range(0.0, 50.0));
+  feeder_cmd->add_option("--u-mm-s", feeder.point.u_mm_s, "traverse speed U")->check(CLI::Range(0.0, 1000.0));
+  feeder_cmd->add_option("--omega-rpm", feeder.point.omega_rpm, "screw speed")->check(CLI::Range(-3000.0, 3000.0));
+  feeder_cmd->add_option("--duration-s", feeder.duration_s, "simulated time (default: dem.duration_s)")
+      ->check(CLI::Range(1e-6, 100.0));
+  feeder_cmd->add_option("--transient-s", feeder.transient_s, "start-up skipped by the averages (default: dem.transient_s)")
+      ->check(CLI::Range(0.0, 100.0));
+  feeder_cmd->add_option("--threads", feeder.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  feeder_cmd->add_option("--outlet", feeder.outlet, "funnel outlet (default: dem.outlet)")
+      ->check(CLI::IsMember({"straight", "contracting"}));
+  feeder_cmd->add_option("--cache-dir", feeder.cache_dir, "settled beds (default: dem.cache_dir or the user cache)");
+  feeder_cmd->add_option("--vtk-dir", feeder.vtk_dir, "write particle snapshots and wall meshes here");
+  feeder_cmd->add_option("--vtk-every-s", feeder.vtk_every_s, "snapshot interval")->check(CLI::Range(1e-6, 100.0));
+  feeder_cmd->add_option("--csv", feeder.csv, "write the probe time series");
+  feeder_cmd->add_flag("--json", feeder.json, "print JSON");
+
+  cli::ExportOptions export_opt;
+  auto* export_cmd = app.add_subcommand("export-stl", "write the feeder's screw or funnel as STL");
+  export_cmd->add_option("--config", export_opt.config_path, "feeder config (default: the shipped one)");
+  export_cmd->add_option("--part", export_opt.part, "screw or funnel")->required()->check(CLI::IsMember({"screw", "funnel"}));
+  export_cmd->add_option("--outlet", export_opt.outlet, "funnel outlet (default: dem.outlet)")
+      ->check(CLI::IsMember({"straight", "contracting"}));
+  export_cmd->add_option("--out", export_opt.out, "output file")->required();
+  export_cmd->add_option("--units", export_opt.units, "length unit of the file")->check(CLI::IsMember({"mm", "m"}));
+  export_cmd->add_flag("--ascii", export_opt.ascii, "ASCII STL (default binary)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cli::run_case(case_path, run_threads > 0 ? run_threads : hardware_threads(), std::cout);
     if (*bed) return bench_settled_bed(bench);
     if (*drum_cmd) return drum(drum_opt);
+    if (*feeder_cmd) return cli::run_feeder(feeder);
+    if (*export_cmd) return cli::export_stl(export_opt);
   } catch (const afsd::config::ConfigError& e) {
+    std::fprintf(stderr, "afsd-dem: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "afsd-dem: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {

@@ -1,0 +1,119 @@
+# The shipped config with the DEM feeder case reduced for CI: one blade turn, a 9 mm bed (about 2,800
+# particles), 40 ms per operating point. Everything else as config/afsd-feeder.yaml.
+
+rig:
+  # Funnel and screw of the paper's rig (Nan et al., section 2.1.1).
+  funnel_inner_diameter_mm: 20.0   # D_i
+  blade_diameter_mm: 16.0          # D_b, must not exceed D_i
+  shaft_diameter_mm: 8.0           # D_s, must be below D_b
+  pitch_mm: 8.0                    # p: ASSUMED, the paper does not give it; measure your screw
+  blade_thickness_mm: 2.0          # t_s: ASSUMED, the paper does not give it; measure your screw
+  gap_mm: 3.0                      # delta, funnel outlet to base; must exceed the powder's d50_mm
+
+# Powder in use: a name looked up as powders/<name>.yaml beside this file, or a path to a powder file.
+powder: ../../../config/powders/A.yaml
+
+control:
+  jam_margin_fraction: 0.2         # omega is held below (1 - margin) * omega_jam
+  omega_max_rpm: 120.0             # screw speed limit (the paper's tests span 10..120 rpm)
+  u_max_mm_s: 30.0                 # traverse speed limit
+  omega_ramp_rpm_s: 60.0           # rate limit on omega increases; decreases are immediate
+  loop_rate_hz: 500.0              # real-time loop rate, 10..1000 Hz
+  rt_priority: 80                  # SCHED_FIFO priority of the loop (1..99) when permitted; else normal scheduling
+
+can:
+  interface: sim                   # sim: drives simulated in-process; vcan0: afsd-sim-drive; can0: the rig
+  bitrate_kbit_s: 1000             # must match P3-01 on both drives (code 4 = 1 Mbit/s)
+  recovery_check_interval_ms: 100  # while the interface is down, re-check it this often
+
+# CANopen master (optional section; these are the defaults).
+canopen:
+  sync_period_us: 2000             # SYNC on an absolute schedule; not shorter than one loop period
+  sdo_timeout_ms: 100              # per SDO request
+  sdo_retries: 2                   # re-sends after a timeout (an abort is final)
+  boot_timeout_ms: 2000            # wait for a drive's boot-up message; ASD-A2s take hundreds of ms
+  boot_retries: 2                  # further NMT resets after a boot timeout
+  heartbeat_producer_period_ms: 100   # written to 0x1017 of each drive; 0 turns heartbeats off
+  heartbeat_consumer_timeout_ms: 250  # no heartbeat this long: heartbeat lost, safe stop
+
+drives:
+  screw:
+    node_id: 1                     # P3-00 on the screw drive
+    gear_ratio: 1.0                # motor revolutions per screw revolution
+    # Unconfirmed for the ASD-A2-M (seen for the A2-E): check against your drive's manual.
+    velocity_unit_rpm: 0.1         # unit of 0x606C / 0x60FF
+    torque_unit_percent: 0.1       # unit of 0x6077, % of rated torque
+    profile_acceleration_drive_units: 200   # 0x6083, written at boot (unit unconfirmed)
+    profile_deceleration_drive_units: 200   # 0x6084, written at boot (unit unconfirmed)
+  traverse:
+    node_id: 2                     # P3-00 on the traverse drive
+    gear_ratio: 1.0                # motor revolutions per output revolution
+    lead_mm_per_rev: 5.0           # traverse travel per output revolution
+    # Unconfirmed for the ASD-A2-M (seen for the A2-E): check against your drive's manual.
+    velocity_unit_rpm: 0.1         # unit of 0x606C / 0x60FF
+    torque_unit_percent: 0.1       # unit of 0x6077, % of rated torque
+    profile_acceleration_drive_units: 200   # 0x6083, written at boot (unit unconfirmed)
+    profile_deceleration_drive_units: 200   # 0x6084, written at boot (unit unconfirmed)
+
+dds:
+  domain_id: 0                     # DDS domain, 0..232; monitors and afsd-cmd must use the same one
+  # profile_file: none in tests
+  telemetry_rate_hz: 50.0          # drive state, setpoint, prediction decimated to this rate (<= loop_rate_hz)
+  health_rate_hz: 2.0              # loop health (transient-local)
+  clean_shm_on_start: true         # remove Fast DDS shared-memory files left in /dev/shm by crashed processes
+
+# Simulated drives: afsd-sim-drive and can.interface: sim (optional section; these are the defaults).
+simulation:
+  boot_delay_ms: 300               # power-on / NMT reset to boot-up message
+  acceleration_limit_rpm_s: 6000.0 # motor-side velocity ramp
+  quick_stop_deceleration_rpm_s: 20000.0
+  torque_limit_percent: 300.0      # drive torque saturation (a jammed screw sits here)
+  overload_torque_percent: 200.0   # above this for overload_time_ms the drive raises AL006
+  overload_time_ms: 500
+  idle_torque_percent: 5.0         # screw running empty
+  torque_rise_percent: 10.0        # screw torque above idle at RF = RF_crit / 2; steep towards RF_crit
+  jam_clear_reverse_angle_deg: 180.0  # the screw must turn back this far to clear a jam
+  traverse_friction_torque_percent: 10.0
+  # control_socket: /run/afsd-feeder/sim.sock   # fault commands (see drivers/sim/sim_control.hpp); off when absent
+
+# Jam detection and clearing (optional section; these are the defaults). A jam is screw torque above
+# torque_limit_percent for torque_hold_ms, or rising faster than torque_slope_percent_s, or the
+# drive's overload alarm (AL006). Then: stop, reverse by reverse_angle_deg, forward by
+# forward_angle_deg, resume at resume_factor of the speed at the jam; after max_tries jams without
+# clean_interval_s of clean feeding in between, a safe stop that waits for the operator's clear-jam.
+jam:
+  torque_limit_percent: 80.0
+  torque_hold_ms: 100.0
+  torque_slope_percent_s: 800.0
+  slope_window_ms: 50.0
+  stopped_omega_rpm: 0.5
+  stop_timeout_ms: 2000.0
+  reverse_rpm: 30.0
+  reverse_angle_deg: 360.0
+  forward_rpm: 30.0
+  forward_angle_deg: 360.0
+  resume_factor: 0.7
+  clean_interval_s: 10.0
+  max_tries: 3
+
+# The DEM twin (optional section; these are the defaults). The feeder case uses the rig: section above
+# and the powder in use; the daemon runs it for the present operating point in a background thread
+# (mode: thread), hands refitted model coefficients to the loop, and publishes afsd/dem_result.
+dem:
+  mode: off                        # thread | off | remote (requests to afsd-dem worker processes over DDS)
+  outlet: straight                 # straight | contracting (the paper's section 4 funnel, which jams worse)
+  screw_bottom_above_outlet_mm: 4.0   # ASSUMED (not in the paper): cell I is the 4 mm between it and the outlet
+  blade_turns: 1.0                 # blade length in pitches above the screw's bottom end
+  fill_height_mm: 9.0              # bed level above the outlet, kept by feeding from the top
+  contracting_outlet_diameter_mm: 12.0   # ASSUMED: outlet of the contracting funnel
+  removal_margin_mm: 4.0           # powder counted as delivered is removed this far beyond the funnel
+  duration_s: 0.04                 # simulated time per operating point
+  transient_s: 0.01                # start-up skipped by every average
+  phi_jam: 0.6                     # jammed: time-averaged cell I packing fraction above this (section 3.1.2)
+  threads: 1                       # engine threads for one operating point (the loop keeps a core)
+  rerun_u_mm_s: 2.0                # run the point again when U moves this much,
+  rerun_omega_rpm: 10.0            # or omega this much,
+  rerun_gap_mm: 0.25               # or the gap this much
+  # cache_dir: /var/cache/afsd-feeder   # settled beds; default $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
+  # measured_points_file: measured.csv  # u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed rows for the calibration
+  remote_timeout_s: 1800.0         # remote: a request without a result this long goes to another worker

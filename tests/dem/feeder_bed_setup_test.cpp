@@ -1,0 +1,44 @@
+// CTest fixture dem_settled_bed: settles the reduced feeder case of tests/dem/data/feeder-reduced.yaml
+// once into the build's test cache, and checks the bed; the feeder run tests start from it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "config/feeder_config.hpp"
+#include "models/dem/io/feeder_cache.hpp"
+
+namespace {
+
+using namespace afsd::dem;
+namespace fs = std::filesystem;
+
+TEST(FeederSettledBed, PouredBedRestsInTheFunnelAtTheFillLevel) {
+  const auto config = afsd::config::load_feeder_config(fs::path(AFSD_SOURCE_DIR) / "tests/dem/data/feeder-reduced.yaml");
+  const FeederCase c = io::feeder_case_from_config(config);
+  fs::remove(io::settled_bed_path(c, AFSD_TEST_DEM_CACHE));  // settle now, as a first run would
+  const io::SettledEngine s = io::settled_feeder_engine(c, 0.0, AFSD_TEST_DEM_CACHE);
+  ASSERT_TRUE(s.settled_now);
+  ASSERT_TRUE(fs::exists(s.file));
+  const Engine& e = *s.engine;
+  std::size_t n = 0;
+  double z_max = 0.0, mass = 0.0;
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    if (e.removed(i)) continue;
+    const Vec3 x = e.position_m(i);
+    ++n;
+    mass += e.mass_kg(i);
+    z_max = std::max(z_max, x.z);
+    EXPECT_LT(std::hypot(x.x, x.y), 10e-3) << "outside the funnel";
+    EXPECT_GT(x.z, 0.0) << "below the closed outlet";
+  }
+  EXPECT_GT(n, 2000u);
+  EXPECT_LT(z_max, 9e-3 + 1e-12);  // trimmed to the fill level
+  EXPECT_GT(z_max, 7e-3);          // and reaching close to it
+  // At rest: kinetic energy well below that of the bed dropped by one particle diameter.
+  EXPECT_LT(e.kinetic_energy_j(), 0.05 * mass * 9.81 * 0.91e-3);
+  // A second call takes the cached bed.
+  EXPECT_FALSE(io::settled_feeder_engine(c, 3.0, AFSD_TEST_DEM_CACHE).settled_now);
+}
+
+}  // namespace

@@ -1,0 +1,144 @@
+// Operating points of the reduced feeder case from the settled bed of the dem_settled_bed fixture:
+// powder flows through a 3 mm gap, none through a gap below the particle size; afsd-dem feeder and
+// export-stl as processes.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "config/feeder_config.hpp"
+#include "models/dem/io/checkpoint.hpp"
+#include "models/dem/io/feeder_cache.hpp"
+#include "models/dem/io/stl.hpp"
+#include "tests/support/process.hpp"
+
+namespace {
+
+using namespace afsd::dem;
+namespace fs = std::filesystem;
+
+const fs::path kConfig = fs::path(AFSD_SOURCE_DIR) / "tests/dem/data/feeder-reduced.yaml";
+
+FeederCase reduced_case() { return io::feeder_case_from_config(afsd::config::load_feeder_config(kConfig)); }
+
+void expect_physical(const FeederResult& r) {
+  for (double phi : {r.phi_cell1_mean, r.phi_cell1_min, r.phi_cell1_max, r.phi_cell2_mean}) {
+    EXPECT_GE(phi, 0.0);
+    EXPECT_LT(phi, 0.74);  // no denser than the densest sphere packing
+  }
+  EXPECT_LE(r.phi_cell1_min, r.phi_cell1_mean);
+  EXPECT_LE(r.phi_cell1_mean, r.phi_cell1_max);
+  EXPECT_GT(r.base_force_ratio_mean, 0.0);  // the base carries part of the bed
+  EXPECT_LE(r.base_force_ratio_mean, r.base_force_ratio_max);
+  EXPECT_TRUE(std::isfinite(r.screw_torque_n_m_mean));
+  EXPECT_GT(r.particles, 2000u);
+  EXPECT_GT(r.steps, 40000u);
+  EXPECT_NEAR(r.measured_s, 0.03, 1e-5);
+}
+
+TEST(FeederRun, PowderFlowsThroughAThreeMillimetreGap) {
+  const FeederCase c = reduced_case();
+  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 3.0}, AFSD_TEST_DEM_CACHE);
+  EXPECT_GT(r.mfr_g_s, 0.0);
+  EXPECT_GT(r.outflow_g, 0.0);
+  // Eq. (14) with rho 2700 kg/m^3, D_i 20 mm, D_s 8 mm.
+  EXPECT_NEAR(r.nmfr_mm_s, r.mfr_g_s * 1e-3 / (0.25 * kPi * 2700.0 * (4e-4 - 0.64e-4)) * 1e3, 1e-9);
+  expect_physical(r);
+  EXPECT_FALSE(r.jammed);
+  EXPECT_EQ(r.jammed, r.phi_cell1_mean > 0.6);
+}
+
+TEST(FeederRun, NothingFlowsThroughAGapBelowTheParticleSize) {
+  const FeederCase c = reduced_case();
+  // 0.5 mm: below the smallest class of powder A (about 0.78 mm).
+  ASSERT_LT(0.5e-3, c.sizes().min_diameter_m());
+  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 0.5}, AFSD_TEST_DEM_CACHE);
+  EXPECT_EQ(r.outflow_g, 0.0);
+  EXPECT_EQ(r.mfr_g_s, 0.0);
+  expect_physical(r);
+}
+
+TEST(FeederRun, SamePointFromTheCacheRunsBitwiseTheSame) {
+  const FeederCase c = reduced_case();
+  FeederSettings s = c.settings();
+  s.duration_s = 0.004;
+  s.transient_s = 0.001;
+  const FeederCase short_case(c.rig(), c.powder(), s);
+  const FeederResult a = io::run_feeder_point(short_case, {10.0, 60.0, 2.0}, AFSD_TEST_DEM_CACHE);
+  const FeederResult b = io::run_feeder_point(short_case, {10.0, 60.0, 2.0}, AFSD_TEST_DEM_CACHE);
+  EXPECT_EQ(a.phi_cell1_mean, b.phi_cell1_mean);
+  EXPECT_EQ(a.base_force_ratio_max, b.base_force_ratio_max);
+  EXPECT_EQ(a.screw_torque_n_m_mean, b.screw_torque_n_m_mean);
+}
+
+TEST(FeederRun, ACorruptCachedBedIsAnErrorNamingTheFile) {
+  const FeederCase c = reduced_case();
+  const fs::path dir = fs::path(AFSD_TEST_DEM_CACHE) / ("corrupt-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path bed = io::settled_bed_path(c, dir);
+  std::ofstream(bed) << "not a checkpoint";
+  try {
+    io::settled_feeder_engine(c, 3.0, dir);
+    FAIL() << "a corrupt bed loaded";
+  } catch (const io::CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find(bed.string()), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(bed));  // never silently replaced
+  fs::remove_all(dir);
+}
+
+const std::string kTool = std::string(AFSD_BIN_DIR) + "/afsd-dem";
+
+TEST(AfsdDemFeederCli, JsonCarriesTheDocumentedKeys) {
+  const auto r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir",
+                                          AFSD_TEST_DEM_CACHE, "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm",
+                                          "100", "--duration-s", "0.003", "--transient-s", "0.001", "--threads", "1",
+                                          "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"mfr_g_s", "nmfr_mm_s", "phi_cell1_mean", "phi_cell1_min", "phi_cell1_max", "phi_cell2_mean",
+                          "base_force_ratio_mean", "base_force_ratio_max", "screw_torque_n_m_mean", "jammed",
+                          "particles", "steps", "wall_s", "particle_steps_per_s", "transient_s"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["jammed"].is_boolean());
+  EXPECT_DOUBLE_EQ(j["transient_s"].get<double>(), 0.001);
+  EXPECT_FALSE(j["settled_now"].get<bool>());
+}
+
+TEST(AfsdDemFeederCli, BadArgumentsExitTwoNamingTheArgument) {
+  auto r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--gap-mm", "-1"});
+  EXPECT_EQ(r.exit_code, 105) << r.err;  // CLI11's validation failure
+  EXPECT_NE(r.err.find("--gap-mm"), std::string::npos) << r.err;
+  r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir", AFSD_TEST_DEM_CACHE,
+                               "--duration-s", "0.01", "--transient-s", "0.02", "--threads", "1"});
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("transient_s"), std::string::npos) << r.err;
+}
+
+TEST(AfsdDemExportStl, ScrewAndFunnelReadBackAsTheCaseMeshes) {
+  const FeederCase c = reduced_case();
+  const fs::path dir = fs::temp_directory_path() / ("afsd-stl-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const std::string part : {"screw", "funnel"}) {
+    const fs::path out = dir / (part + ".stl");
+    const auto r = afsd::test::run_process(
+        {kTool, "export-stl", "--config", kConfig.string(), "--part", part, "--out", out.string(), "--outlet", "contracting"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    FeederRig rig = c.rig();
+    rig.outlet = Outlet::kContracting;
+    const FeederCase contracting(rig, c.powder(), c.settings());
+    const TriangleMesh expected = part == "screw" ? contracting.screw_mesh() : contracting.funnel_mesh();
+    const TriangleMesh read = io::read_stl(out.string(), 1e-3);  // written in mm
+    EXPECT_EQ(read.triangles.size(), expected.triangles.size()) << part;
+    double rho_max = 0.0;
+    for (const auto& v : read.vertices_m) rho_max = std::max(rho_max, std::hypot(v.x, v.y));
+    EXPECT_NEAR(rho_max, part == "screw" ? 8e-3 : 10e-3, 1e-6) << part;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
