@@ -436,7 +436,7 @@ std::string FeederCase::settled_bed_key() const {
     << num(m.poisson_ratio) << " mu " << num(m.friction) << " e " << num(m.restitution) << " mu_r "
     << num(m.rolling_friction) << " c_r " << num(m.rolling_stiffness_prefactor) << " eta_r "
     << num(m.rolling_damping_ratio) << " rayleigh " << num(settings_.rayleigh_fraction) << " settle "
-    << num(settings_.settle_time_s) << " seed " << settings_.seed << " threads " << settings_.threads;
+    << num(settings_.settle_time_s) << " seed " << settings_.seed;
   return k.str();
 }
 

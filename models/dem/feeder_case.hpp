@@ -133,7 +133,9 @@ class FeederCase {
   // the settled checkpoint loaded). Throws std::invalid_argument naming a field out of range.
   FeederResult run(Engine& engine, const FeederPoint& point, const FeederHooks& hooks = {}) const;
 
-  // Everything that shapes the settled bed, as text: two cases with the same key settle the same.
+  // Everything that shapes the settled bed, as text: two cases with the same key share one cached
+  // bed. The thread count is not in it: a bed settled on one thread count serves every other (it
+  // differs from the one they would settle in the last bits only).
   std::string settled_bed_key() const;
 
   // The geometry for export (STL) and for other DEM codes, in the feeder frame, metres.
