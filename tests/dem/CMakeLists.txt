@@ -6,7 +6,7 @@ afsd_add_gtest(dem_case_file_test LABEL unit SOURCES case_file_test.cpp LIBS afs
 afsd_add_gtest(dem_feeder_case_test LABEL unit SOURCES feeder_case_test.cpp LIBS afsd_dem afsd_dem_io)
 # The reduced feeder case's bed is settled once (fixture) and every run test starts from it.
 afsd_add_gtest(dem_feeder_bed_setup LABEL integration SOURCES feeder_bed_setup_test.cpp LIBS afsd_dem_io
-  PROPERTIES FIXTURES_SETUP dem_settled_bed)
+  PROPERTIES FIXTURES_SETUP dem_settled_bed TIMEOUT 900)
 afsd_add_gtest(dem_feeder_run_test LABEL integration SOURCES feeder_run_test.cpp
   LIBS afsd_dem_io nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED dem_settled_bed)
 add_dependencies(dem_feeder_run_test afsd-dem)

@@ -1,12 +1,15 @@
-// CTest fixture dem_settled_bed: settles the reduced feeder case of tests/dem/data/feeder-reduced.yaml
-// once into the build's test cache, and checks the bed; the feeder run tests start from it.
+// CTest fixture dem_settled_bed: settles the reduced feeder case (tests/support/dem_config.hpp) once
+// into the build's test cache, and checks the bed; every DEM test after it starts from it.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "config/feeder_config.hpp"
 #include "models/dem/io/feeder_cache.hpp"
+#include "tests/support/dem_config.hpp"
 
 namespace {
 
@@ -14,10 +17,12 @@ using namespace afsd::dem;
 namespace fs = std::filesystem;
 
 TEST(FeederSettledBed, PouredBedRestsInTheFunnelAtTheFillLevel) {
-  const auto config = afsd::config::load_feeder_config(fs::path(AFSD_SOURCE_DIR) / "tests/dem/data/feeder-reduced.yaml");
+  const fs::path dir = fs::temp_directory_path() / ("afsd-dem-bed-" + std::to_string(::getpid()));
+  const auto config = afsd::config::load_feeder_config(afsd::test::write_reduced_config(dir, "off"));
+  fs::remove_all(dir);
   const FeederCase c = io::feeder_case_from_config(config);
-  fs::remove(io::settled_bed_path(c, AFSD_TEST_DEM_CACHE));  // settle now, as a first run would
-  const io::SettledEngine s = io::settled_feeder_engine(c, 0.0, AFSD_TEST_DEM_CACHE);
+  fs::remove(io::settled_bed_path(c, AFSD_DEM_TEST_CACHE_DIR));  // settle now, as a first run would
+  const io::SettledEngine s = io::settled_feeder_engine(c, 0.0, AFSD_DEM_TEST_CACHE_DIR);
   ASSERT_TRUE(s.settled_now);
   ASSERT_TRUE(fs::exists(s.file));
   const Engine& e = *s.engine;
@@ -38,7 +43,7 @@ TEST(FeederSettledBed, PouredBedRestsInTheFunnelAtTheFillLevel) {
   // At rest: kinetic energy well below that of the bed dropped by one particle diameter.
   EXPECT_LT(e.kinetic_energy_j(), 0.05 * mass * 9.81 * 0.91e-3);
   // A second call takes the cached bed.
-  EXPECT_FALSE(io::settled_feeder_engine(c, 3.0, AFSD_TEST_DEM_CACHE).settled_now);
+  EXPECT_FALSE(io::settled_feeder_engine(c, 3.0, AFSD_DEM_TEST_CACHE_DIR).settled_now);
 }
 
 }  // namespace

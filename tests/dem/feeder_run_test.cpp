@@ -3,6 +3,7 @@
 // export-stl as processes.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -13,6 +14,7 @@
 #include "models/dem/io/checkpoint.hpp"
 #include "models/dem/io/feeder_cache.hpp"
 #include "models/dem/io/stl.hpp"
+#include "tests/support/dem_config.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
@@ -20,7 +22,13 @@ namespace {
 using namespace afsd::dem;
 namespace fs = std::filesystem;
 
-const fs::path kConfig = fs::path(AFSD_SOURCE_DIR) / "tests/dem/data/feeder-reduced.yaml";
+// The reduced case's config, written once per test program.
+const fs::path& reduced_config() {
+  static const fs::path file =
+      afsd::test::write_reduced_config(fs::temp_directory_path() / ("afsd-feeder-run-" + std::to_string(::getpid())), "off");
+  return file;
+}
+const fs::path& kConfig = reduced_config();
 
 FeederCase reduced_case() { return io::feeder_case_from_config(afsd::config::load_feeder_config(kConfig)); }
 
@@ -35,13 +43,13 @@ void expect_physical(const FeederResult& r) {
   EXPECT_LE(r.base_force_ratio_mean, r.base_force_ratio_max);
   EXPECT_TRUE(std::isfinite(r.screw_torque_n_m_mean));
   EXPECT_GT(r.particles, 2000u);
-  EXPECT_GT(r.steps, 40000u);
-  EXPECT_NEAR(r.measured_s, 0.03, 1e-5);
+  EXPECT_GT(r.steps, 30000u);
+  EXPECT_NEAR(r.measured_s, 0.02, 1e-5);  // duration 0.03 s less the 0.01 s transient
 }
 
 TEST(FeederRun, PowderFlowsThroughAThreeMillimetreGap) {
   const FeederCase c = reduced_case();
-  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 3.0}, AFSD_TEST_DEM_CACHE);
+  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 3.0}, AFSD_DEM_TEST_CACHE_DIR);
   EXPECT_GT(r.mfr_g_s, 0.0);
   EXPECT_GT(r.outflow_g, 0.0);
   // Eq. (14) with rho 2700 kg/m^3, D_i 20 mm, D_s 8 mm.
@@ -55,7 +63,7 @@ TEST(FeederRun, NothingFlowsThroughAGapBelowTheParticleSize) {
   const FeederCase c = reduced_case();
   // 0.5 mm: below the smallest class of powder A (about 0.78 mm).
   ASSERT_LT(0.5e-3, c.sizes().min_diameter_m());
-  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 0.5}, AFSD_TEST_DEM_CACHE);
+  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 0.5}, AFSD_DEM_TEST_CACHE_DIR);
   EXPECT_EQ(r.outflow_g, 0.0);
   EXPECT_EQ(r.mfr_g_s, 0.0);
   expect_physical(r);
@@ -67,8 +75,8 @@ TEST(FeederRun, SamePointFromTheCacheRunsBitwiseTheSame) {
   s.duration_s = 0.004;
   s.transient_s = 0.001;
   const FeederCase short_case(c.rig(), c.powder(), s);
-  const FeederResult a = io::run_feeder_point(short_case, {10.0, 60.0, 2.0}, AFSD_TEST_DEM_CACHE);
-  const FeederResult b = io::run_feeder_point(short_case, {10.0, 60.0, 2.0}, AFSD_TEST_DEM_CACHE);
+  const FeederResult a = io::run_feeder_point(short_case, {10.0, 60.0, 2.0}, AFSD_DEM_TEST_CACHE_DIR);
+  const FeederResult b = io::run_feeder_point(short_case, {10.0, 60.0, 2.0}, AFSD_DEM_TEST_CACHE_DIR);
   EXPECT_EQ(a.phi_cell1_mean, b.phi_cell1_mean);
   EXPECT_EQ(a.base_force_ratio_max, b.base_force_ratio_max);
   EXPECT_EQ(a.screw_torque_n_m_mean, b.screw_torque_n_m_mean);
@@ -76,7 +84,7 @@ TEST(FeederRun, SamePointFromTheCacheRunsBitwiseTheSame) {
 
 TEST(FeederRun, ACorruptCachedBedIsAnErrorNamingTheFile) {
   const FeederCase c = reduced_case();
-  const fs::path dir = fs::path(AFSD_TEST_DEM_CACHE) / ("corrupt-" + std::to_string(::getpid()));
+  const fs::path dir = fs::path(AFSD_DEM_TEST_CACHE_DIR) / ("corrupt-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path bed = io::settled_bed_path(c, dir);
   std::ofstream(bed) << "not a checkpoint";
@@ -94,7 +102,7 @@ const std::string kTool = std::string(AFSD_BIN_DIR) + "/afsd-dem";
 
 TEST(AfsdDemFeederCli, JsonCarriesTheDocumentedKeys) {
   const auto r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir",
-                                          AFSD_TEST_DEM_CACHE, "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm",
+                                          AFSD_DEM_TEST_CACHE_DIR, "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm",
                                           "100", "--duration-s", "0.003", "--transient-s", "0.001", "--threads", "1",
                                           "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -113,7 +121,7 @@ TEST(AfsdDemFeederCli, BadArgumentsExitTwoNamingTheArgument) {
   auto r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--gap-mm", "-1"});
   EXPECT_EQ(r.exit_code, 105) << r.err;  // CLI11's validation failure
   EXPECT_NE(r.err.find("--gap-mm"), std::string::npos) << r.err;
-  r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir", AFSD_TEST_DEM_CACHE,
+  r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir", AFSD_DEM_TEST_CACHE_DIR,
                                "--duration-s", "0.01", "--transient-s", "0.02", "--threads", "1"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("transient_s"), std::string::npos) << r.err;

@@ -4,6 +4,7 @@
 //   afsd-dem drum --rpm 10 --mu-r 0.4   rotating-drum dynamic repose angle (paper section 2.2.3)
 //   afsd-dem feeder --gap-mm 3 ...      one operating point of the screw feeder (paper section 3)
 //   afsd-dem export-stl --part screw    the feeder's geometry for LIGGGHTS or ParaView
+//   afsd-dem worker --config FILE       serve the daemon's dem.mode remote (worker.cpp)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,7 @@
 #include "tools/afsd-dem/feeder.hpp"
 #include "tools/afsd-dem/progress.hpp"
 #include "tools/afsd-dem/run_case.hpp"
+#include "tools/afsd-dem/worker.hpp"
 
 namespace {
 
@@ -225,6 +227,9 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--units", export_opt.units, "length unit of the file")->check(CLI::IsMember({"mm", "m"}));
   export_cmd->add_flag("--ascii", export_opt.ascii, "ASCII STL (default binary)");
 
+  cli::WorkerOptions worker_opt;
+  auto* worker_cmd = cli::add_worker_command(app, worker_opt);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cli::run_case(case_path, run_threads > 0 ? run_threads : hardware_threads(), std::cout);
@@ -232,6 +237,7 @@ int main(int argc, char** argv) {
     if (*drum_cmd) return drum(drum_opt);
     if (*feeder_cmd) return cli::run_feeder(feeder);
     if (*export_cmd) return cli::export_stl(export_opt);
+    if (*worker_cmd) return cli::run_worker(worker_opt);
   } catch (const afsd::config::ConfigError& e) {
     std::fprintf(stderr, "afsd-dem: %s\n", e.what());
     return 2;
