@@ -9,3 +9,5 @@ add_executable(afsd-dem afsd-dem/main.cpp afsd-dem/run_case.cpp afsd-dem/feeder.
 target_link_libraries(afsd-dem PRIVATE afsd_dem_io CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(afsd-sim-drive afsd_sim_drive.cpp)
 target_link_libraries(afsd-sim-drive PRIVATE afsd_drivers afsd_config CLI11::CLI11)
+add_executable(afsd-plot afsd_plot.cpp)
+target_link_libraries(afsd-plot PRIVATE PkgConfig::CAIRO CLI11::CLI11)

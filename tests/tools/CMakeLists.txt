@@ -2,3 +2,9 @@ afsd_add_gtest(test_afsd_model_cli LABEL integration
   SOURCES test_afsd_model_cli.cpp
   LIBS afsd_models nlohmann_json::nlohmann_json)
 add_dependencies(test_afsd_model_cli afsd-model)
+afsd_add_gtest(test_afsd_plot_cli LABEL integration
+  SOURCES test_afsd_plot_cli.cpp
+  LIBS PkgConfig::CAIRO)
+add_dependencies(test_afsd_plot_cli afsd-plot)
+# No project library to bring the source root in (the tool is standalone): tests/support/ needs it.
+target_include_directories(test_afsd_plot_cli PRIVATE ${CMAKE_SOURCE_DIR})
