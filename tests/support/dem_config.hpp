@@ -3,6 +3,9 @@
 // fixture dem_settled_bed settles it once, before them).
 #pragma once
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace afsd::test {
@@ -29,6 +32,17 @@ inline std::string with_dem_section(std::string config_text, const std::string& 
   const auto at = config_text.find("\ndem:\n");
   if (at == std::string::npos) return config_text + "\n" + section;
   return config_text.substr(0, at + 1) + section;
+}
+
+// A copy of the shipped config directory in `dir` whose afsd-feeder.yaml has the reduced dem:
+// section; returns the config file.
+inline std::filesystem::path write_reduced_config(const std::filesystem::path& dir, const std::string& mode) {
+  std::filesystem::remove_all(dir);
+  std::filesystem::copy(std::filesystem::path(AFSD_SOURCE_DIR) / "config", dir, std::filesystem::copy_options::recursive);
+  std::stringstream text;
+  text << std::ifstream(dir / "afsd-feeder.yaml").rdbuf();
+  std::ofstream(dir / "afsd-feeder.yaml") << with_dem_section(text.str(), reduced_dem_section(mode, dem_test_cache_dir()));
+  return dir / "afsd-feeder.yaml";
 }
 
 }  // namespace afsd::test
