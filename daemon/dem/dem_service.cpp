@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "config/yaml_reader.hpp"
 #include "daemon/dem/remote_runner.hpp"
 #include "daemon/rt/realtime_setup.hpp"
 #include "models/dem/io/feeder_cache.hpp"
@@ -17,8 +16,6 @@
 namespace afsd::daemon {
 
 namespace {
-
-bool lifecycle_in_control(Lifecycle l) { return l == Lifecycle::kRunning; }
 
 bool moved(const dem::FeederPoint& a, const dem::FeederPoint& b, const config::DemConfig& d, double share) {
   return std::abs(a.u_mm_s - b.u_mm_s) >= share * d.rerun_u_mm_s ||
@@ -146,7 +143,7 @@ void DemService::follow_loop() {
 // True when the loop has held one operating point for kSteadyS and it differs from the last point
 // run by at least one rerun threshold (or the powder changed). A stopped screw is no point.
 bool DemService::point_due(const LoopStatus& status, std::chrono::steady_clock::time_point now) {
-  const bool feeding = lifecycle_in_control(status.lifecycle) && status.omega_rpm > config_.jam.stopped_omega_rpm;
+  const bool feeding = status.lifecycle == Lifecycle::kRunning && status.omega_rpm > config_.jam.stopped_omega_rpm;
   if (!feeding) {
     have_candidate_ = false;
     return false;
