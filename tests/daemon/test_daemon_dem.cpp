@@ -72,6 +72,23 @@ class DemDaemon : public Daemon {
     ok({"set", "--omega-rpm", omega_rpm, "--u-mm-s", u_mm_s});
   }
 
+  // Feeds, waits until the DEM thread has begun its first point, lets it work a second and sends
+  // SIGTERM; returns the seconds to the daemon's exit (expected: 0, in sequence).
+  double sigterm_once_the_dem_runs() {
+    feed_at("100", "20");
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (read_text(dir_ / "daemon.err").find("dem: running") == std::string::npos &&
+           std::chrono::steady_clock::now() < until) {
+      sleep_s(0.2);
+    }
+    EXPECT_NE(read_text(dir_ / "daemon.err").find("dem: running"), std::string::npos) << read_text(dir_ / "daemon.err");
+    sleep_s(1.0);
+    const auto t0 = std::chrono::steady_clock::now();
+    daemon_->signal(SIGTERM);
+    EXPECT_EQ(daemon_->wait(), 0);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
   struct LoopWindow {
     std::uint64_t cycles = 0;
     std::uint64_t overruns = 0;
@@ -233,22 +250,11 @@ TEST_F(DemDaemon, SigtermCancelsARunningPointAndJoinsPromptly) {
   // A long point (the same settled bed: duration does not shape it), so SIGTERM finds it running.
   dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 30.0");
   start();
-  feed_at("100", "20");
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (read_text(dir_ / "daemon.err").find("dem: running") == std::string::npos &&
-         std::chrono::steady_clock::now() < until) {
-    sleep_s(0.2);
-  }
-  ASSERT_NE(read_text(dir_ / "daemon.err").find("dem: running"), std::string::npos) << read_text(dir_ / "daemon.err");
-  sleep_s(1.0);
-  const auto t0 = std::chrono::steady_clock::now();
-  daemon_->signal(SIGTERM);
-  EXPECT_EQ(daemon_->wait(), 0);
-  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double stop_s = sigterm_once_the_dem_runs();
   std::cout << "SIGTERM to exit with a DEM point running: " << stop_s << " s\n";
   EXPECT_LT(stop_s, 10.0);
   const std::string log = read_text(dir_ / "daemon.err");
-  EXPECT_EQ(log.find("DEM thread stopped"), std::string::npos) << log;
+  EXPECT_EQ(log.find("DEM stopped"), std::string::npos) << log;
   EXPECT_EQ(log.find("dem: case 1"), std::string::npos) << log;  // cancelled, not finished
   daemon_.reset();
 }
@@ -258,18 +264,7 @@ TEST_F(DemDaemon, SigtermDuringASettleStopsItAndLeavesNoBed) {
   const fs::path cache = dir_ / "empty-cache";
   dem_section_ = reduced_dem_section("thread", cache.string());
   start();
-  feed_at("100", "20");
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (read_text(dir_ / "daemon.err").find("dem: running") == std::string::npos &&
-         std::chrono::steady_clock::now() < until) {
-    sleep_s(0.2);
-  }
-  ASSERT_NE(read_text(dir_ / "daemon.err").find("dem: running"), std::string::npos) << read_text(dir_ / "daemon.err");
-  sleep_s(1.0);
-  const auto t0 = std::chrono::steady_clock::now();
-  daemon_->signal(SIGTERM);
-  EXPECT_EQ(daemon_->wait(), 0);
-  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double stop_s = sigterm_once_the_dem_runs();
   std::cout << "SIGTERM to exit with a bed settling: " << stop_s << " s\n";
   EXPECT_LT(stop_s, 10.0);
   ASSERT_TRUE(fs::is_directory(cache));
