@@ -1,5 +1,7 @@
 // The contact law, one function for particle-particle and particle-wall contacts, so both are the
-// same physics. Pure and inline: it is the innermost loop of the engine.
+// same physics. Pure, inline and without branches (the Coulomb and rolling limits are selects): it
+// is the innermost loop of the engine, which runs it over packed batches of touching pairs and needs
+// the compiler to vectorise it across contacts.
 //
 //  normal:     F_n = 4 E* a^3 / (3 R*), a = sqrt(R* delta)             (Eq. 4, Hertz)
 //              damping 2 zeta sqrt(m* S_n) v_n, S_n = 2 E* a, zeta from e (see material.hpp)
@@ -67,11 +69,12 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
   Vec3 f_t = -s_t * xi - gamma_t * v_t;
   const double f_t_max = c.friction * f_n;
   const double f_t2 = dot(f_t, f_t);
-  if (f_t2 > f_t_max * f_t_max) {
-    // Sliding: the force sits on the Coulomb limit and the spring keeps only what that force needs.
-    f_t *= f_t_max / std::sqrt(f_t2);
-    xi = (f_t + gamma_t * v_t) * (-1.0 / s_t);
-  }
+  // Sliding: the force sits on the Coulomb limit and the spring keeps only what that force needs.
+  // Both outcomes are computed for every contact and one is selected (where not selected, the
+  // scaled one may be 0/0).
+  const bool sliding = f_t2 > f_t_max * f_t_max;
+  f_t = select(sliding, f_t * (f_t_max / std::sqrt(f_t2)), f_t);
+  xi = select(sliding, (f_t + gamma_t * v_t) * (-1.0 / s_t), xi);
   h.xi_m[0] = xi.x; h.xi_m[1] = xi.y; h.xi_m[2] = xi.z;
 
   // Rolling (EPSD): only the rolling part of the relative spin; twisting is not resisted.
@@ -83,15 +86,12 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
   m_k -= w_r * (k_r * in.dt_s);  // Eq. (6), incremental
   const double m_max = c.rolling_friction * in.r_eff_m * f_n;  // Eq. (7)
   const double m_k2 = dot(m_k, m_k);
-  Vec3 m_r = m_k;
-  if (m_k2 > m_max * m_max) {
-    m_k *= m_max / std::sqrt(m_k2);  // fully mobilised: plastic rolling, no viscous term
-    m_r = m_k;
-  } else {
-    // Eq. (8), with sqrt(k_r) = sqrt(c_r 2 E*) mu_r R* sqrt(a).
-    const double sqrt_k_r = c.sqrt_rolling_stiffness * c.rolling_friction * in.r_eff_m * sqrt_a;
-    m_r -= w_r * (2.0 * c.rolling_damping_ratio * in.sqrt_rolling_inertia * sqrt_k_r);
-  }
+  // Fully mobilised: plastic rolling, no viscous term; below the limit Eq. (8), with
+  // sqrt(k_r) = sqrt(c_r 2 E*) mu_r R* sqrt(a).
+  const bool plastic = m_k2 > m_max * m_max;
+  m_k = select(plastic, m_k * (m_max / std::sqrt(m_k2)), m_k);
+  const double sqrt_k_r = c.sqrt_rolling_stiffness * c.rolling_friction * in.r_eff_m * sqrt_a;
+  Vec3 m_r = select(plastic, m_k, m_k - w_r * (2.0 * c.rolling_damping_ratio * in.sqrt_rolling_inertia * sqrt_k_r));
   h.rolling_torque_nm[0] = m_k.x; h.rolling_torque_nm[1] = m_k.y; h.rolling_torque_nm[2] = m_k.z;
 
   return {f_t - f_n * n, m_r, f_n};

@@ -1,6 +1,7 @@
 #include "models/dem/engine.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -12,9 +13,9 @@ namespace {
 // Wall contacts of one particle in one step; a sphere cannot touch more primitives of a sane
 // tessellation than this, and any beyond it are ignored.
 constexpr std::size_t kMaxWallContactsPerParticle = 64;
-// Neighbours of one particle are processed in blocks of this many (similar spheres have a few dozen
-// at most within the cut-off).
-constexpr std::uint32_t kRowBlock = 64;
+// List entries per batch of the force loop: its packed arrays (about 40 kB) stay in the L1 and L2
+// caches.
+constexpr std::uint32_t kBatch = 256;
 
 template <class T>
 void permute(std::vector<T>& v, const std::vector<std::uint32_t>& old_of_new) {
@@ -131,63 +132,70 @@ std::pair<std::size_t, std::size_t> Engine::chunk(int thread) const {
   return {n * t / nt, n * (t + 1) / nt};
 }
 
-// Velocity Verlet: v(t+dt/2) = v(t) + dt/2 a(t); x(t+dt) = x(t) + dt v(t+dt/2). With
-// finish_previous, the previous step's second half kick (with the just-reduced forces) comes first.
-// The two half kicks stay separate additions so that a run split by a checkpoint rounds the same.
-void Engine::kick_drift(int thread, bool finish_previous) {
+// Velocity Verlet: v(t+dt/2) = v(t) + dt/2 a(t); x(t+dt) = x(t) + dt v(t+dt/2), in one pass over the
+// thread's particles. kFinishPrevious: first the sum of the per-thread force buffers (in thread
+// order) and the previous step's second half kick; kStartNext: the next step's first half kick, the
+// drift, cleared forces and the largest squared displacement since the last rebuild. The two half
+// kicks stay separate additions so that a run split by a checkpoint rounds the same. Compiled for
+// three levels like the force loop (below); from AVX2 on all of it vectorises, the maximum included.
+template <bool kFinishPrevious, bool kStartNext>
+#if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
+void Engine::integrate(int thread) {
   const auto [b, e] = chunk(thread);
   const double h = 0.5 * dt_s_, dt = dt_s_;
   const Vec3 g = config_.gravity_m_s2;
-  double max_d2 = 0.0;
-  if (finish_previous) finish_step(thread);
-  for (std::size_t i = b; i < e; ++i) {
-    const double im = inv_m_[i], ii = inv_i_[i];
-    vx_[i] += h * (fx_[i] * im + g.x);
-    vy_[i] += h * (fy_[i] * im + g.y);
-    vz_[i] += h * (fz_[i] * im + g.z);
-    wx_[i] += h * tx_[i] * ii;
-    wy_[i] += h * ty_[i] * ii;
-    wz_[i] += h * tz_[i] * ii;
-    x_[i] += dt * vx_[i];
-    y_[i] += dt * vy_[i];
-    z_[i] += dt * vz_[i];
-    fx_[i] = fy_[i] = fz_[i] = tx_[i] = ty_[i] = tz_[i] = 0.0;
-    const double dx = x_[i] - x_build_[i], dy = y_[i] - y_build_[i], dz = z_[i] - z_build_[i];
-    max_d2 = std::max(max_d2, dx * dx + dy * dy + dz * dz);
-  }
-  scratch_[static_cast<std::size_t>(thread)].max_disp2 = max_d2;
-}
-
-// Sums the per-thread force buffers in thread order, then the second half kick.
-void Engine::finish_step(int thread) {
-  const auto [b, e] = chunk(thread);
-  const double h = 0.5 * dt_s_;
-  const Vec3 g = config_.gravity_m_s2;
-  for (std::size_t t = 1; t < scratch_.size(); ++t) {
-    auto& s = scratch_[t];
-    for (std::size_t i = b; i < e; ++i) {
-      fx_[i] += s.fx[i]; fy_[i] += s.fy[i]; fz_[i] += s.fz[i];
-      tx_[i] += s.tx[i]; ty_[i] += s.ty[i]; tz_[i] += s.tz[i];
-      s.fx[i] = s.fy[i] = s.fz[i] = s.tx[i] = s.ty[i] = s.tz[i] = 0.0;
+  double* vx = vx_.data(); double* vy = vy_.data(); double* vz = vz_.data();
+  double* wx = wx_.data(); double* wy = wy_.data(); double* wz = wz_.data();
+  double* fx = fx_.data(); double* fy = fy_.data(); double* fz = fz_.data();
+  double* tx = tx_.data(); double* ty = ty_.data(); double* tz = tz_.data();
+  double* x = x_.data(); double* y = y_.data(); double* z = z_.data();
+  const double* xb = x_build_.data(); const double* yb = y_build_.data(); const double* zb = z_build_.data();
+  const double* inv_m = inv_m_.data(); const double* inv_i = inv_i_.data();
+  // The loops below are marked ivdep: the arrays are distinct, which the compiler cannot see (too
+  // many pairs to check at run time), and without it it does not vectorise them.
+  if constexpr (kFinishPrevious) {
+    for (std::size_t t = 1; t < scratch_.size(); ++t) {
+      auto& s = scratch_[t];
+#pragma GCC ivdep
+      for (std::size_t i = b; i < e; ++i) {
+        fx[i] += s.fx[i]; fy[i] += s.fy[i]; fz[i] += s.fz[i];
+        tx[i] += s.tx[i]; ty[i] += s.ty[i]; tz[i] += s.tz[i];
+        s.fx[i] = s.fy[i] = s.fz[i] = s.tx[i] = s.ty[i] = s.tz[i] = 0.0;
+      }
     }
   }
+  // The largest squared displacement, kept as the bits of a non-negative double: they order as the
+  // values do, and an integer maximum vectorises where a floating-point one (NaN rules) does not.
+  std::int64_t max_d2_bits = 0;
+#pragma GCC ivdep
   for (std::size_t i = b; i < e; ++i) {
-    const double im = inv_m_[i], ii = inv_i_[i];
-    vx_[i] += h * (fx_[i] * im + g.x);
-    vy_[i] += h * (fy_[i] * im + g.y);
-    vz_[i] += h * (fz_[i] * im + g.z);
-    wx_[i] += h * tx_[i] * ii;
-    wy_[i] += h * ty_[i] * ii;
-    wz_[i] += h * tz_[i] * ii;
+    const double ax = fx[i] * inv_m[i] + g.x, ay = fy[i] * inv_m[i] + g.y, az = fz[i] * inv_m[i] + g.z;
+    const double ex = tx[i] * inv_i[i], ey = ty[i] * inv_i[i], ez = tz[i] * inv_i[i];
+    for (int kick = 0; kick < int{kFinishPrevious} + int{kStartNext}; ++kick) {  // one half kick each
+      vx[i] += h * ax; vy[i] += h * ay; vz[i] += h * az;
+      wx[i] += h * ex; wy[i] += h * ey; wz[i] += h * ez;
+    }
+    if constexpr (kStartNext) {
+      x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+      fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
+      const double dx = x[i] - xb[i], dy = y[i] - yb[i], dz = z[i] - zb[i];
+      max_d2_bits = std::max(max_d2_bits, std::bit_cast<std::int64_t>(dx * dx + dy * dy + dz * dz));
+    }
   }
+  scratch_[static_cast<std::size_t>(thread)].max_disp2 = std::bit_cast<double>(max_d2_bits);
 }
 
 void Engine::run(std::uint64_t steps) {
   if (steps == 0) return;
   if (!(dt_s_ > 0.0)) throw std::logic_error("engine: no time step");
   for (std::uint64_t s = 0; s < steps; ++s) {
-    const bool finish_previous = s > 0;
-    pool_->run([this, finish_previous](int t) { kick_drift(t, finish_previous); });
+    if (s == 0) {
+      pool_->run([this](int t) { integrate<false, true>(t); });
+    } else {
+      pool_->run([this](int t) { integrate<true, true>(t); });
+    }
     double max_d2 = 0.0;
     for (const auto& sc : scratch_) max_d2 = std::max(max_d2, sc.max_disp2);
     double wall_step_m = 0.0;
@@ -206,7 +214,7 @@ void Engine::run(std::uint64_t steps) {
     reduce_wall_loads();
     ++step_;
   }
-  pool_->run([this](int t) { finish_step(t); });
+  pool_->run([this](int t) { integrate<true, false>(t); });
 }
 
 void Engine::reduce_wall_loads() {
@@ -275,11 +283,19 @@ bool Engine::wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, doubl
   return true;
 }
 
-// The hot loop is compiled twice, for x86-64-v3 (AVX2 and FMA: fused multiply-adds shorten the contact
-// law's dependency chains) and for the baseline; the loader picks the one the CPU runs. A run is
-// bitwise repeatable on one machine; across CPUs of different levels the last bits may differ.
+// The hot loop is compiled three times, for x86-64-v4 (AVX-512: eight contacts per instruction and 32
+// vector registers, so the contact law's many live values spill less), x86-64-v3 (AVX2 and FMA: four
+// contacts per instruction, fused multiply-adds shorten the dependency chains) and the baseline; the
+// loader picks the one the CPU runs. A run is bitwise repeatable on one machine; across CPUs of
+// different levels the last bits may differ.
+//
+// Pairs go in batches of kBatch list entries, in three passes: pick the touching ones (and clear the
+// history of contacts that ended), run the contact law over them as one loop without branches or
+// scattered stores (it vectorises: gathered loads in, packed arrays out), then add the results to the
+// bodies in a scalar pass (a vector scatter could not handle the repeated indices). The order of the
+// additions is fixed by the list, so the sums are repeatable.
 #if defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #endif
 void Engine::compute_forces(int thread) {
   ThreadScratch& sc = scratch_[static_cast<std::size_t>(thread)];
@@ -293,17 +309,104 @@ void Engine::compute_forces(int thread) {
   const double* px = x_.data(); const double* py = y_.data(); const double* pz = z_.data();
   const double* pvx = vx_.data(); const double* pvy = vy_.data(); const double* pvz = vz_.data();
   const double* pwx = wx_.data(); const double* pwy = wy_.data(); const double* pwz = wz_.data();
-  const double* pr = r_.data(); const double* pm = m_.data();
-  const std::uint32_t* off = nb_offset_.data();
+  const double* pr = r_.data();
+  const std::uint32_t* nbi = nb_i_.data();
   const std::uint32_t* nbj = nb_j_.data();
   ContactHistory* hist = nb_hist_.data();
   std::uint8_t* active = nb_active_.data();
   const PairConstants* pconst = nb_const_.data();
-  const std::size_t nmat = config_.materials.size();
   const double dt = dt_s_;
   std::size_t pair_contacts = 0, wall_contacts = 0;
   for (auto& f : sc.wall_force) f = {};
   for (auto& t : sc.wall_torque) t = {};
+
+  const std::size_t row_b = row_begin_[static_cast<std::size_t>(thread)];
+  const std::size_t row_e = row_begin_[static_cast<std::size_t>(thread) + 1];
+  // All pairs of this thread's rows, with the coefficients of the one particle material (the usual
+  // case: the same for every lane) or looked up per pair. Inlined, so that it is compiled for this
+  // function's target in both uses.
+  auto pair_forces = [&](auto coefficients_of) __attribute__((always_inline)) {
+    // One batch, structure of arrays: the list entries of the touching pairs and their two bodies
+    // (64-bit like the doubles, so that a vector of indices is as long as one of values: with 32-bit
+    // ones the compiler runs eight contacts at a time in pairs of registers and spills), then the
+    // results: force on i, torques on i and j, new history.
+    struct Batch {
+      std::size_t entry[kBatch], i[kBatch], j[kBatch];
+      double fx[kBatch], fy[kBatch], fz[kBatch];
+      double tix[kBatch], tiy[kBatch], tiz[kBatch], tjx[kBatch], tjy[kBatch], tjz[kBatch];
+      double xi[3][kBatch], roll[3][kBatch];
+    };
+    Batch b;
+    for (std::uint32_t k_begin = nb_offset_[row_b]; k_begin < nb_offset_[row_e]; k_begin += kBatch) {
+      const std::uint32_t k_end = std::min<std::uint32_t>(nb_offset_[row_e], k_begin + kBatch);
+      std::uint32_t nt = 0;
+      for (std::uint32_t k = k_begin; k < k_end; ++k) {
+        const std::uint32_t i = nbi[k], j = nbj[k];
+        const double dx = px[j] - px[i], dy = py[j] - py[i], dz = pz[j] - pz[i];
+        const double rsum = pr[i] + pr[j];
+        const bool touch = dx * dx + dy * dy + dz * dz < rsum * rsum;
+        b.entry[nt] = k;
+        b.i[nt] = i;
+        b.j[nt] = j;
+        nt += touch ? 1u : 0u;
+        if (!touch && active[k]) hist[k] = ContactHistory{};  // the contact ended: its history goes
+        active[k] = touch ? 1 : 0;
+      }
+      pair_contacts += nt;
+
+      for (std::uint32_t q = 0; q < nt; ++q) {
+        const std::size_t k = b.entry[q], i = b.i[q], j = b.j[q];
+        const Vec3 d{px[j] - px[i], py[j] - py[i], pz[j] - pz[i]};
+        const double dist = std::sqrt(dot(d, d));
+        Vec3 n = d * (1.0 / dist);
+        // The pick above decided that the pair touches; a different rounding of the same distance
+        // here must not make the overlap negative.
+        const double overlap = std::max(0.0, pr[i] + pr[j] - dist);
+        const double ci = pr[i] - 0.5 * overlap, cj = pr[j] - 0.5 * overlap;  // centres to contact point
+        const Vec3 wi{pwx[i], pwy[i], pwz[i]}, wj{pwx[j], pwy[j], pwz[j]};
+        const PairConstants& pc = pconst[k];
+        ContactInput in;
+        in.normal = n;
+        in.overlap_m = overlap;
+        in.r_eff_m = pc.r_eff_m;
+        in.sqrt_m_eff = pc.sqrt_m_eff;
+        in.sqrt_rolling_inertia = pc.sqrt_rolling_inertia;
+        in.v_rel_m_s = Vec3{pvx[i] - pvx[j], pvy[i] - pvy[j], pvz[i] - pvz[j]} + cross(ci * wi + cj * wj, n);
+        in.w_rel_rad_s = wi - wj;
+        in.dt_s = dt;
+        ContactHistory h = hist[k];
+        ContactResult res = hertz_mindlin_epsd(in, coefficients_of(i, j), h);
+        const Vec3 lever_torque = cross(n, res.force_on_i_n);  // n x F, times the lever arms below
+        const Vec3 ti = ci * lever_torque + res.rolling_torque_on_i_nm;
+        const Vec3 tj = cj * lever_torque - res.rolling_torque_on_i_nm;
+        b.fx[q] = res.force_on_i_n.x; b.fy[q] = res.force_on_i_n.y; b.fz[q] = res.force_on_i_n.z;
+        b.tix[q] = ti.x; b.tiy[q] = ti.y; b.tiz[q] = ti.z;
+        b.tjx[q] = tj.x; b.tjy[q] = tj.y; b.tjz[q] = tj.z;
+        for (int c = 0; c < 3; ++c) {
+          b.xi[c][q] = h.xi_m[c];
+          b.roll[c][q] = h.rolling_torque_nm[c];
+        }
+      }
+
+      for (std::uint32_t q = 0; q < nt; ++q) {
+        const std::size_t k = b.entry[q], i = b.i[q], j = b.j[q];
+        fx[i] += b.fx[q]; fy[i] += b.fy[q]; fz[i] += b.fz[q];
+        tx[i] += b.tix[q]; ty[i] += b.tiy[q]; tz[i] += b.tiz[q];
+        fx[j] -= b.fx[q]; fy[j] -= b.fy[q]; fz[j] -= b.fz[q];
+        tx[j] += b.tjx[q]; ty[j] += b.tjy[q]; tz[j] += b.tjz[q];
+        for (int c = 0; c < 3; ++c) {
+          hist[k].xi_m[c] = b.xi[c][q];
+          hist[k].rolling_torque_nm[c] = b.roll[c][q];
+        }
+      }
+    }
+  };
+  if (list_material_ >= 0) {
+    const PairCoefficients c = coefficients(list_material_, list_material_);
+    pair_forces([c](std::size_t, std::size_t) { return c; });
+  } else {
+    pair_forces([this](std::size_t i, std::size_t j) { return coefficients(mat_[i], mat_[j]); });
+  }
 
   struct Pending {
     std::uint32_t entry;
@@ -312,74 +415,8 @@ void Engine::compute_forces(int thread) {
     bool face;
   };
   Pending pending[kMaxWallContactsPerParticle];
-
-  const std::size_t row_b = row_begin_[static_cast<std::size_t>(thread)];
-  const std::size_t row_e = row_begin_[static_cast<std::size_t>(thread) + 1];
   for (std::size_t i = row_b; i < row_e; ++i) {
-    const Vec3 xi{px[i], py[i], pz[i]};
-    const Vec3 vi{pvx[i], pvy[i], pvz[i]};
-    const Vec3 wi{pwx[i], pwy[i], pwz[i]};
-    const double ri = pr[i], mi = pm[i];
-    // Against a wall: m* = m, I_r = I + m r^2 of the sphere about its contact point.
-    const double sqrt_mi = std::sqrt(mi), sqrt_i_roll = std::sqrt(1.4 * mi * ri * ri);
-    const PairCoefficients* crow = &coeffs_[mat_[i] * nmat];
-    Vec3 fi, ti;
-    // Pass 1 picks the touching pairs of a block of this row without a data-dependent branch, so that
-    // pass 2 (the contact law) runs with few mispredictions and overlapping iterations.
-    for (std::uint32_t k_block = off[i]; k_block < off[i + 1]; k_block += kRowBlock) {
-      std::uint32_t touching[kRowBlock];
-      std::uint32_t nt = 0;
-      const std::uint32_t k_end = std::min(off[i + 1], k_block + kRowBlock);
-      for (std::uint32_t k = k_block; k < k_end; ++k) {
-        const std::uint32_t j = nbj[k];
-        const double dx = px[j] - xi.x, dy = py[j] - xi.y, dz = pz[j] - xi.z;
-        const double rsum = ri + pr[j];
-        const bool touch = dx * dx + dy * dy + dz * dz < rsum * rsum;
-        touching[nt] = k;
-        nt += touch ? 1u : 0u;
-        if (!touch && active[k]) {
-          hist[k] = ContactHistory{};
-          active[k] = 0;
-        }
-      }
-      for (std::uint32_t q = 0; q < nt; ++q) {
-        const std::uint32_t k = touching[q];
-        const std::uint32_t j = nbj[k];
-        const Vec3 dxyz{px[j] - xi.x, py[j] - xi.y, pz[j] - xi.z};
-        const double rj = pr[j];
-        const double rsum = ri + rj;
-        const double d2 = dot(dxyz, dxyz);
-        active[k] = 1;
-        ++pair_contacts;
-        const double dist = std::sqrt(d2);
-        const Vec3 n = dxyz * (1.0 / dist);
-        const double overlap = rsum - dist;
-        const double ci = ri - 0.5 * overlap, cj = rj - 0.5 * overlap;
-        const Vec3 wj{pwx[j], pwy[j], pwz[j]};
-        const Vec3 vj{pvx[j], pvy[j], pvz[j]};
-        const PairConstants& pc = pconst[k];
-        ContactInput in;
-        in.normal = n;
-        in.overlap_m = overlap;
-        in.r_eff_m = pc.r_eff_m;
-        in.sqrt_m_eff = pc.sqrt_m_eff;
-        in.sqrt_rolling_inertia = pc.sqrt_rolling_inertia;
-        in.v_rel_m_s = vi - vj + cross(ci * wi + cj * wj, n);
-        in.w_rel_rad_s = wi - wj;
-        in.dt_s = dt;
-        const ContactResult res = hertz_mindlin_epsd(in, crow[mat_[j]], hist[k]);
-        const Vec3 lever_torque = cross(n, res.force_on_i_n);  // n x F, times the lever arms below
-        fi += res.force_on_i_n;
-        ti += ci * lever_torque + res.rolling_torque_on_i_nm;
-        fx[j] -= res.force_on_i_n.x;
-        fy[j] -= res.force_on_i_n.y;
-        fz[j] -= res.force_on_i_n.z;
-        tx[j] += cj * lever_torque.x - res.rolling_torque_on_i_nm.x;
-        ty[j] += cj * lever_torque.y - res.rolling_torque_on_i_nm.y;
-        tz[j] += cj * lever_torque.z - res.rolling_torque_on_i_nm.z;
-      }
-    }
-
+    if (wc_offset_[i] == wc_offset_[i + 1]) continue;
     // Walls: gather this particle's touching primitives first, so that edge and vertex contacts of a
     // mesh that duplicate a face contact (flat tessellation) or each other (shared edge) count once.
     std::size_t np = 0;
@@ -398,6 +435,12 @@ void Engine::compute_forces(int thread) {
       any_edge = any_edge || !face;
       if (np < kMaxWallContactsPerParticle) pending[np++] = {k, n, point, overlap, face};
     }
+    const Vec3 vi{pvx[i], pvy[i], pvz[i]};
+    const Vec3 wi{pwx[i], pwy[i], pwz[i]};
+    const double ri = pr[i], mi = m_[i];
+    // Against a wall: m* = m, I_r = I + m r^2 of the sphere about its contact point.
+    const double sqrt_mi = std::sqrt(mi), sqrt_i_roll = std::sqrt(1.4 * mi * ri * ri);
+    Vec3 fi, ti;
     for (std::size_t q = 0; q < np; ++q) {
       const Pending& pc = pending[q];
       const WallEntry& we = wc_entry_[pc.entry];
@@ -429,14 +472,13 @@ void Engine::compute_forces(int thread) {
       in.v_rel_m_s = vi + ci * cross(wi, pc.normal) - w.velocity_at(pc.point);
       in.w_rel_rad_s = wi - w.angular_velocity_rad_s();
       in.dt_s = dt;
-      const ContactResult res = hertz_mindlin_epsd(in, crow[w.material()], wc_hist_[pc.entry]);
+      const ContactResult res = hertz_mindlin_epsd(in, coefficients(mat_[i], w.material()), wc_hist_[pc.entry]);
       fi += res.force_on_i_n;
       ti += ci * cross(pc.normal, res.force_on_i_n) + res.rolling_torque_on_i_nm;
       sc.wall_force[we.wall] -= res.force_on_i_n;
       const Vec3 arm = pc.point - (w.motion().rotation_center_m + w.offset_m());
       sc.wall_torque[we.wall] += cross(arm, -res.force_on_i_n) - res.rolling_torque_on_i_nm;
     }
-
     fx[i] += fi.x; fy[i] += fi.y; fz[i] += fi.z;
     tx[i] += ti.x; ty[i] += ti.y; tz[i] += ti.z;
   }
@@ -686,7 +728,7 @@ void Engine::rebuild() {
     wc_offset_[a + 1] = static_cast<std::uint32_t>(wc_entry_.size());
   }
 
-  partition_rows();
+  index_lists();
   for (std::size_t t = 1; t < scratch_.size(); ++t) {
     for (auto* v : {&scratch_[t].fx, &scratch_[t].fy, &scratch_[t].fz, &scratch_[t].tx, &scratch_[t].ty,
                     &scratch_[t].tz}) {
@@ -698,8 +740,14 @@ void Engine::rebuild() {
 }
 
 // Rows split so each thread gets about the same number of neighbour and wall entries.
-void Engine::partition_rows() {
+void Engine::index_lists() {
   const std::size_t n = size(), nt = scratch_.size();
+  nb_i_.resize(nb_j_.size());
+  for (std::size_t i = 0; i < n; ++i) std::fill(nb_i_.begin() + nb_offset_[i], nb_i_.begin() + nb_offset_[i + 1], i);
+  list_material_ = n > 0 ? mat_[0] : -1;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mat_[i] != list_material_) list_material_ = -1;
+  }
   const double total = static_cast<double>(nb_offset_[n]) + 2.0 * wc_offset_[n] + static_cast<double>(n);
   row_begin_.assign(nt + 1, n);
   row_begin_[0] = 0;
@@ -731,7 +779,7 @@ std::size_t Engine::memory_bytes() const {
     bytes += v->capacity() * sizeof(double);
   }
   bytes += mat_.capacity() + removed_.capacity() + id_.capacity() * sizeof(std::uint64_t);
-  bytes += nb_offset_.capacity() * sizeof(std::uint32_t) + nb_j_.capacity() * sizeof(std::uint32_t) +
+  bytes += (nb_offset_.capacity() + nb_j_.capacity() + nb_i_.capacity()) * sizeof(std::uint32_t) +
            nb_hist_.capacity() * sizeof(ContactHistory) + nb_active_.capacity() +
            nb_const_.capacity() * sizeof(PairConstants);
   bytes += wc_offset_.capacity() * sizeof(std::uint32_t) + wc_entry_.capacity() * sizeof(WallEntry) +

@@ -114,9 +114,11 @@ class Engine {
   };
 
   void rebuild();
-  void partition_rows();
-  void kick_drift(int thread, bool finish_previous);
-  void finish_step(int thread);
+  // What follows from the lists alone (the row of each pair, the rows of each thread, whether all
+  // particles share a material), after a rebuild or a restart.
+  void index_lists();
+  template <bool kFinishPrevious, bool kStartNext>
+  void integrate(int thread);
   void compute_forces(int thread);
   void reduce_wall_loads();
   bool wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, double& overlap, Vec3& point, bool& face) const;
@@ -139,8 +141,9 @@ class Engine {
   std::vector<std::uint8_t> mat_, removed_;
   std::vector<std::uint64_t> id_;
 
-  // Half neighbour list (j > i), CSR by row i, with the contact history of each pair.
-  std::vector<std::uint32_t> nb_offset_{0}, nb_j_;
+  // Half neighbour list (j > i), CSR by row i, with the contact history of each pair. nb_i_ is the
+  // row of each pair, so the force loop can run over the pairs as one flat range.
+  std::vector<std::uint32_t> nb_offset_{0}, nb_j_, nb_i_;
   std::vector<ContactHistory> nb_hist_;
   std::vector<std::uint8_t> nb_active_;
   // Per-pair constants of the contact law, computed when the pair enters the list (they depend only
@@ -149,6 +152,9 @@ class Engine {
     double r_eff_m, sqrt_m_eff, sqrt_rolling_inertia;
   };
   std::vector<PairConstants> nb_const_;
+  // The material of every listed particle when they all have the same one, else -1: then the
+  // contact law takes one set of coefficients for all pairs instead of looking them up per pair.
+  int list_material_ = -1;
   // Wall candidates per particle, with history.
   std::vector<std::uint32_t> wc_offset_{0};
   std::vector<WallEntry> wc_entry_;

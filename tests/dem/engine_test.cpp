@@ -141,6 +141,26 @@ TEST(DemEngine, ThreadsChangeRoundingOnlyNotPhysics) {
   EXPECT_LT(max_dx, 1e-9);
 }
 
+TEST(DemEngine, MixedMaterialsTakeTheirCoefficientsPerPair) {
+  // The same bed once with one material and once with two identical ones, alternating: the second
+  // looks the coefficients up per pair instead of once, which may round differently, nothing more.
+  auto one = small_bed(1, 200, 11, 5e-3, 5e-3);
+  EngineConfig cfg = one->config();
+  cfg.materials.push_back(cfg.materials[0]);
+  Engine two(cfg);
+  for (std::size_t w = 0; w < one->wall_count(); ++w) two.add_wall(one->wall(w));
+  for (std::size_t i = 0; i < one->size(); ++i) {
+    two.add_particle({one->position_m(i), one->velocity_m_s(i), one->angular_velocity_rad_s(i), one->radius_m(i),
+                      static_cast<int>(i % 2)});
+  }
+  one->run(600);
+  two.run(600);
+  ASSERT_GT(two.particle_contacts(), 20u);
+  double max_dx = 0.0;
+  for (std::size_t i = 0; i < one->size(); ++i) max_dx = std::max(max_dx, norm(one->position_m(i) - two.position_m(i)));
+  EXPECT_LT(max_dx, 1e-9) << max_dx;
+}
+
 TEST(DemEngine, CheckpointRestartContinuesBitwiseIdentically) {
   for (int threads : {1, 2}) {
     auto a = small_bed(threads, 200, 5, 5e-3, 5e-3);

@@ -253,7 +253,7 @@ struct CheckpointAccess {
       wall.restore_load(f, t, sf, st, steps);
     }
     if (!e.rebuild_pending_) {
-      e.partition_rows();
+      e.index_lists();
       for (std::size_t t = 1; t < e.scratch_.size(); ++t) {
         for (auto* v : {&e.scratch_[t].fx, &e.scratch_[t].fy, &e.scratch_[t].fz, &e.scratch_[t].tx, &e.scratch_[t].ty,
                         &e.scratch_[t].tz}) {
