@@ -13,9 +13,9 @@ namespace {
 // Wall contacts of one particle in one step; a sphere cannot touch more primitives of a sane
 // tessellation than this, and any beyond it are ignored.
 constexpr std::size_t kMaxWallContactsPerParticle = 64;
-// List entries per batch of the force loop: its packed arrays (about 40 kB) stay in the L1 and L2
-// caches.
-constexpr std::uint32_t kBatch = 256;
+// List entries per batch of the force loop: its packed arrays (18 kB) stay in the L1 cache with the
+// particle data they gather (measured: 256 entries, 36 kB, was 12 % slower).
+constexpr std::uint32_t kBatch = 128;
 
 template <class T>
 void permute(std::vector<T>& v, const std::vector<std::uint32_t>& old_of_new) {
