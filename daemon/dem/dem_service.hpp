@@ -46,8 +46,10 @@ class DemService {
   static constexpr double kPollS = 0.1;
 
   // Starts the thread (dem.mode thread or remote; off starts nothing and is not constructed). The loop
-  // and the bridge must outlive the service.
-  DemService(const config::FeederConfig& config, FeederLoop& loop, dds::DdsBridge& bridge);
+  // and the bridge must outlive the service. `measured` are the config's measured points (loaded and
+  // validated by the caller before anything starts: a bad file is a config error).
+  DemService(const config::FeederConfig& config, std::vector<config::MeasuredPoint> measured, FeederLoop& loop,
+             dds::DdsBridge& bridge);
   ~DemService();  // request_stop() and join
   DemService(const DemService&) = delete;
   DemService& operator=(const DemService&) = delete;
@@ -62,6 +64,7 @@ class DemService {
   bool point_due(const LoopStatus& status, std::chrono::steady_clock::time_point now);
   void handle(const std::string& powder, const DemRun& run, bool model_jam_predicted, const LoopStatus& status);
   void calibrate(const std::string& powder);
+  void report_failure(const std::string& why);  // alarm 0xA050 unless stopping
   void raise(dds::AlarmSeverity severity, std::uint32_t code, const char* field, const std::string& message);
   bool sleep_s(double seconds);  // false when stopping
 
