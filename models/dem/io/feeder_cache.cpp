@@ -67,7 +67,9 @@ std::filesystem::path default_cache_dir(const config::DemConfig& dem) {
 std::filesystem::path settled_bed_path(const FeederCase& c, const std::filesystem::path& cache_dir) {
   char hex[17];
   std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(fnv1a(c.settled_bed_key())));
-  return cache_dir / ("feeder-bed-" + c.powder().name + "-" + hex + ".ckpt");
+  // The checkpoint format version is in the name: a build that writes another format settles its own
+  // bed instead of failing on the old one.
+  return cache_dir / ("feeder-bed-" + c.powder().name + "-v" + std::to_string(kCheckpointVersion) + "-" + hex + ".ckpt");
 }
 
 SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir,
