@@ -123,13 +123,17 @@ int export_stl(const ExportOptions& o) {
   const FeederCase feeder = io::feeder_case_from_config(c);
   const TriangleMesh mesh = o.part == "screw" ? feeder.screw_mesh() : feeder.funnel_mesh();
   const double scale = o.units == "mm" ? 1e3 : 1.0;
+  const std::string out = o.out.empty() ? o.part + ".stl" : o.out;
+  // Written beside the target and renamed, so a failed write leaves no half file behind.
+  const std::string tmp = out + ".tmp";
   if (o.ascii) {
-    io::write_stl_ascii(o.out, mesh, o.part, scale);
+    io::write_stl_ascii(tmp, mesh, o.part, scale);
   } else {
-    io::write_stl_binary(o.out, mesh, scale);
+    io::write_stl_binary(tmp, mesh, scale);
   }
+  std::filesystem::rename(tmp, out);
   std::fprintf(stderr, "wrote %s: %zu triangles, %s, feeder frame (z up the screw axis, outlet at z = 0)\n",
-               o.out.c_str(), mesh.triangles.size(), o.units.c_str());
+               out.c_str(), mesh.triangles.size(), o.units.c_str());
   return 0;
 }
 

@@ -28,7 +28,7 @@ struct ExportOptions {
   std::string config_path;
   std::string part;              // screw | funnel
   std::string outlet;
-  std::string out;
+  std::string out;               // empty: PART.stl
   std::string units = "mm";      // mm | m
   bool ascii = false;
 };

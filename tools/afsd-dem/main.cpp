@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--part", export_opt.part, "screw or funnel")->required()->check(CLI::IsMember({"screw", "funnel"}));
   export_cmd->add_option("--outlet", export_opt.outlet, "funnel outlet (default: dem.outlet)")
       ->check(CLI::IsMember({"straight", "contracting"}));
-  export_cmd->add_option("--out", export_opt.out, "output file")->required();
+  export_cmd->add_option("--out", export_opt.out, "output file (default: PART.stl in the current directory)");
   export_cmd->add_option("--units", export_opt.units, "length unit of the file")->check(CLI::IsMember({"mm", "m"}));
   export_cmd->add_flag("--ascii", export_opt.ascii, "ASCII STL (default binary)");
 
