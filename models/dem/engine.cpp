@@ -349,8 +349,10 @@ void Engine::compute_forces(int thread) {
         b.i[nt] = i;
         b.j[nt] = j;
         nt += touch ? 1u : 0u;
-        if (!touch && active[k]) hist[k] = ContactHistory{};  // the contact ended: its history goes
-        active[k] = touch ? 1 : 0;
+        if (active[k] != touch) {  // rare: a contact begins or ends (an ended one's history goes)
+          if (!touch) hist[k] = ContactHistory{};
+          active[k] = touch ? 1 : 0;
+        }
       }
       pair_contacts += nt;
 
