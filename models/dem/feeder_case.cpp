@@ -56,20 +56,36 @@ std::uint32_t add_vertex(TriangleMesh& m, const Vec3& v) {
   return static_cast<std::uint32_t>(m.vertices_m.size() - 1);
 }
 
-// A surface of revolution: the polyline (radius, z) turned about the z axis, segments around.
+// A surface of revolution: the polyline (radius, z) turned about the z axis, segments around. A
+// point on the axis (radius 0) is one vertex, joined to the next ring by a fan: repeated vertices
+// would make zero-area triangles, whose closest point is 0/0.
 void add_revolution(TriangleMesh& m, const std::vector<std::pair<double, double>>& profile, int segments) {
-  const auto base = static_cast<std::uint32_t>(m.vertices_m.size());
+  const auto seg = static_cast<std::uint32_t>(segments);
+  std::vector<std::uint32_t> ring_start;
   for (const auto& [r, z] : profile) {
+    ring_start.push_back(static_cast<std::uint32_t>(m.vertices_m.size()));
+    if (r == 0.0) {
+      add_vertex(m, {0.0, 0.0, z});
+      continue;
+    }
     for (int k = 0; k < segments; ++k) {
       const double a = 2.0 * kPi * k / segments;
       add_vertex(m, {r * std::cos(a), r * std::sin(a), z});
     }
   }
-  const auto seg = static_cast<std::uint32_t>(segments);
-  for (std::uint32_t j = 0; j + 1 < profile.size(); ++j) {
+  for (std::size_t j = 0; j + 1 < profile.size(); ++j) {
+    const std::uint32_t lo = ring_start[j], hi = ring_start[j + 1];
+    const bool lo_axis = profile[j].first == 0.0, hi_axis = profile[j + 1].first == 0.0;
     for (std::uint32_t k = 0; k < seg; ++k) {
       const std::uint32_t k1 = (k + 1) % seg;
-      add_quad(m, base + j * seg + k, base + j * seg + k1, base + (j + 1) * seg + k1, base + (j + 1) * seg + k);
+      if (lo_axis && hi_axis) break;
+      if (lo_axis) {
+        m.triangles.push_back({lo, hi + k1, hi + k});
+      } else if (hi_axis) {
+        m.triangles.push_back({lo + k, lo + k1, hi});
+      } else {
+        add_quad(m, lo + k, lo + k1, hi + k1, hi + k);
+      }
     }
   }
 }
@@ -438,6 +454,8 @@ std::string FeederCase::settled_bed_key() const {
     << " screw_bottom " << num(rig_.screw_bottom_above_outlet_mm) << " turns " << num(rig_.blade_turns) << " fill "
     << num(rig_.fill_height_mm) << " outlet " << (rig_.outlet == Outlet::kStraight ? "straight" : "contracting");
   if (rig_.outlet == Outlet::kContracting) k << " outlet_d " << num(rig_.contracting_outlet_diameter_mm);
+  // The tessellation too: a bed cached against other meshes would not load (their triangle counts differ).
+  k << " screw_triangles " << screw_mesh().triangles.size() << " funnel_triangles " << funnel_mesh().triangles.size();
   const Material& m = powder_.material;
   k << " powder " << powder_.name << " d " << num(powder_.d10_mm) << " " << num(powder_.d50_mm) << " "
     << num(powder_.d90_mm) << " rho " << num(m.density_kg_m3) << " E " << num(m.youngs_modulus_pa) << " nu "

@@ -36,6 +36,18 @@ TEST(FeederCase, ScrewMeshSpansShaftToBladeFromTheScrewBottomUp) {
   EXPECT_TRUE(found_turn);
 }
 
+// A zero-area triangle has no defined closest point (0/0): a particle touching one turns to NaN.
+TEST(FeederCase, MeshesHaveNoDegenerateTriangles) {
+  FeederRig contracting;
+  contracting.outlet = Outlet::kContracting;
+  for (const TriangleMesh& m : {FeederCase({}, {}, {}).screw_mesh(), FeederCase(contracting, {}, {}).funnel_mesh()}) {
+    for (const auto& t : m.triangles) {
+      const Vec3 a = m.vertices_m[t[0]], b = m.vertices_m[t[1]], c = m.vertices_m[t[2]];
+      ASSERT_GT(norm(cross(b - a, c - a)), 1e-12) << "zero-area triangle";
+    }
+  }
+}
+
 TEST(FeederCase, ContractingFunnelNarrowsToItsOutletBelowTheScrew) {
   FeederRig rig;
   rig.outlet = Outlet::kContracting;
