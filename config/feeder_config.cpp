@@ -237,6 +237,11 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
   return d;
 }
 
+FeederConfig with_powder(FeederConfig config, const std::string& name_or_path) {
+  if (name_or_path != config.powder.name) config.powder = load_powder(resolve_powder(config.source_file, name_or_path));
+  return config;
+}
+
 FeederConfig load_feeder_config(const std::filesystem::path& path) {
   YamlMap root = YamlMap::load_file(path.string());
   FeederConfig c;

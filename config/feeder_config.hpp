@@ -157,6 +157,10 @@ std::filesystem::path resolve_powder(const std::filesystem::path& config_file, c
 // Loads and validates the feeder config and the powder it names.
 FeederConfig load_feeder_config(const std::filesystem::path& path);
 
+// The config with another powder (a name or path, resolved beside the config file as `powder:` is);
+// the config unchanged when it names the powder already in use.
+FeederConfig with_powder(FeederConfig config, const std::string& name_or_path);
+
 // Throws ConfigError (located at `gap_key` in `config_file`) unless the gap passes the particles.
 void check_gap_passes_particles(double gap_mm, const PowderConfig& powder, const std::string& file, int line,
                                 const std::string& gap_key);

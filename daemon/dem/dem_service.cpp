@@ -126,10 +126,7 @@ void DemService::follow_loop() {
     const dem::FeederPoint point = candidate_;
     // The loop's model at the same instant: its jam verdict is what the DEM's is checked against.
     const bool model_jam = status.rf > status.rf_crit;
-    config::FeederConfig case_config = config_;
-    if (powder != config_.powder.name) {
-      case_config.powder = config::load_powder(config::resolve_powder(config_.source_file, powder));
-    }
+    const config::FeederConfig case_config = config::with_powder(config_, powder);
     spdlog::info("dem: running {} (powder {}, {} s simulated)", describe(point), powder, config_.dem.duration_s);
     const DemRun run = runner_->run(case_config, point);
     if (run.result.cancelled) return;

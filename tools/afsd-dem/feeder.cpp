@@ -22,9 +22,9 @@ namespace {
 
 config::FeederConfig load_config(const std::string& path, const std::string& powder, const std::string& outlet) {
   const std::filesystem::path file = path.empty() ? config::default_config_path() : std::filesystem::path(path);
-  config::FeederConfig c = config::load_feeder_config(file);
   // The DEM runs any gap, also the ones the daemon refuses (a gap below the particle size is a test).
-  if (!powder.empty()) c.powder = config::load_powder(config::resolve_powder(file, powder));
+  config::FeederConfig c = config::load_feeder_config(file);
+  if (!powder.empty()) c = config::with_powder(std::move(c), powder);
   if (!outlet.empty()) c.dem.outlet = outlet;
   return c;
 }

@@ -125,10 +125,7 @@ int run_worker(const WorkerOptions& options) {
                  name.c_str(), static_cast<unsigned long long>(r.request_id()), r.requester().c_str(), r.u_mm_s(),
                  r.omega_rpm(), r.gap_mm());
     try {
-      config::FeederConfig case_config = config;
-      if (r.powder_name().to_string() != config.powder.name) {
-        case_config.powder = config::load_powder(config::resolve_powder(config.source_file, r.powder_name().to_string()));
-      }
+      config::FeederConfig case_config = config::with_powder(config, r.powder_name().to_string());
       case_config.dem.duration_s = r.duration_s();
       daemon::DemRun run = runner.run(case_config, {r.u_mm_s(), r.omega_rpm(), r.gap_mm()});
       if (run.result.cancelled) break;
