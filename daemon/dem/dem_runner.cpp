@@ -1,5 +1,9 @@
 #include "daemon/dem/dem_runner.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
 #include "models/dem/io/feeder_cache.hpp"
 
 namespace afsd::daemon {
@@ -11,10 +15,19 @@ DemRun LocalDemRunner::run(const config::FeederConfig& case_config, const dem::F
   dem::FeederCase built = dem::io::feeder_case_from_config(case_config);
   auto [it, inserted] = cases_.try_emplace(built.settled_bed_key() + " duration " + std::to_string(built.settings().duration_s),
                                            std::move(built));
+  const dem::FeederCase& feeder_case = it->second;
+  const std::filesystem::path bed = dem::io::settled_bed_path(feeder_case, cache_dir_);
+  if (!std::filesystem::exists(bed)) spdlog::info("dem: no settled bed {} yet: settling it first (minutes, once per rig and powder)", bed.string());
+  const auto settle_start = std::chrono::steady_clock::now();
+  const dem::io::SettledEngine settled = dem::io::settled_feeder_engine(feeder_case, point.gap_mm, cache_dir_, &cancel_);
+  if (settled.settled_now) {
+    spdlog::info("dem: bed settled in {:.1f} s: {}",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - settle_start).count(), bed.string());
+  }
   dem::FeederHooks hooks;
   hooks.cancel = &cancel_;
   DemRun out;
-  out.result = dem::io::run_feeder_point(it->second, point, cache_dir_, hooks);
+  out.result = feeder_case.run(*settled.engine, point, hooks);
   out.worker_name = worker_name_;
   return out;
 }

@@ -1,11 +1,12 @@
 // The daemon's DEM twin end to end: afsd-feederd as a process with the reduced feeder DEM case
 // (tests/support/dem_config.hpp; the bed settled once by the dem_settled_bed fixture), observed over
 // real DDS with afsd-monitor --json. dem.mode thread: results on afsd/dem_result, the loop's deadlines
-// kept while the DEM thread is busy, a calibration reaching the loop as a new model version, a DEM
+// kept while the DEM thread settles a bed of its own and runs a point, a calibration reaching the loop as a new model version, a DEM
 // failure leaving the daemon on the model, SIGTERM cancelling a run; dem.mode remote: two
 // `afsd-dem worker` processes, one killed mid-run.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -117,18 +118,40 @@ class DemDaemon : public Daemon {
               << " cycles at 500 Hz, " << w.overruns << " overruns\n";
     return w;
   }
+  // Seconds of CPU time the hypervisor took from this VM, all CPUs together (/proc/stat "steal"):
+  // printed beside the overruns, since on a shared host the loop misses deadlines whenever its vCPU
+  // is taken away, whatever runs inside.
+  static double stolen_s() {
+    std::ifstream in("/proc/stat");
+    std::string cpu;
+    double user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+    in >> cpu >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal;
+    return steal / static_cast<double>(::sysconf(_SC_CLK_TCK));
+  }
+  static double unix_now_ns() {
+    return std::chrono::duration<double, std::nano>(std::chrono::system_clock::now().time_since_epoch()).count();
+  }
 };
 
 TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
+  // No settled bed yet: the DEM thread pours and settles the bed (its allocation-heavy part), then
+  // runs the point; the loop must keep its deadlines through both.
+  const fs::path cache = dir_ / "empty-cache";
+  dem_section_ = reduced_dem_section("thread", cache.string());
   start();
   start_monitor();
+  const double busy_begin_ns = unix_now_ns();
+  const double steal_busy_begin_s = stolen_s();
   feed_at("100", "20");
   ASSERT_TRUE(wait_for([](const std::vector<json>& s) { return !of_topic(s, "dem_result").empty(); }, kDemWaitS))
       << read_text(dir_ / "daemon.err");
-  // Then twice as long with the DEM idle (the point stays, nothing reruns): the machine's own record.
-  const double wall_s = of_topic(read_samples_lenient(dir_ / "monitor.jsonl"), "dem_result").front()["wall_s"];
-  const double idle_s = std::max(2.0 * wall_s, 10.0);
+  const double steal_busy_s = stolen_s() - steal_busy_begin_s;
+  // Then as long again with the DEM idle (the point stays, nothing reruns): the machine's own record.
+  const double busy_s = (unix_now_ns() - busy_begin_ns) / 1e9;
+  const double idle_s = std::max(busy_s, 10.0);
+  const double steal_idle_begin_s = stolen_s();
   const auto samples = samples_after(idle_s + 1.0);
+  const double steal_idle_s = stolen_s() - steal_idle_begin_s;
 
   const json r = of_topic(samples, "dem_result").front();
   EXPECT_EQ(r["case_id"].get<int>(), 1);
@@ -150,20 +173,29 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   const auto at = log.find("dem: thread started at ");
   ASSERT_NE(at, std::string::npos) << log;
   std::cout << log.substr(at, log.find('\n', at) - at) << "\n";
+  const auto settled_at = log.find("dem: bed settled in ");
+  ASSERT_NE(settled_at, std::string::npos) << "the window was to cover a settle: " << log;
+  std::cout << log.substr(settled_at, log.find('\n', settled_at) - settled_at) << "\n";
 
-  // The loop's deadlines while the DEM ran. This VM's kernel is PREEMPT_NONE and shared: when other
-  // programs keep it busy the loop misses deadlines with no DEM at all, so a busy window only counts
-  // against the DEM when the idle window after it was clean.
-  const LoopWindow busy = loop_while_dem_ran(samples, r);
+  // The loop's deadlines from the feed command to the result (settle, then point), and after. This
+  // VM's kernel is PREEMPT_NONE and shared: when the host or other programs take the CPUs the loop
+  // misses deadlines with no DEM at all, so a busy window only counts against the DEM when the idle
+  // window after it, as long, was clean.
   const double result_ns = r["time_unix_ns"].get<double>();
+  const LoopWindow busy = loop_between(samples, busy_begin_ns, result_ns);
   const LoopWindow idle = loop_between(samples, result_ns, result_ns + idle_s * 1e9);
-  std::cout << "loop with the DEM idle afterwards: " << idle.cycles << " cycles, " << idle.overruns << " overruns\n";
+  std::cout << "loop while the DEM settled and ran (" << busy_s << " s): " << busy.cycles << " cycles at 500 Hz, "
+            << busy.overruns << " overruns; host stole " << steal_busy_s << " s of CPU\n"
+            << "loop with the DEM idle afterwards: " << idle.cycles << " cycles, " << idle.overruns
+            << " overruns; host stole " << steal_idle_s << " s of CPU\n";
   EXPECT_GT(busy.cycles, 0u);
   if (busy.overruns > 0 && idle.overruns > 0) {
     GTEST_SKIP() << "the machine misses loop deadlines without the DEM too (" << idle.overruns << " in "
                  << idle.cycles << " idle cycles): the DEM window's " << busy.overruns << " overruns say nothing";
   }
-  EXPECT_EQ(busy.overruns, 0u) << "while the DEM ran, with none in " << idle.cycles << " idle cycles after";
+  EXPECT_EQ(busy.overruns, 0u) << "while the DEM settled and ran, with none in " << idle.cycles
+                               << " idle cycles after (host steal " << steal_busy_s << " s busy, " << steal_idle_s
+                               << " s idle)";
 }
 
 TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
