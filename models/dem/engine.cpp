@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstdio>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace afsd::dem {
 
@@ -72,9 +75,19 @@ std::size_t Engine::add_wall(Wall wall) {
       const Vec3 d = v - mo.rotation_center_m;
       reach_m = std::max(reach_m, norm(d - dot(d, mo.rotation_axis) * mo.rotation_axis));
     }
-    for (const auto& t : mesh->triangles) {
+    for (std::size_t n = 0; n < mesh->triangles.size(); ++n) {
+      const auto& t = mesh->triangles[n];
       for (auto k : t) {
         if (k >= mesh->vertices_m.size()) throw std::invalid_argument("wall '" + wall.name() + "': bad vertex index");
+      }
+      // The closest-point test divides by the area: a zero-area triangle gives 0/0 and the particle
+      // touching it turns NaN. Zero to rounding: the area against the longest edge squared.
+      const Vec3 &a = mesh->vertices_m[t[0]], &b = mesh->vertices_m[t[1]], &c = mesh->vertices_m[t[2]];
+      const double edge2 = std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)});
+      if (!(norm(cross(b - a, c - a)) > 1e-12 * edge2)) {
+        throw std::invalid_argument("wall '" + wall.name() + "': triangle " + std::to_string(n + 1) + " of " +
+                                    std::to_string(mesh->triangles.size()) +
+                                    " has zero area (its corners are on one line): repair the mesh");
       }
     }
   }
@@ -91,7 +104,12 @@ std::size_t Engine::add_wall(Wall wall) {
 }
 
 std::uint64_t Engine::add_particle(const ParticleState& p) {
-  if (!(p.radius_m > 0.0)) throw std::invalid_argument("particle radius must be > 0");
+  if (!(p.radius_m > 0.0) || !std::isfinite(p.radius_m)) throw std::invalid_argument("particle radius must be finite and > 0");
+  for (const Vec3& v : {p.position_m, p.velocity_m_s, p.angular_velocity_rad_s}) {
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
+      throw std::invalid_argument("particle position, velocity and angular velocity must be finite");
+    }
+  }
   if (p.material < 0 || static_cast<std::size_t>(p.material) >= config_.materials.size()) {
     throw std::invalid_argument("particle material index out of range");
   }
@@ -168,7 +186,8 @@ void Engine::integrate(int thread) {
   }
   // The largest squared displacement, kept as the bits of a non-negative double: they order as the
   // values do, and an integer maximum vectorises where a floating-point one (NaN rules) does not.
-  std::int64_t max_d2_bits = 0;
+  // Unsigned, so a NaN of either sign orders above every number and reaches run()'s check.
+  std::uint64_t max_d2_bits = 0;
 #pragma GCC ivdep
   for (std::size_t i = b; i < e; ++i) {
     const double ax = fx[i] * inv_m[i] + g.x, ay = fy[i] * inv_m[i] + g.y, az = fz[i] * inv_m[i] + g.z;
@@ -181,7 +200,7 @@ void Engine::integrate(int thread) {
       x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
       fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
       const double dx = x[i] - xb[i], dy = y[i] - yb[i], dz = z[i] - zb[i];
-      max_d2_bits = std::max(max_d2_bits, std::bit_cast<std::int64_t>(dx * dx + dy * dy + dz * dz));
+      max_d2_bits = std::max(max_d2_bits, std::bit_cast<std::uint64_t>(dx * dx + dy * dy + dz * dz));
     }
   }
   scratch_[static_cast<std::size_t>(thread)].max_disp2 = std::bit_cast<double>(max_d2_bits);
@@ -197,7 +216,10 @@ void Engine::run(std::uint64_t steps) {
       pool_->run([this](int t) { integrate<true, true>(t); });
     }
     double max_d2 = 0.0;
-    for (const auto& sc : scratch_) max_d2 = std::max(max_d2, sc.max_disp2);
+    for (const auto& sc : scratch_) {
+      if (std::isnan(sc.max_disp2) || std::isinf(sc.max_disp2)) throw_non_finite_particle();
+      max_d2 = std::max(max_d2, sc.max_disp2);
+    }
     double wall_step_m = 0.0;
     for (std::size_t w = 0; w < walls_.size(); ++w) {
       wall_step_m = std::max(wall_step_m, walls_[w].step_displacement_m(dt_s_, wall_reach_m_[w]));
@@ -215,6 +237,25 @@ void Engine::run(std::uint64_t steps) {
     ++step_;
   }
   pool_->run([this](int t) { integrate<true, false>(t); });
+}
+
+// A particle whose state stopped being a number (coincident centres, a time step too large for the
+// stiffness, a force that overflowed) would drop out of every contact and probe unseen, and its
+// cell index would be undefined: the run stops with the particle named instead.
+void Engine::throw_non_finite_particle() const {
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (removed_[i] != 0) continue;
+    const double state[] = {x_[i], y_[i], z_[i], vx_[i], vy_[i], vz_[i]};
+    if (std::all_of(std::begin(state), std::end(state), [](double v) { return std::isfinite(v); })) continue;
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "DEM step %llu (t = %.6g s): particle id %llu (radius %.4g m) has a non-finite state: position "
+                  "(%g, %g, %g) m, velocity (%g, %g, %g) m/s; the run cannot go on",
+                  static_cast<unsigned long long>(step_), time_s(), static_cast<unsigned long long>(id_[i]), r_[i],
+                  x_[i], y_[i], z_[i], vx_[i], vy_[i], vz_[i]);
+    throw std::runtime_error(text);
+  }
+  throw std::runtime_error("DEM step " + std::to_string(step_) + ": a displacement is not finite");
 }
 
 void Engine::reduce_wall_loads() {

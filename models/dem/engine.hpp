@@ -49,12 +49,14 @@ class Engine {
   Engine& operator=(const Engine&) = delete;
 
   // --- set-up -------------------------------------------------------------------------------
+  // Throws std::invalid_argument for a bad material, a bad vertex index or a zero-area triangle.
   std::size_t add_wall(Wall wall);
   std::size_t wall_count() const { return walls_.size(); }
   Wall& wall(std::size_t i) { return walls_[i]; }
   const Wall& wall(std::size_t i) const { return walls_[i]; }
 
-  // Adds a particle (it joins the neighbour lists at the next step); returns its id.
+  // Adds a particle (it joins the neighbour lists at the next step); returns its id. Throws
+  // std::invalid_argument for a radius, position or velocity that is not finite (or radius <= 0).
   std::uint64_t add_particle(const ParticleState& p);
   // Removes every particle for which pred(index) is true (before the next step); returns how many
   // and their mass. This is how outflow is counted and taken out.
@@ -65,6 +67,8 @@ class Engine {
   Removed remove_particles_if(const std::function<bool(std::size_t index)>& pred);
 
   // --- running ------------------------------------------------------------------------------
+  // Throws std::runtime_error naming the particle when one's state is no longer finite; the engine
+  // is not to be run on after that.
   void run(std::uint64_t steps);
   double dt_s() const { return dt_s_; }
   double rayleigh_time_s() const { return rayleigh_time_s_; }
@@ -114,6 +118,7 @@ class Engine {
   };
 
   void rebuild();
+  [[noreturn]] void throw_non_finite_particle() const;
   // What follows from the lists alone (the row of each pair, the rows of each thread, whether all
   // particles share a material), after a rebuild or a restart.
   void index_lists();

@@ -30,11 +30,16 @@ Vec3 angular_momentum(const Engine& e) {
   return l;
 }
 
-TEST(DemEngine, ObliqueCollisionWithSpinConservesMomentum) {
+// No gravity, the Rayleigh step of a 0.4 mm sphere.
+EngineConfig quiet_config() {
   EngineConfig cfg;
   cfg.gravity_m_s2 = {0, 0, 0};
   cfg.min_particle_radius_m = 0.4e-3;
-  Engine e(cfg);
+  return cfg;
+}
+
+TEST(DemEngine, ObliqueCollisionWithSpinConservesMomentum) {
+  Engine e(quiet_config());
   e.add_particle({{0, 0, 0}, {0.3, 0.05, 0}, {0, 200, 500}, 0.5e-3, 0});
   e.add_particle({{1.2e-3, 0.4e-3, 0.1e-3}, {-0.2, 0, 0.02}, {-300, 0, 100}, 0.4e-3, 0});
   const Vec3 p0 = linear_momentum(e), l0 = angular_momentum(e);
@@ -202,6 +207,52 @@ TEST(DemEngine, TimeStepIsTheRayleighFraction) {
   Engine e(cfg);
   EXPECT_DOUBLE_EQ(e.dt_s(), 0.2 * rayleigh_time_s(table2_material(), 0.41e-3));
   EXPECT_DOUBLE_EQ(e.rayleigh_time_s(), rayleigh_time_s(table2_material(), 0.41e-3));
+}
+
+TEST(DemEngine, AddParticleRefusesAStateThatIsNotFinite) {
+  Engine e(quiet_config());
+  const double nan = std::nan("");
+  EXPECT_THROW(e.add_particle({{nan, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0.5e-3, 0}), std::invalid_argument);
+  EXPECT_THROW(e.add_particle({{0, 0, 0}, {0, HUGE_VAL, 0}, {0, 0, 0}, 0.5e-3, 0}), std::invalid_argument);
+  EXPECT_THROW(e.add_particle({{0, 0, 0}, {0, 0, 0}, {0, 0, nan}, 0.5e-3, 0}), std::invalid_argument);
+  EXPECT_THROW(e.add_particle({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, HUGE_VAL, 0}), std::invalid_argument);
+  EXPECT_EQ(e.size(), 0u);
+}
+
+TEST(DemEngine, AddWallRefusesAZeroAreaTriangleByNumber) {
+  Engine e(quiet_config());
+  TriangleMesh mesh;
+  mesh.vertices_m = {{0, 0, 0}, {1e-3, 0, 0}, {0, 1e-3, 0}, {2e-3, 0, 0}};
+  mesh.triangles = {{0, 1, 2}, {0, 1, 3}};  // the second has its corners on the x axis
+  try {
+    e.add_wall(Wall("plate", mesh));
+    FAIL() << "a zero-area triangle was taken";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("wall 'plate': triangle 2 of 2 has zero area"), std::string::npos)
+        << error.what();
+  }
+  mesh.triangles = {{0, 1, 2}, {2, 2, 1}};  // a repeated corner
+  EXPECT_THROW(e.add_wall(Wall("plate", mesh)), std::invalid_argument);
+  EXPECT_EQ(e.wall_count(), 0u);
+  mesh.triangles = {{0, 1, 2}};
+  EXPECT_EQ(e.add_wall(Wall("plate", mesh)), 0u);
+}
+
+TEST(DemEngine, AParticleTurningNaNStopsTheRunWithItsIdNamed) {
+  // Two particles with one centre: the contact normal is 0/0 and both states turn NaN at once.
+  Engine e(quiet_config());
+  e.add_particle({{1e-3, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0.5e-3, 0});
+  e.add_particle({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0.5e-3, 0});
+  e.add_particle({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, 0.5e-3, 0});
+  try {
+    e.run(10);
+    FAIL() << "the run went on with NaN particles";
+  } catch (const std::runtime_error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("has a non-finite state"), std::string::npos) << what;
+    EXPECT_TRUE(what.find("particle id 1 ") != std::string::npos || what.find("particle id 2 ") != std::string::npos)
+        << what;
+  }
 }
 
 }  // namespace
