@@ -1,9 +1,9 @@
 // The daemon's DEM twin end to end: afsd-feederd as a process with the reduced feeder DEM case
 // (tests/support/dem_config.hpp; the bed settled once by the dem_settled_bed fixture), observed over
-// real DDS with afsd-monitor --json. dem.mode thread: results on afsd/dem_result, the loop's deadlines
-// kept while the DEM thread settles a bed of its own and runs a point, a calibration reaching the loop as a new model version, a DEM
-// failure leaving the daemon on the model, SIGTERM cancelling a run; dem.mode remote: two
-// `afsd-dem worker` processes, one killed mid-run.
+// real DDS with afsd-monitor --json. dem.mode thread: results on afsd/dem_result, the loop's
+// deadlines kept while the DEM thread settles a bed of its own and runs a point, a calibration
+// reaching the loop as a new model version, a DEM failure leaving the daemon on the model, SIGTERM
+// cancelling a run; dem.mode remote: two `afsd-dem worker` processes, one killed mid-run.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
