@@ -178,9 +178,11 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   std::cout << log.substr(settled_at, log.find('\n', settled_at) - settled_at) << "\n";
 
   // The loop's deadlines from the feed command to the result (settle, then point), and after. This
-  // VM's kernel is PREEMPT_NONE and shared: when the host or other programs take the CPUs the loop
-  // misses deadlines with no DEM at all, so a busy window only counts against the DEM when the idle
-  // window after it, as long, was clean.
+  // VM is shared: when the host takes a vCPU away or other programs keep the CPUs busy, the loop
+  // misses deadlines with no DEM at all (bench/dem-loop-deadlines.sh). So the busy window's misses
+  // count against the DEM unless the idle window after it, as long, missed deadlines too, or the
+  // host stole enough CPU time in the busy window to cause them all: a miss needs the loop to lose
+  // most of a 2 ms period, so S seconds stolen can cost up to S / 2 ms deadlines.
   const double result_ns = r["time_unix_ns"].get<double>();
   const LoopWindow busy = loop_between(samples, busy_begin_ns, result_ns);
   const LoopWindow idle = loop_between(samples, result_ns, result_ns + idle_s * 1e9);
@@ -192,6 +194,11 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   if (busy.overruns > 0 && idle.overruns > 0) {
     GTEST_SKIP() << "the machine misses loop deadlines without the DEM too (" << idle.overruns << " in "
                  << idle.cycles << " idle cycles): the DEM window's " << busy.overruns << " overruns say nothing";
+  }
+  constexpr double kPeriodS = 2e-3;
+  if (busy.overruns > 0 && static_cast<double>(busy.overruns) <= steal_busy_s / kPeriodS) {
+    GTEST_SKIP() << "the host stole " << steal_busy_s << " s of CPU while the DEM ran, enough for all of its "
+                 << busy.overruns << " overruns: they say nothing about the DEM";
   }
   EXPECT_EQ(busy.overruns, 0u) << "while the DEM settled and ran, with none in " << idle.cycles
                                << " idle cycles after (host steal " << steal_busy_s << " s busy, " << steal_idle_s
