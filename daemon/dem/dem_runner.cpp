@@ -2,8 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <chrono>
-
 #include "models/dem/io/feeder_cache.hpp"
 
 namespace afsd::daemon {
@@ -18,12 +16,8 @@ DemRun LocalDemRunner::run(const config::FeederConfig& case_config, const dem::F
   const dem::FeederCase& feeder_case = it->second;
   const std::filesystem::path bed = dem::io::settled_bed_path(feeder_case, cache_dir_);
   if (!std::filesystem::exists(bed)) spdlog::info("dem: no settled bed {} yet: settling it first (minutes, once per rig and powder)", bed.string());
-  const auto settle_start = std::chrono::steady_clock::now();
   const dem::io::SettledEngine settled = dem::io::settled_feeder_engine(feeder_case, point.gap_mm, cache_dir_, &cancel_);
-  if (settled.settled_now) {
-    spdlog::info("dem: bed settled in {:.1f} s: {}",
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - settle_start).count(), bed.string());
-  }
+  if (settled.settled_now) spdlog::info("dem: bed settled in {:.1f} s: {}", settled.settle_s, settled.file.string());
   dem::FeederHooks hooks;
   hooks.cancel = &cancel_;
   DemRun out;

@@ -217,7 +217,7 @@ void Engine::run(std::uint64_t steps) {
     }
     double max_d2 = 0.0;
     for (const auto& sc : scratch_) {
-      if (std::isnan(sc.max_disp2) || std::isinf(sc.max_disp2)) throw_non_finite_particle();
+      if (!std::isfinite(sc.max_disp2)) throw_non_finite_particle();
       max_d2 = std::max(max_d2, sc.max_disp2);
     }
     double wall_step_m = 0.0;

@@ -76,9 +76,9 @@ void add_revolution(TriangleMesh& m, const std::vector<std::pair<double, double>
   for (std::size_t j = 0; j + 1 < profile.size(); ++j) {
     const std::uint32_t lo = ring_start[j], hi = ring_start[j + 1];
     const bool lo_axis = profile[j].first == 0.0, hi_axis = profile[j + 1].first == 0.0;
+    if (lo_axis && hi_axis) continue;  // a segment along the axis has no surface
     for (std::uint32_t k = 0; k < seg; ++k) {
       const std::uint32_t k1 = (k + 1) % seg;
-      if (lo_axis && hi_axis) break;
       if (lo_axis) {
         m.triangles.push_back({lo, hi + k1, hi + k});
       } else if (hi_axis) {

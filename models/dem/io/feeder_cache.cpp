@@ -1,5 +1,6 @@
 #include "models/dem/io/feeder_cache.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -78,6 +79,7 @@ SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const st
   out.file = settled_bed_path(c, cache_dir);
   if (!std::filesystem::exists(out.file)) {
     std::filesystem::create_directories(cache_dir);
+    const auto settle_start = std::chrono::steady_clock::now();
     auto bed = c.make_engine(0.0);
     c.settle(*bed, cancel);
     // Written beside the final name and renamed: readers never see a partial file, and two
@@ -86,6 +88,7 @@ SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const st
     save_checkpoint(*bed, tmp.string());
     std::filesystem::rename(tmp, out.file);
     out.settled_now = true;
+    out.settle_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - settle_start).count();
   }
   out.engine = c.make_engine(gap_mm);
   load_checkpoint(*out.engine, out.file.string());

@@ -30,6 +30,7 @@ std::filesystem::path settled_bed_path(const FeederCase& c, const std::filesyste
 struct SettledEngine {
   std::unique_ptr<Engine> engine;
   bool settled_now = false;  // false: loaded from the cache
+  double settle_s = 0.0;     // wall time of the settle, when settled now
   std::filesystem::path file;
 };
 // `cancel` set while settling: throws Cancelled and leaves no file.
