@@ -131,7 +131,8 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   const auto samples = samples_after(2.5);
   bool lost = false;
   for (const auto& a : of_topic(samples, "alarm")) {
-    if (a["code"].get<int>() != 0xA010) continue;
+    // Raised ones only: a cleared one ("cleared") follows when a stalled guest's heartbeats resume.
+    if (a["code"].get<int>() != 0xA010 || !a["active"].get<bool>()) continue;
     lost = true;
     // "none for X ms": the master noticed within heartbeat_consumer_timeout_ms + one loop period.
     const std::string message = a["message"];
