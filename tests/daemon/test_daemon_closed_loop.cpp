@@ -29,18 +29,32 @@ using nlohmann::json;
 
 const afsd::feeder::FeederModel kModelA({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
 
+// A setpoint sample whose measured screw speed is within `tolerance_rpm` of `omega_rpm`.
+auto omega_measured_near(double omega_rpm, double tolerance_rpm = 1.0) {
+  return [=](const json& s) { return std::abs(s["omega_measured_rpm"].get<double>() - omega_rpm) < tolerance_rpm; };
+}
+
 TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
   start();
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "20"});
-  sleep_s(4.0);
+  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(100.0), 20.0)) << "the screw never reached 100 rpm";
+  sleep_s(1.0);
   ok({"set", "--u-mm-s", "5"});
-  const auto samples = samples_after(3.0);
+  const double limit_at_5 = 0.8 * kModelA.omega_jam_rpm(5.0, 3.0);
+  EXPECT_TRUE(wait_for(
+      "setpoint",
+      [&](const json& s) {
+        return s["u_asked_mm_s"].get<double>() == 5.0 && omega_measured_near(limit_at_5, 0.5)(s) &&
+               std::abs(s["u_measured_mm_s"].get<double>() - 5.0) < 0.05;
+      },
+      20.0))
+      << "omega never settled at the limit for 5 mm/s";
+  const auto samples = samples_after(1.0);
   const auto setpoints = of_topic(samples, "setpoint");
   ASSERT_GT(setpoints.size(), 100u);
 
-  const double limit_at_5 = 0.8 * kModelA.omega_jam_rpm(5.0, 3.0);
   bool reached_100 = false;
   bool saw_drop = false;
   for (const auto& s : setpoints) {
@@ -91,7 +105,15 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
   ok({"gap", "--gap-mm", "6"});
   ok({"enable"});
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "10"});
-  const auto samples = samples_after(11.0);
+  EXPECT_TRUE(wait_for(
+      "setpoint",
+      [](const json& s) {
+        return s["clamp_reason"] == "jam_resume_cap" &&
+               std::abs(s["omega_measured_rpm"].get<double>() - s["omega_cmd_rpm"].get<double>()) < 0.5;
+      },
+      30.0))
+      << "feeding never resumed at the capped speed";
+  const auto samples = samples_after(2.0);  // and it stays there
   bool detected = false;
   bool cleared = false;
   for (const auto& a : of_topic(samples, "alarm")) {
@@ -126,9 +148,16 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
-  sleep_s(2.5);
+  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
   sim("heartbeat 2 off");
-  const auto samples = samples_after(2.5);
+  EXPECT_TRUE(wait_for(
+      "setpoint",
+      [](const json& s) {
+        return s["clamp_reason"] == "fault" && s["omega_cmd_rpm"].get<double>() == 0.0 && !s["enabled"].get<bool>();
+      },
+      10.0))
+      << "no safe stop";
+  const auto samples = samples_after(0.5);
   bool lost = false;
   for (const auto& a : of_topic(samples, "alarm")) {
     // Raised ones only: a cleared one ("cleared") follows when a stalled guest's heartbeats resume.
@@ -189,7 +218,7 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "60", "--u-mm-s", "20"});
-  sleep_s(3.0);
+  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(60.0), 20.0)) << "the screw never reached 60 rpm";
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait(), 0);
   const auto samples = samples_after(1.0);
@@ -291,14 +320,19 @@ TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
-  sleep_s(2.5);
+  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
   inject_error_frame(CAN_ERR_BUSOFF);
+  EXPECT_TRUE(wait_for("setpoint", [](const json& s) { return s["clamp_reason"] == "fault"; }, 10.0))
+      << "no safe stop";
   sleep_s(1.0);
   inject_error_frame(CAN_ERR_RESTARTED);  // what the kernel says after restart-ms / ip link restart
   sleep_s(2.0);
-  ok({"enable"});  // the cause is gone: the drives restart
+  enable_once_the_fault_is_gone(30.0);  // the cause is gone: the drives restart
   ok({"set", "--omega-rpm", "30"});
-  const auto samples = samples_after(3.0);
+  EXPECT_TRUE(wait_for(
+      "setpoint", [](const json& s) { return s["enabled"].get<bool>() && omega_measured_near(30.0, 0.5)(s); }, 20.0))
+      << "the screw never ran at 30 rpm again";
+  const auto samples = samples_after(1.0);
   bool bus_off_alarm = false;
   for (const auto& a : of_topic(samples, "alarm")) {
     const std::string message = a["message"];

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -114,10 +115,13 @@ class Daemon : public ::testing::Test {
   void start(const std::vector<std::string>& env = {}) {
     std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
     if (kHil) {
-      // The plant in a process of its own on vcan0, as on the rig.
+      // The plant in a process of its own on vcan0, as on the rig. Real drives have processors of
+      // their own; in the guest's one virtual CPU the plant runs at SCHED_FIFO 70 (below the loop's
+      // 80), so a tool starting up (afsd-cmd's DDS participant) cannot hold back its heartbeats.
       sim_drive_ = std::make_unique<BackgroundProcess>(
-          std::vector<std::string>{kBin + "/afsd-sim-drive", "--interface", "vcan0", "--config", config(), "--control",
-                                   (dir_ / "sim.sock").string(), "--period-us", "2000"},
+          std::vector<std::string>{"/usr/bin/chrt", "-f", "70", kBin + "/afsd-sim-drive", "--interface", "vcan0",
+                                   "--config", config(), "--control", (dir_ / "sim.sock").string(), "--period-us",
+                                   "2000"},
           (dir_ / "sim.out").string(), (dir_ / "sim.err").string());
       sleep_s(0.2);
     }
@@ -151,6 +155,42 @@ class Daemon : public ::testing::Test {
     sleep_s(1.0);  // discovery
   }
 
+  // Enables the drives as an operator does after a fault: again, up to `timeout_s`, while the daemon
+  // refuses because the fault is still present (under User-Mode Linux a stalled guest can let the
+  // heartbeats lapse once more right after a recovery). Any other refusal fails at once.
+  void enable_once_the_fault_is_gone(double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    for (int refusals = 0;; ++refusals) {
+      const auto r = cmd({"enable"});
+      if (r.exit_code == 0) {
+        if (refusals > 0) std::cout << "enable accepted after " << refusals << " refusal(s): " << r.out << "\n";
+        return;
+      }
+      ASSERT_NE(r.err.find("is still present"), std::string::npos) << "enable: " << r.err << r.out;
+      ASSERT_LT(std::chrono::steady_clock::now(), until) << "enable still refused: " << r.err;
+      sleep_s(0.5);
+    }
+  }
+
+  // Waits until the monitor has written a sample of `topic` for which `reached` holds, up to
+  // `timeout_s`: the scenarios wait for states rather than fixed times, so a slow or stalled machine
+  // delays a verdict instead of deciding it. Reads only the lines added since the last call.
+  bool wait_for(const std::string& topic, const std::function<bool(const json&)>& reached, double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < until) {
+      std::ifstream in(dir_ / "monitor.jsonl");
+      in.seekg(static_cast<std::streamoff>(monitor_read_bytes_));
+      for (std::string line; std::getline(in, line) && !in.eof();) {  // complete lines only
+        monitor_read_bytes_ += line.size() + 1;
+        if (line.empty()) continue;
+        const json sample = json::parse(line);
+        if (sample["topic"] == topic && reached(sample)) return true;
+      }
+      sleep_s(0.2);
+    }
+    return false;
+  }
+
   // Watches `settle_s` longer, then stops the monitor and returns what it saw.
   std::vector<json> samples_after(double settle_s) {
     sleep_s(settle_s);
@@ -176,6 +216,7 @@ class Daemon : public ::testing::Test {
   // with the guest's heartbeats); tests/daemon/test_daemon_dem.cpp sets a reduced DEM case here.
   std::string dem_section_ = "dem:\n  mode: off\n";
   int domain_ = 0;
+  std::size_t monitor_read_bytes_ = 0;  // of monitor.jsonl, by wait_for
   double heartbeat_timeout_ms_ = 250.0;  // canopen.heartbeat_consumer_timeout_ms of the test config
   double loop_period_ms_ = 2.0;          // 1 / control.loop_rate_hz
   std::unique_ptr<BackgroundProcess> sim_drive_;
