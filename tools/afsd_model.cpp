@@ -1,9 +1,11 @@
 // afsd-model: the reduced-order feeder model at the command line (jam check, operating window,
-// inversion of a target mass flow, RF_crit fit from labelled observations).
+// inversion of a target mass flow, RF_crit fit from labelled observations, calibration of the MFR
+// coefficients from measured points as the daemon's DEM thread does it).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -14,8 +16,10 @@
 #include <vector>
 
 #include "config/feeder_config.hpp"
+#include "config/measured_points.hpp"
 #include "config/yaml_reader.hpp"
 #include "models/feeder/feeder_model.hpp"
+#include "models/feeder/mfr_fit.hpp"
 #include "models/feeder/rf_fit.hpp"
 
 namespace {
@@ -254,10 +258,93 @@ int run_fit(const Options& opt) {
   return 0;
 }
 
+// The daemon's calibration (daemon/dem/dem_service.cpp, DemService::calibrate) on a measured-points
+// file alone: the MFR branch coefficients refitted to the free points, RF_crit to the verdicts when
+// both jammed and free points are there, and where the knee and the jam boundary move for each (U,
+// gap) of the file.
+int run_calibrate(const Options& opt) {
+  const Setup s = load(opt);
+  const auto points = afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm);
+  if (points.empty()) throw UsageError("--points: " + opt.csv_path + ": no points after the header");
+  std::vector<afsd::feeder::MfrObservation> flows;
+  std::vector<afsd::feeder::JamObservation> verdicts;
+  std::size_t jammed = 0;
+  for (const auto& m : points) {
+    verdicts.push_back({m.point, m.jammed});
+    if (m.jammed) {
+      ++jammed;
+    } else {
+      flows.push_back({m.point, m.mfr_g_s});
+    }
+  }
+  const FeederModel shipped = s.model();
+  const afsd::feeder::MfrFit fit = afsd::feeder::fit_mfr_coefficients(shipped, flows);
+  std::optional<double> rf_crit;
+  if (jammed > 0 && jammed < verdicts.size()) rf_crit = afsd::feeder::fit_rf_crit(shipped, verdicts).rf_crit;
+  afsd::feeder::PowderPhysics physics = s.powder.physics;
+  if (rf_crit) physics.rf_crit = *rf_crit;
+  const FeederModel fitted(s.config.geometry, physics, fit.coefficients);
+
+  std::vector<std::pair<double, double>> u_gaps;  // distinct (U, gap), in file order
+  for (const auto& m : points) {
+    const std::pair<double, double> key{m.point.u_mm_s, m.point.gap_mm};
+    if (std::find(u_gaps.begin(), u_gaps.end(), key) == u_gaps.end()) u_gaps.push_back(key);
+  }
+  if (opt.json) {
+    nlohmann::json knees = nlohmann::json::array();
+    for (const auto& [u, gap] : u_gaps) {
+      knees.push_back({{"u_mm_s", u},
+                       {"gap_mm", gap},
+                       {"omega_knee_rpm", number(fitted.omega_knee_rpm(u, gap))},
+                       {"omega_knee_rpm_before", number(shipped.omega_knee_rpm(u, gap))},
+                       {"omega_jam_rpm", number(fitted.omega_jam_rpm(u, gap))}});
+    }
+    nlohmann::json j{{"powder", s.powder.name},
+                     {"points", points.size()},
+                     {"phi_gap", fit.coefficients.phi_gap},
+                     {"phi_gap_before", s.powder.mfr.phi_gap},
+                     {"phi_gap_fitted", fit.phi_gap_fitted},
+                     {"phi_screw_eta", fit.coefficients.phi_screw_eta},
+                     {"phi_screw_eta_before", s.powder.mfr.phi_screw_eta},
+                     {"phi_screw_eta_fitted", fit.phi_screw_eta_fitted},
+                     {"gap_side_points", fit.gap_side_points},
+                     {"screw_side_points", fit.screw_side_points},
+                     {"used_points", fit.used_points},
+                     {"rms_residual_g_s", fit.rms_residual_g_s},
+                     {"rf_crit", rf_crit ? nlohmann::json(*rf_crit) : nlohmann::json(nullptr)},
+                     {"knees", knees}};
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  auto coefficient = [](const char* name, double before, double after, bool fitted_here, std::size_t side_points) {
+    std::cout << "  " << name << " " << fmt(before) << " -> " << fmt(after)
+              << (fitted_here ? " (fitted, " + std::to_string(side_points) + " points on its side of the knee)"
+                  : side_points == 0 ? std::string(" (kept: no point on its side of the knee)")
+                                     : std::string(" (kept: the points do not hold it, or it came out unphysical)"))
+              << "\n";
+  };
+  std::cout << "powder " << s.powder.name << ", " << points.size() << " points from " << opt.csv_path << " ("
+            << fit.used_points << " used for the MFR fit, rms " << fmt(fit.rms_residual_g_s, 3) << " g/s)\n";
+  coefficient("phi_gap      ", s.powder.mfr.phi_gap, fit.coefficients.phi_gap, fit.phi_gap_fitted, fit.gap_side_points);
+  coefficient("phi_screw_eta", s.powder.mfr.phi_screw_eta, fit.coefficients.phi_screw_eta, fit.phi_screw_eta_fitted,
+              fit.screw_side_points);
+  std::cout << "  RF_crit       "
+            << (rf_crit ? fmt(s.powder.physics.rf_crit) + " -> " + fmt(*rf_crit) + " (from the jam verdicts)"
+                        : fmt(s.powder.physics.rf_crit) + " (kept: the file needs both jammed and free points)")
+            << "\n";
+  for (const auto& [u, gap] : u_gaps) {
+    std::cout << "  U " << fmt(u) << " mm/s, gap " << fmt(gap) << " mm: knee " << fmt(shipped.omega_knee_rpm(u, gap))
+              << " -> " << fmt(fitted.omega_knee_rpm(u, gap)) << " rpm, jam boundary " << fmt(fitted.omega_jam_rpm(u, gap))
+              << " rpm\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"afsd-model: the reduced-order screw feeder model (jam boundary, MFR, inversion, RF_crit fit)"};
+  CLI::App app{
+      "afsd-model: the reduced-order screw feeder model (jam boundary, MFR, inversion, RF_crit fit, calibration)"};
   app.require_subcommand(1);
   Options opt;
   app.add_option("--config", opt.config_path, "feeder config YAML")->capture_default_str();
@@ -282,6 +369,11 @@ int main(int argc, char** argv) {
   CLI::App* fit = app.add_subcommand("fit", "fit RF_crit to labelled observations (CSV u_mm_s,omega_rpm,gap_mm,jammed)");
   add_common(fit);
   fit->add_option("--csv", opt.csv_path, "observations CSV")->required();
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate", "refit phi_gap, phi_screw_eta (and RF_crit) to measured points, as the daemon's calibration does");
+  add_common(calibrate);
+  calibrate->add_option("--points", opt.csv_path, "measured points CSV (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed)")
+      ->required();
 
   try {
     app.parse(argc, argv);
@@ -297,6 +389,7 @@ int main(int argc, char** argv) {
     if (jam->parsed()) return run_jam(opt);
     if (window->parsed()) return run_window(opt);
     if (invert->parsed()) return run_invert(opt);
+    if (calibrate->parsed()) return run_calibrate(opt);
     return run_fit(opt);
   } catch (const UsageError& e) {
     std::cerr << "afsd-model: " << e.what() << "\n";

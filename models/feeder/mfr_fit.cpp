@@ -137,22 +137,36 @@ MfrFit fit_mfr_coefficients(const FeederModel& model, const std::vector<MfrObser
       if (at.phi_gap * o.gap_basis_g_s > at.phi_screw_eta * o.screw_basis_g_s) ++gap_side; else ++screw_side;
     }
   };
-  // Which side a point lies on depends on the coefficients being fitted: classify, fit, classify again
-  // until the sides stop changing (a few rounds at most; the knee moves little between rounds).
+  // Which side a point lies on depends on the coefficients being fitted: a branch's coefficient is
+  // freed when points lie on its side; classify, fit, classify again until the freed set stops
+  // changing (a few rounds at most). When it cycles (freeing a branch moves its points across the
+  // knee, holding it moves them back), only the branches freed in every round are fitted: the points
+  // do not hold the other coefficient, which keeps its old value.
+  std::size_t gap_side = 0, screw_side = 0;
+  count_sides(p, gap_side, screw_side);
+  bool free_gap = gap_side > 0, free_screw = screw_side > 0;
+  bool always_gap = free_gap, always_screw = free_screw;
   Parameters fitted = p;
-  count_sides(p, fit.gap_side_points, fit.screw_side_points);
-  for (int round = 0; round < 4; ++round) {
-    fitted = levenberg_marquardt(points, p, k, fit.gap_side_points > 0, fit.screw_side_points > 0);
-    std::size_t gap_side = 0, screw_side = 0;
+  bool settled = false;
+  for (int round = 0; round < 4 && !settled; ++round) {
+    fitted = levenberg_marquardt(points, p, k, free_gap, free_screw);
     count_sides(fitted, gap_side, screw_side);
-    const bool same_branches = (gap_side > 0) == (fit.gap_side_points > 0) && (screw_side > 0) == (fit.screw_side_points > 0);
-    fit.gap_side_points = gap_side;
-    fit.screw_side_points = screw_side;
-    if (same_branches) break;
+    settled = (gap_side > 0) == free_gap && (screw_side > 0) == free_screw;
+    free_gap = gap_side > 0;
+    free_screw = screw_side > 0;
+    always_gap = always_gap && free_gap;
+    always_screw = always_screw && free_screw;
   }
-
-  fit.phi_gap_fitted = fit.gap_side_points > 0 && physical(fitted.phi_gap);
-  fit.phi_screw_eta_fitted = fit.screw_side_points > 0 && physical(fitted.phi_screw_eta);
+  if (!settled) {
+    free_gap = always_gap;
+    free_screw = always_screw;
+    fitted = levenberg_marquardt(points, p, k, free_gap, free_screw);
+    count_sides(fitted, gap_side, screw_side);
+  }
+  fit.gap_side_points = gap_side;
+  fit.screw_side_points = screw_side;
+  fit.phi_gap_fitted = free_gap && physical(fitted.phi_gap);
+  fit.phi_screw_eta_fitted = free_screw && physical(fitted.phi_screw_eta);
   if (fit.phi_gap_fitted) fit.coefficients.phi_gap = fitted.phi_gap;
   if (fit.phi_screw_eta_fitted) fit.coefficients.phi_screw_eta = fitted.phi_screw_eta;
   if (!points.empty()) {

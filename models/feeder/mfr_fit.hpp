@@ -13,7 +13,10 @@
 //
 // A branch is only refitted when at least one point lies on its side of the knee (a > b: gap side,
 // omega below omega_c; else screw side): points on one side carry almost no information about the
-// other branch's coefficient, so that coefficient keeps its old value. Pure, no I/O.
+// other branch's coefficient, so that coefficient keeps its old value. The sides are those of the
+// fitted coefficients, found by refitting until they stop changing; where freeing a branch moves its
+// points across the knee and holding it moves them back, only the branch freed in every round is
+// fitted. A coefficient reported fitted is a least-squares minimum in its direction. Pure, no I/O.
 #pragma once
 
 #include <cstddef>

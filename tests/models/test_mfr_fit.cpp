@@ -2,6 +2,7 @@
 // fit must recover the coefficients the data were made with.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "models/feeder/mfr_fit.hpp"
@@ -69,6 +70,39 @@ TEST(MfrFit, BranchWithoutPointsOnItsSideKeepsItsOldValue) {
   EXPECT_EQ(fit.coefficients.phi_screw_eta, kShipped.phi_screw_eta);
   // The smooth knee couples the branches a little, so the gap coefficient is close, not exact.
   EXPECT_NEAR(fit.coefficients.phi_gap, kTruth.phi_gap, 0.01);
+}
+
+// The sum of squares of `model`'s MFR against the observations.
+double sum_of_squares(const FeederModel& model, const std::vector<MfrObservation>& rows) {
+  double sse = 0.0;
+  for (const MfrObservation& o : rows) sse += std::pow(model.mfr_g_s(o.point) - o.mfr_g_s, 2);
+  return sse;
+}
+
+TEST(MfrFit, ACoefficientReportedFittedIsAMinimumAndTheOtherKeepsItsValue) {
+  // The DEM's powder A points at gap 3 mm below the model's jam boundary (docs/dem-feeder-validation.md,
+  // the knee runs): flat to 90 rpm, a rise at 120 rpm at U 20. Fitting both coefficients moves every
+  // point to the gap side; holding phi_s eta_s moves two back: the sides cycle, and only phi_gap is
+  // fitted.
+  const std::vector<MfrObservation> dem{
+      {{10.0, 10.0, 3.0}, 0.979}, {{10.0, 30.0, 3.0}, 0.949}, {{10.0, 60.0, 3.0}, 1.018},
+      {{20.0, 10.0, 3.0}, 1.821}, {{20.0, 30.0, 3.0}, 1.841}, {{20.0, 60.0, 3.0}, 1.767},
+      {{20.0, 90.0, 3.0}, 1.763}, {{20.0, 120.0, 3.0}, 2.019}};
+  const FeederModel start(ScrewGeometry{}, kPowderA, kShipped);
+  const MfrFit fit = fit_mfr_coefficients(start, dem);
+  ASSERT_TRUE(fit.phi_gap_fitted);
+  EXPECT_FALSE(fit.phi_screw_eta_fitted);
+  EXPECT_EQ(fit.coefficients.phi_screw_eta, kShipped.phi_screw_eta);
+  // phi_gap minimises the sum of squares with phi_s eta_s held: the central difference vanishes.
+  const double h = 1e-6;
+  MfrCoefficients up = fit.coefficients, down = fit.coefficients;
+  up.phi_gap += h;
+  down.phi_gap -= h;
+  const double slope = (sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, up), dem) -
+                        sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, down), dem)) / (2.0 * h);
+  const double sse = sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, fit.coefficients), dem);
+  EXPECT_LT(std::abs(slope) * fit.coefficients.phi_gap, 1e-6 * sse);
+  EXPECT_NEAR(fit.rms_residual_g_s, std::sqrt(sse / static_cast<double>(dem.size())), 1e-12);
 }
 
 TEST(MfrFit, PointsWithoutInformationChangeNothing) {

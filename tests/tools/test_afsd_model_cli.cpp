@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/process.hpp"
@@ -135,6 +136,65 @@ TEST_F(FitCsv, BadHeaderAndBadLabel) {
   EXPECT_NE(r.err.find(":2: jammed 'maybe'"), std::string::npos) << r.err;
 }
 
+// calibrate: the measured-points file of dem.measured_points_file, refitted as the daemon does.
+TEST_F(FitCsv, CalibrateRecoversTheCoefficientsAndMovesTheKnee) {
+  const afsd::feeder::PowderPhysics powder_a{2700.0, 0.91, 5.0};
+  const afsd::feeder::FeederModel truth({}, powder_a, {0.47, 0.31, 0.3});
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n";
+  for (const double u : {5.0, 10.0, 20.0}) {
+    for (double omega = 5.0; omega <= 120.0; omega += 5.0) {
+      if (truth.evaluate({u, omega, 3.0}).jammed) continue;
+      csv << u << "," << omega << ",3," << truth.mfr_g_s({u, omega, 3.0}) << ",0\n";
+    }
+  }
+  csv << "5,120,3,0.1,1\n5,100,3,0.1,1\n";  // jammed rows: verdicts only, their MFR is not fitted
+  write(csv.str());
+  const auto r = model({"calibrate", "--powder", "A", "--gap-mm", "3", "--points", path_.string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["phi_gap"].get<double>(), 0.47, 1e-9);
+  EXPECT_NEAR(j["phi_screw_eta"].get<double>(), 0.31, 1e-9);
+  EXPECT_TRUE(j["phi_gap_fitted"].get<bool>());
+  EXPECT_TRUE(j["phi_screw_eta_fitted"].get<bool>());
+  EXPECT_DOUBLE_EQ(j["phi_gap_before"].get<double>(), 0.55);
+  EXPECT_EQ(j["used_points"].get<std::size_t>() + 2, j["points"].get<std::size_t>());
+  EXPECT_LT(j["rms_residual_g_s"].get<double>(), 1e-9);
+  ASSERT_TRUE(j["rf_crit"].is_number());  // jammed and free rows: RF_crit refitted
+  ASSERT_EQ(j["knees"].size(), 3u);       // one per (U, gap) of the file
+  for (const auto& k : j["knees"]) {
+    const double u = k["u_mm_s"].get<double>();
+    EXPECT_NEAR(k["omega_knee_rpm"].get<double>(), truth.omega_knee_rpm(u, 3.0), 1e-6) << k.dump();
+  }
+}
+
+TEST_F(FitCsv, CalibrateKeepsRfCritWithoutJammedRowsAndSaysSo) {
+  write("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n10,10,3,0.98,0\n20,10,3,1.82,0\n20,30,3,1.84,0\n");
+  const auto r = model({"calibrate", "--points", path_.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("RF_crit       5 (kept: the file needs both jammed and free points)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("phi_screw_eta 0.243 -> 0.243 (kept"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("U 20 mm/s, gap 3 mm: knee 71.7 -> "), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(model({"calibrate", "--points", path_.string(), "--json"}).out);
+  EXPECT_TRUE(j["rf_crit"].is_null());
+  EXPECT_TRUE(j["phi_gap_fitted"].get<bool>());
+  EXPECT_FALSE(j["phi_screw_eta_fitted"].get<bool>());
+}
+
+TEST_F(FitCsv, CalibrateRefusesABadRowNamingFileLineAndField) {
+  write("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n10,10,3,0.98,0\n10,30,3,-2,0\n");
+  const auto r = model({"calibrate", "--points", path_.string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(path_.string() + ":3: mfr_g_s: -2 is out of range"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  write("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n");
+  const auto empty = model({"calibrate", "--points", path_.string()});
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_NE(empty.err.find("--points: " + path_.string() + ": no points after the header"), std::string::npos)
+      << empty.err;
+}
+
 TEST(AfsdModelCliErrors, BadArgumentsExitNonZeroWithOneLine) {
   struct Case {
     std::vector<std::string> args;
@@ -147,6 +207,7 @@ TEST(AfsdModelCliErrors, BadArgumentsExitNonZeroWithOneLine) {
       {{"jam", "--gap-mm", "0.9", "--u-mm-s", "10", "--omega-rpm", "10"}, "--gap-mm"},
       {{"jam", "--u-mm-s", "10"}, "--omega-rpm"},
       {{"fit", "--csv", "/nonexistent/obs.csv"}, "--csv"},
+      {{"calibrate", "--points", "/nonexistent/measured.csv"}, "/nonexistent/measured.csv"},
       {{"--config", "/nonexistent/afsd.yaml", "window", "--u-mm-s", "10"}, "/nonexistent/afsd.yaml"},
       {{"window", "--u-mm-s", "fast"}, "--u-mm-s"},
   };
