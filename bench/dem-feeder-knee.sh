@@ -52,9 +52,11 @@ export -f run_point
 export DEM MODEL CONFIG WORK DURATION TRANSIENT
 xargs -P "$JOBS" -I{} bash -c 'run_point "$@"' _ {} < "$WORK/points.txt"
 
-python3 - "$WORK" "$OUT" <<'PY'
+python3 - "$WORK" "$OUT" "$ROOT/bench" <<'PY'
 import json, os, sys
 work, out = sys.argv[1], sys.argv[2]
+sys.path.insert(0, sys.argv[3])
+from feeder_points import write_csv
 cols = ["u_mm_s", "omega_rpm", "mfr_g_s", "model_mfr_g_s", "model_omega_knee_rpm", "model_jammed", "phi_cell1_mean",
         "phi_cell1_min", "phi_cell1_max", "phi_cell2_mean", "base_force_ratio_mean", "base_force_ratio_max",
         "screw_torque_n_m_mean", "jammed", "particles", "steps", "wall_s"]
@@ -66,12 +68,7 @@ for line in open(os.path.join(work, "points.txt")):
     m = json.load(open(os.path.join(work, "runs", name + ".model.json")))
     d.update(model_mfr_g_s=m["mfr_g_s"], model_omega_knee_rpm=m["omega_knee_rpm"], model_jammed=m["jammed"])
     rows.append(d)
-def cell(v):
-    return str(int(v)) if isinstance(v, bool) else (f"{v:.6g}" if isinstance(v, float) else str(v))
-with open(os.path.join(out, "knee-points.csv"), "w") as f:
-    f.write(",".join(cols) + "\n")
-    for d in rows:
-        f.write(",".join(cell(d[c]) for c in cols) + "\n")
+write_csv(os.path.join(out, "knee-points.csv"), cols, rows)
 print("| U mm/s | omega rpm | MFR g/s | model MFR g/s (knee rpm) | phi I mean (min-max) | phi II | base force ratio mean / max | torque N m | jammed | wall s |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for d in rows:

@@ -60,9 +60,11 @@ export -f run_point
 export DEM WORK DURATION TRANSIENT
 xargs -P "$JOBS" -I{} bash -c 'run_point "$@"' _ {} < "$WORK/points.txt"
 
-python3 - "$WORK" "$OUT" <<'PY'
+python3 - "$WORK" "$OUT" "$ROOT/bench" <<'PY'
 import json, sys, os
 work, out = sys.argv[1], sys.argv[2]
+sys.path.insert(0, sys.argv[3])
+from feeder_points import write_csv
 cols = ["name", "outlet", "gap_mm", "u_mm_s", "omega_rpm", "mfr_g_s", "nmfr_mm_s", "phi_cell1_mean", "phi_cell1_min",
         "phi_cell1_max", "phi_cell2_mean", "base_force_ratio_mean", "base_force_ratio_max", "screw_torque_n_m_mean",
         "jammed", "particles", "steps", "wall_s", "particle_steps_per_s"]
@@ -72,18 +74,9 @@ for line in open(os.path.join(work, "points.txt")):
     d = json.load(open(os.path.join(work, "runs", name + ".json")))
     d["name"] = name
     rows.append(d)
-def cell(v):
-    return str(int(v)) if isinstance(v, bool) else (f"{v:.6g}" if isinstance(v, float) else str(v))
-with open(os.path.join(out, "points.csv"), "w") as f:
-    f.write(",".join(cols) + "\n")
-    for d in rows:
-        f.write(",".join(cell(d[c]) for c in cols) + "\n")
+write_csv(os.path.join(out, "points.csv"), cols, rows)
 def subset(fname, pred):
-    with open(os.path.join(work, fname), "w") as f:
-        f.write(",".join(cols) + "\n")
-        for d in rows:
-            if pred(d):
-                f.write(",".join(cell(d[c]) for c in cols) + "\n")
+    write_csv(os.path.join(work, fname), cols, [d for d in rows if pred(d)])
 subset("gap.csv", lambda d: d["name"].startswith("gap-"))
 subset("omega.csv", lambda d: d["outlet"] == "straight" and d["gap_mm"] == 3 and
        (d["name"].startswith("omega") or d["name"] == "gap-3"))
