@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -371,7 +371,9 @@ int main(int argc, char** argv) {
   fit->add_option("--csv", opt.csv_path, "observations CSV")->required();
   CLI::App* calibrate = app.add_subcommand(
       "calibrate", "refit phi_gap, phi_screw_eta (and RF_crit) to measured points, as the daemon's calibration does");
-  add_common(calibrate);
+  // No --gap-mm: every point carries its own gap.
+  calibrate->add_option("--powder", opt.powder, "powder name (A, B, C) or path to a powder YAML; default: the config's");
+  calibrate->add_flag("--json", opt.json, "print one JSON object instead of text");
   calibrate->add_option("--points", opt.csv_path, "measured points CSV (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed)")
       ->required();
 

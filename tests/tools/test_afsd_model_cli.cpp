@@ -151,7 +151,7 @@ TEST_F(FitCsv, CalibrateRecoversTheCoefficientsAndMovesTheKnee) {
   }
   csv << "5,120,3,0.1,1\n5,100,3,0.1,1\n";  // jammed rows: verdicts only, their MFR is not fitted
   write(csv.str());
-  const auto r = model({"calibrate", "--powder", "A", "--gap-mm", "3", "--points", path_.string(), "--json"});
+  const auto r = model({"calibrate", "--powder", "A", "--points", path_.string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_NEAR(j["phi_gap"].get<double>(), 0.47, 1e-9);
@@ -208,6 +208,7 @@ TEST(AfsdModelCliErrors, BadArgumentsExitNonZeroWithOneLine) {
       {{"jam", "--u-mm-s", "10"}, "--omega-rpm"},
       {{"fit", "--csv", "/nonexistent/obs.csv"}, "--csv"},
       {{"calibrate", "--points", "/nonexistent/measured.csv"}, "/nonexistent/measured.csv"},
+      {{"calibrate", "--gap-mm", "3", "--points", "/tmp/measured.csv"}, "--gap-mm"},
       {{"--config", "/nonexistent/afsd.yaml", "window", "--u-mm-s", "10"}, "/nonexistent/afsd.yaml"},
       {{"window", "--u-mm-s", "fast"}, "--u-mm-s"},
   };
