@@ -7,15 +7,13 @@
 #include <filesystem>
 #include <vector>
 
-#include "models/feeder/feeder_model.hpp"
+#include "models/feeder/calibration.hpp"
 
 namespace afsd::config {
 
-struct MeasuredPoint {
-  feeder::OperatingPoint point;
-  double mfr_g_s = 0.0;
-  bool jammed = false;  // 1/0, true/false, yes/no
-};
+// A row of the file is a calibration point as the model takes it (`jammed` read as 1/0,
+// true/false or yes/no).
+using MeasuredPoint = feeder::CalibrationPoint;
 
 inline constexpr const char* kMeasuredPointsHeader = "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed";
 

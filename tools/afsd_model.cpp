@@ -19,7 +19,7 @@
 #include "config/measured_points.hpp"
 #include "config/yaml_reader.hpp"
 #include "models/feeder/feeder_model.hpp"
-#include "models/feeder/mfr_fit.hpp"
+#include "models/feeder/calibration.hpp"
 #include "models/feeder/rf_fit.hpp"
 
 namespace {
@@ -258,29 +258,16 @@ int run_fit(const Options& opt) {
   return 0;
 }
 
-// The daemon's calibration (daemon/dem/dem_service.cpp, DemService::calibrate) on a measured-points
-// file alone: the MFR branch coefficients refitted to the free points, RF_crit to the verdicts when
-// both jammed and free points are there, and where the knee and the jam boundary move for each (U,
-// gap) of the file.
+// The daemon's calibration (models/feeder/calibration.hpp) on a measured-points file alone, and
+// where the knee and the jam boundary move for each (U, gap) of the file.
 int run_calibrate(const Options& opt) {
   const Setup s = load(opt);
   const auto points = afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm);
   if (points.empty()) throw UsageError("--points: " + opt.csv_path + ": no points after the header");
-  std::vector<afsd::feeder::MfrObservation> flows;
-  std::vector<afsd::feeder::JamObservation> verdicts;
-  std::size_t jammed = 0;
-  for (const auto& m : points) {
-    verdicts.push_back({m.point, m.jammed});
-    if (m.jammed) {
-      ++jammed;
-    } else {
-      flows.push_back({m.point, m.mfr_g_s});
-    }
-  }
   const FeederModel shipped = s.model();
-  const afsd::feeder::MfrFit fit = afsd::feeder::fit_mfr_coefficients(shipped, flows);
-  std::optional<double> rf_crit;
-  if (jammed > 0 && jammed < verdicts.size()) rf_crit = afsd::feeder::fit_rf_crit(shipped, verdicts).rf_crit;
+  const afsd::feeder::Calibration calibration = afsd::feeder::calibrate(shipped, points);
+  const afsd::feeder::MfrFit& fit = calibration.mfr;
+  const std::optional<double>& rf_crit = calibration.rf_crit;
   afsd::feeder::PowderPhysics physics = s.powder.physics;
   if (rf_crit) physics.rf_crit = *rf_crit;
   const FeederModel fitted(s.config.geometry, physics, fit.coefficients);
@@ -350,9 +337,9 @@ int main(int argc, char** argv) {
   app.add_option("--config", opt.config_path, "feeder config YAML")->capture_default_str();
   app.add_flag("--json", opt.json, "print one JSON object instead of text");
 
-  auto add_common = [&](CLI::App* sub) {
+  auto add_common = [&](CLI::App* sub, bool with_gap = true) {
     sub->add_option("--powder", opt.powder, "powder name (A, B, C) or path to a powder YAML; default: the config's");
-    sub->add_option("--gap-mm", opt.gap_mm, "gap between funnel outlet and base, mm; default: the config's");
+    if (with_gap) sub->add_option("--gap-mm", opt.gap_mm, "gap between funnel outlet and base, mm; default: the config's");
     sub->add_flag("--json", opt.json, "print one JSON object instead of text");
   };
   CLI::App* jam = app.add_subcommand("jam", "RF, RF_crit, jam speed, knee, MFR and verdict at one operating point");
@@ -371,9 +358,7 @@ int main(int argc, char** argv) {
   fit->add_option("--csv", opt.csv_path, "observations CSV")->required();
   CLI::App* calibrate = app.add_subcommand(
       "calibrate", "refit phi_gap, phi_screw_eta (and RF_crit) to measured points, as the daemon's calibration does");
-  // No --gap-mm: every point carries its own gap.
-  calibrate->add_option("--powder", opt.powder, "powder name (A, B, C) or path to a powder YAML; default: the config's");
-  calibrate->add_flag("--json", opt.json, "print one JSON object instead of text");
+  add_common(calibrate, false);  // no --gap-mm: every point carries its own gap
   calibrate->add_option("--points", opt.csv_path, "measured points CSV (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed)")
       ->required();
 

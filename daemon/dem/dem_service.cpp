@@ -10,8 +10,7 @@
 #include "daemon/dem/remote_runner.hpp"
 #include "daemon/rt/realtime_setup.hpp"
 #include "models/dem/io/feeder_cache.hpp"
-#include "models/feeder/mfr_fit.hpp"
-#include "models/feeder/rf_fit.hpp"
+#include "models/feeder/calibration.hpp"
 
 namespace afsd::daemon {
 
@@ -190,29 +189,20 @@ void DemService::calibrate(const std::string& powder) {
   PowderEntry& entry = powders_.powders[index];
   const feeder::FeederModel model(powders_.geometry, entry.physics, entry.mfr);
 
-  std::vector<feeder::MfrObservation> flows;
-  std::vector<feeder::JamObservation> verdicts;
+  std::vector<feeder::CalibrationPoint> points;
   for (const DemTableEntry& e : table_) {
     if (e.powder_name != powder) continue;
     const feeder::OperatingPoint op{e.result.point.u_mm_s, e.result.point.omega_rpm, e.result.point.gap_mm};
-    verdicts.push_back({op, e.result.jammed});
-    if (!e.result.jammed) flows.push_back({op, e.result.mfr_g_s});
+    points.push_back({op, e.result.mfr_g_s, e.result.jammed});
   }
-  if (powder == config_.powder.name) {
-    for (const config::MeasuredPoint& m : measured_) {
-      verdicts.push_back({m.point, m.jammed});
-      if (!m.jammed) flows.push_back({m.point, m.mfr_g_s});
-    }
-  }
+  if (powder == config_.powder.name) points.insert(points.end(), measured_.begin(), measured_.end());
 
-  const feeder::MfrFit fit = feeder::fit_mfr_coefficients(model, flows);
+  const feeder::Calibration calibration = feeder::calibrate(model, points);
+  const feeder::MfrFit& fit = calibration.mfr;
   bool changed = fit.coefficients.phi_gap != entry.mfr.phi_gap || fit.coefficients.phi_screw_eta != entry.mfr.phi_screw_eta;
-  std::size_t jammed = 0;
-  for (const auto& v : verdicts) jammed += v.jammed ? 1 : 0;
-  if (jammed > 0 && jammed < verdicts.size()) {
-    const double rf_crit = feeder::fit_rf_crit(model, verdicts).rf_crit;
-    changed = changed || rf_crit != rf_crit_dem_ || powder != rf_crit_powder_;
-    rf_crit_dem_ = rf_crit;
+  if (calibration.rf_crit) {
+    changed = changed || *calibration.rf_crit != rf_crit_dem_ || powder != rf_crit_powder_;
+    rf_crit_dem_ = *calibration.rf_crit;
     rf_crit_powder_ = powder;
   }
   if (!changed) return;

@@ -39,11 +39,11 @@ TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "20"});
-  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(100.0), 20.0)) << "the screw never reached 100 rpm";
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(100.0), 20.0)) << "the screw never reached 100 rpm";
   sleep_s(1.0);
   ok({"set", "--u-mm-s", "5"});
   const double limit_at_5 = 0.8 * kModelA.omega_jam_rpm(5.0, 3.0);
-  EXPECT_TRUE(wait_for(
+  EXPECT_TRUE(wait_for_sample(
       "setpoint",
       [&](const json& s) {
         return s["u_asked_mm_s"].get<double>() == 5.0 && omega_measured_near(limit_at_5, 0.5)(s) &&
@@ -105,7 +105,7 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
   ok({"gap", "--gap-mm", "6"});
   ok({"enable"});
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "10"});
-  EXPECT_TRUE(wait_for(
+  EXPECT_TRUE(wait_for_sample(
       "setpoint",
       [](const json& s) {
         return s["clamp_reason"] == "jam_resume_cap" &&
@@ -148,9 +148,9 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
-  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
   sim("heartbeat 2 off");
-  EXPECT_TRUE(wait_for(
+  EXPECT_TRUE(wait_for_sample(
       "setpoint",
       [](const json& s) {
         return s["clamp_reason"] == "fault" && s["omega_cmd_rpm"].get<double>() == 0.0 && !s["enabled"].get<bool>();
@@ -218,7 +218,7 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "60", "--u-mm-s", "20"});
-  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(60.0), 20.0)) << "the screw never reached 60 rpm";
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(60.0), 20.0)) << "the screw never reached 60 rpm";
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait(), 0);
   const auto samples = samples_after(1.0);
@@ -320,16 +320,16 @@ TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
-  ASSERT_TRUE(wait_for("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
   inject_error_frame(CAN_ERR_BUSOFF);
-  EXPECT_TRUE(wait_for("setpoint", [](const json& s) { return s["clamp_reason"] == "fault"; }, 10.0))
+  EXPECT_TRUE(wait_for_sample("setpoint", [](const json& s) { return s["clamp_reason"] == "fault"; }, 10.0))
       << "no safe stop";
   sleep_s(1.0);
   inject_error_frame(CAN_ERR_RESTARTED);  // what the kernel says after restart-ms / ip link restart
   sleep_s(2.0);
   enable_once_the_fault_is_gone(30.0);  // the cause is gone: the drives restart
   ok({"set", "--omega-rpm", "30"});
-  EXPECT_TRUE(wait_for(
+  EXPECT_TRUE(wait_for_sample(
       "setpoint", [](const json& s) { return s["enabled"].get<bool>() && omega_measured_near(30.0, 0.5)(s); }, 20.0))
       << "the screw never ran at 30 rpm again";
   const auto samples = samples_after(1.0);

@@ -38,28 +38,6 @@ class DemDaemon : public Daemon {
     dem_section_ = reduced_dem_section("thread", dem_test_cache_dir());
   }
 
-  // Polls the monitor's output until `done` holds for what it has seen so far, or `timeout_s`.
-  bool wait_for(const std::function<bool(const std::vector<json>&)>& done, double timeout_s) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < until) {
-      if (done(read_samples_lenient(dir_ / "monitor.jsonl"))) return true;
-      if (!daemon_->running()) return false;
-      sleep_s(0.5);
-    }
-    return false;
-  }
-
-  // The monitor may be mid-line while it writes: skip a line that does not parse yet.
-  static std::vector<json> read_samples_lenient(const fs::path& p) {
-    std::vector<json> samples;
-    std::ifstream in(p);
-    for (std::string line; std::getline(in, line);) {
-      const json j = json::parse(line, nullptr, false);
-      if (!j.is_discarded()) samples.push_back(j);
-    }
-    return samples;
-  }
-
   static std::vector<json> alarms_with_code(const std::vector<json>& samples, std::uint32_t code) {
     std::vector<json> out;
     for (const auto& a : of_topic(samples, "alarm")) {

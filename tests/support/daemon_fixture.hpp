@@ -10,6 +10,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -149,6 +150,8 @@ class Daemon : public ::testing::Test {
   // The observer runs until the test has seen enough, so slow discovery (a loaded machine, User-Mode
   // Linux) cuts nothing short.
   void start_monitor() {
+    monitor_samples_.clear();
+    monitor_read_bytes_ = 0;
     monitor_ = std::make_unique<BackgroundProcess>(
         std::vector<std::string>{kBin + "/afsd-monitor", "--config", config(), "--json"},
         (dir_ / "monitor.jsonl").string(), (dir_ / "monitor.err").string());
@@ -172,31 +175,49 @@ class Daemon : public ::testing::Test {
     }
   }
 
-  // Waits until the monitor has written a sample of `topic` for which `reached` holds, up to
-  // `timeout_s`: the scenarios wait for states rather than fixed times, so a slow or stalled machine
-  // delays a verdict instead of deciding it. Reads only the lines added since the last call.
-  bool wait_for(const std::string& topic, const std::function<bool(const json&)>& reached, double timeout_s) {
+  // What the monitor has written so far: the complete lines added since the last call are parsed
+  // and kept (a line it is still writing waits for the next call).
+  const std::vector<json>& monitor_samples() {
+    std::ifstream in(dir_ / "monitor.jsonl");
+    in.seekg(static_cast<std::streamoff>(monitor_read_bytes_));
+    for (std::string line; std::getline(in, line) && !in.eof();) {
+      monitor_read_bytes_ += line.size() + 1;
+      if (!line.empty()) monitor_samples_.push_back(json::parse(line));
+    }
+    return monitor_samples_;
+  }
+
+  // Polls the monitor's samples until `done` holds for them, up to `timeout_s` or until the daemon
+  // exits: the scenarios wait for states rather than fixed times, so a slow or stalled machine
+  // delays a verdict instead of deciding it.
+  bool wait_for(const std::function<bool(const std::vector<json>&)>& done, double timeout_s) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (std::chrono::steady_clock::now() < until) {
-      std::ifstream in(dir_ / "monitor.jsonl");
-      in.seekg(static_cast<std::streamoff>(monitor_read_bytes_));
-      for (std::string line; std::getline(in, line) && !in.eof();) {  // complete lines only
-        monitor_read_bytes_ += line.size() + 1;
-        if (line.empty()) continue;
-        const json sample = json::parse(line);
-        if (sample["topic"] == topic && reached(sample)) return true;
-      }
+      if (done(monitor_samples())) return true;
+      if (!daemon_->running()) return false;
       sleep_s(0.2);
     }
     return false;
   }
 
-  // Watches `settle_s` longer, then stops the monitor and returns what it saw.
+  // Waits for a sample of `topic`, written after this call begins, for which `reached` holds.
+  bool wait_for_sample(const std::string& topic, const std::function<bool(const json&)>& reached, double timeout_s) {
+    const std::size_t from = monitor_samples().size();
+    return wait_for(
+        [&](const std::vector<json>& samples) {
+          return std::any_of(samples.begin() + static_cast<std::ptrdiff_t>(from), samples.end(),
+                             [&](const json& s) { return s["topic"] == topic && reached(s); });
+        },
+        timeout_s);
+  }
+
+  // Watches `settle_s` longer, then stops the monitor and returns all it saw.
   std::vector<json> samples_after(double settle_s) {
     sleep_s(settle_s);
     monitor_->signal(SIGINT);
     EXPECT_EQ(monitor_->wait(), 0) << read_text(dir_ / "monitor.err");
-    return read_samples(dir_ / "monitor.jsonl");
+    monitor_samples();
+    return std::move(monitor_samples_);
   }
 
   // One fault command to the simulated drives.
@@ -216,7 +237,8 @@ class Daemon : public ::testing::Test {
   // with the guest's heartbeats); tests/daemon/test_daemon_dem.cpp sets a reduced DEM case here.
   std::string dem_section_ = "dem:\n  mode: off\n";
   int domain_ = 0;
-  std::size_t monitor_read_bytes_ = 0;  // of monitor.jsonl, by wait_for
+  std::size_t monitor_read_bytes_ = 0;  // of monitor.jsonl, parsed into monitor_samples_
+  std::vector<json> monitor_samples_;
   double heartbeat_timeout_ms_ = 250.0;  // canopen.heartbeat_consumer_timeout_ms of the test config
   double loop_period_ms_ = 2.0;          // 1 / control.loop_rate_hz
   std::unique_ptr<BackgroundProcess> sim_drive_;
