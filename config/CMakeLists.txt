@@ -3,7 +3,8 @@ add_library(afsd_config
   yaml_reader.cpp
   feeder_config.cpp
   measured_points.cpp
+  dem_case.cpp
 )
 target_include_directories(afsd_config PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_config PUBLIC afsd_models yaml-cpp)
+target_link_libraries(afsd_config PUBLIC afsd_models afsd_dem yaml-cpp)
 target_compile_definitions(afsd_config PRIVATE AFSD_CONFIG_DIR="${AFSD_CONFIG_DIR}")

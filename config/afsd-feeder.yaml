@@ -102,13 +102,19 @@ jam:
 dem:
   mode: thread                     # thread | off | remote (requests to afsd-dem worker processes over DDS)
   outlet: straight                 # straight | contracting (the paper's section 4 funnel, which jams worse)
+  funnel_wall_thickness_mm: 2.0    # ASSUMED (not in the paper): the funnel's flat bottom face, D_i to D_i + 2 x this; the gap is measured from it
   screw_bottom_above_outlet_mm: 4.0   # ASSUMED (not in the paper): cell I is the 4 mm between it and the outlet
-  blade_turns: 2.0                 # blade length in pitches above the screw's bottom end
-  fill_height_mm: 28.0             # bed level above the outlet, kept by feeding from the top
+  blade_turns: 3.0                 # blade length in pitches above the screw's bottom end (3: up to the fill level)
+  fill_height_mm: 28.0             # ASSUMED: bed level above the outlet, kept by feeding from the top
   contracting_outlet_diameter_mm: 12.0   # ASSUMED: outlet of the contracting funnel
-  removal_margin_mm: 4.0           # powder counted as delivered is removed this far beyond the funnel
-  duration_s: 0.5                  # simulated time per operating point
+  removal_downstream_mm: 2.0       # delivered powder rides the base and is removed this far downstream of the funnel
+  duration_s: 1.5                  # simulated time per operating point (the most, with until_steady)
   transient_s: 0.1                 # start-up skipped by every average
+  until_steady: true               # stop once cell I packing, MFR and base force have reached a plateau
+  steady_window_s: 0.2             # the plateau rule compares the means of the last two windows this long,
+  steady_tolerance_fraction: 0.05  # and calls the run steady when their MFR and base force agree within this share
+  steady_phi_tolerance: 0.005      # and their cell I packing fractions within this
+  rayleigh_fraction: 0.2           # time step as a fraction of the Rayleigh time of the smallest particle
   phi_jam: 0.6                     # jammed: time-averaged cell I packing fraction above this (section 3.1.2)
   threads: 1                       # engine threads for one operating point (the loop keeps a core)
   rerun_u_mm_s: 2.0                # run the point again when U moves this much,

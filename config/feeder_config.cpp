@@ -193,6 +193,8 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
     d.mode = mode == "thread" ? DemMode::kThread : (mode == "off" ? DemMode::kOff : DemMode::kRemote);
   }
   if (m.has("outlet")) d.outlet = m.choice("outlet", {"straight", "contracting"});
+  d.funnel_wall_thickness_mm =
+      optional_number(m, "funnel_wall_thickness_mm", {0.0, 20.0, "mm", true}, d.funnel_wall_thickness_mm);
   d.screw_bottom_above_outlet_mm =
       optional_number(m, "screw_bottom_above_outlet_mm", {0.0, 100.0, "mm"}, d.screw_bottom_above_outlet_mm);
   d.blade_turns = optional_number(m, "blade_turns", {0.0, 50.0, "", true}, d.blade_turns);
@@ -213,13 +215,25 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
                                                          " mm must exceed twice the powder's d90_mm " +
                                                          number_text(c.powder.d90_mm) + " mm");
   }
-  d.removal_margin_mm = optional_number(m, "removal_margin_mm", {0.0, 100.0, "mm", true}, d.removal_margin_mm);
+  d.removal_downstream_mm =
+      optional_number(m, "removal_downstream_mm", {0.0, 100.0, "mm", true}, d.removal_downstream_mm);
   d.duration_s = optional_number(m, "duration_s", {0.0, 100.0, "s", true}, d.duration_s);
   d.transient_s = optional_number(m, "transient_s", {0.0, 100.0, "s"}, d.transient_s);
   if (d.transient_s >= d.duration_s) {
     throw m.error("transient_s", number_text(d.transient_s) + " s must be shorter than duration_s " +
                                      number_text(d.duration_s) + " s: nothing would be averaged");
   }
+  if (m.has("until_steady")) d.until_steady = m.boolean("until_steady");
+  d.steady_window_s = optional_number(m, "steady_window_s", {0.0, 50.0, "s", true}, d.steady_window_s);
+  if (d.until_steady && 2.0 * d.steady_window_s > d.duration_s - d.transient_s) {
+    throw m.error("steady_window_s", number_text(d.steady_window_s) + " s must be at most (duration_s - transient_s) / 2 = " +
+                                         number_text(0.5 * (d.duration_s - d.transient_s)) +
+                                         " s: the plateau rule compares two windows after the transient");
+  }
+  d.steady_tolerance_fraction =
+      optional_number(m, "steady_tolerance_fraction", {0.0, 0.5, "", true}, d.steady_tolerance_fraction);
+  d.steady_phi_tolerance = optional_number(m, "steady_phi_tolerance", {0.0, 0.05, "", true}, d.steady_phi_tolerance);
+  d.rayleigh_fraction = optional_number(m, "rayleigh_fraction", {0.0, 1.0, "", true}, d.rayleigh_fraction);
   d.phi_jam = optional_number(m, "phi_jam", {0.0, 0.74, "", true}, d.phi_jam);
   d.threads = optional_integer(m, "threads", 1, 256, d.threads);
   d.rerun_u_mm_s = optional_number(m, "rerun_u_mm_s", {0.0, 1000.0, "mm/s", true}, d.rerun_u_mm_s);

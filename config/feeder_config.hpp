@@ -109,13 +109,19 @@ enum class DemMode { kThread, kOff, kRemote };
 struct DemConfig {
   DemMode mode = DemMode::kThread;          // thread: in the daemon; off; remote: afsd-dem worker processes over DDS
   std::string outlet = "straight";          // straight | contracting (section 4)
+  double funnel_wall_thickness_mm = 2.0;         // ASSUMED: width of the funnel's bottom face the gap is measured from
   double screw_bottom_above_outlet_mm = 4.0;     // ASSUMED: cell I (4 mm high) lies between it and the outlet
-  double blade_turns = 2.0;                      // blade length in pitches
-  double fill_height_mm = 28.0;                  // bed level above the outlet kept by the top feed
+  double blade_turns = 3.0;                      // blade length in pitches (3: up to the fill level)
+  double fill_height_mm = 28.0;                  // ASSUMED: bed level above the outlet kept by the top feed
   double contracting_outlet_diameter_mm = 12.0;  // ASSUMED: outlet of the contracting funnel
-  double removal_margin_mm = 4.0;                // counted outflow removed this far beyond the funnel
-  double duration_s = 0.5;                       // simulated time per operating point
+  double removal_downstream_mm = 2.0;            // delivered powder removed this far downstream of the funnel
+  double duration_s = 1.5;                       // simulated time per operating point (the most, with until_steady)
   double transient_s = 0.1;                      // skipped by the averages
+  bool until_steady = true;                      // stop a point once its running means reach a plateau
+  double steady_window_s = 0.2;                  // the plateau rule's window (two are compared)
+  double steady_tolerance_fraction = 0.05;       // the two windows' MFR and base force agree within this share
+  double steady_phi_tolerance = 0.005;           // and their cell I packing within this
+  double rayleigh_fraction = 0.2;                // time step as a fraction of the Rayleigh time
   double phi_jam = 0.6;                          // jammed: time-averaged cell I packing fraction above this
   long threads = 1;                              // engine threads of one operating point
   double rerun_u_mm_s = 2.0;                     // the point is run again when U moves this much,

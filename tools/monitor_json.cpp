@@ -93,10 +93,17 @@ nlohmann::json to_json(const msg::DemResult& s) {
   AFSD_NUM(phi_cell1_min);
   AFSD_NUM(phi_cell1_max);
   AFSD_NUM(phi_cell2_mean);
+  AFSD_NUM(phi_cell2_free_mean);
   AFSD_NUM(base_force_ratio_mean);
   AFSD_NUM(base_force_ratio_max);
+  AFSD_NUM(base_force_n_mean);
   AFSD_NUM(screw_torque_n_m_mean);
+  AFSD_NUM(loaded_particles_mean);
+  AFSD_NUM(mfr_eq12_g_s);
   AFSD_NUM(jammed);
+  AFSD_NUM(steady);
+  AFSD_NUM(averaged_from_s);
+  AFSD_NUM(averaged_to_s);
   AFSD_NUM(particles);
   AFSD_NUM(steps);
   AFSD_NUM(wall_s);

@@ -96,10 +96,17 @@ void to_idl(const DemResultSample& in, msg::DemResult& out) {
   out.phi_cell1_min(in.phi_cell1_min);
   out.phi_cell1_max(in.phi_cell1_max);
   out.phi_cell2_mean(in.phi_cell2_mean);
+  out.phi_cell2_free_mean(in.phi_cell2_free_mean);
   out.base_force_ratio_mean(in.base_force_ratio_mean);
   out.base_force_ratio_max(in.base_force_ratio_max);
+  out.base_force_n_mean(in.base_force_n_mean);
   out.screw_torque_n_m_mean(in.screw_torque_n_m_mean);
+  out.loaded_particles_mean(in.loaded_particles_mean);
+  out.mfr_eq12_g_s(in.mfr_eq12_g_s);
   out.jammed(in.jammed);
+  out.steady(in.steady);
+  out.averaged_from_s(in.averaged_from_s);
+  out.averaged_to_s(in.averaged_to_s);
   out.particles(in.particles);
   out.steps(in.steps);
   out.wall_s(in.wall_s);

@@ -123,10 +123,17 @@ struct DemResultSample {
   double phi_cell1_min = 0.0;
   double phi_cell1_max = 0.0;
   double phi_cell2_mean = 0.0;
+  double phi_cell2_free_mean = 0.0;
   double base_force_ratio_mean = 0.0;
   double base_force_ratio_max = 0.0;
+  double base_force_n_mean = 0.0;
   double screw_torque_n_m_mean = 0.0;
+  double loaded_particles_mean = 0.0;
+  double mfr_eq12_g_s = 0.0;
   bool jammed = false;
+  bool steady = false;
+  double averaged_from_s = 0.0;
+  double averaged_to_s = 0.0;
   std::uint32_t particles = 0;
   std::uint64_t steps = 0;
   double wall_s = 0.0;

@@ -1,3 +1,4 @@
+#include "config/dem_case.hpp"
 #include "daemon/dem/dem_runner.hpp"
 
 #include <spdlog/spdlog.h>
@@ -10,7 +11,7 @@ LocalDemRunner::LocalDemRunner(std::filesystem::path cache_dir, std::string work
     : cache_dir_(std::move(cache_dir)), worker_name_(std::move(worker_name)), cancel_(cancel) {}
 
 DemRun LocalDemRunner::run(const config::FeederConfig& case_config, const dem::FeederPoint& point) {
-  dem::FeederCase built = dem::io::feeder_case_from_config(case_config);
+  dem::FeederCase built = afsd::config::feeder_case_from_config(case_config);
   auto [it, inserted] = cases_.try_emplace(built.settled_bed_key() + " duration " + std::to_string(built.settings().duration_s),
                                            std::move(built));
   const dem::FeederCase& feeder_case = it->second;
@@ -42,10 +43,17 @@ dds::DemResultSample make_dem_result_sample(std::uint64_t case_id, const std::st
   s.phi_cell1_min = r.phi_cell1_min;
   s.phi_cell1_max = r.phi_cell1_max;
   s.phi_cell2_mean = r.phi_cell2_mean;
+  s.phi_cell2_free_mean = r.phi_cell2_free_mean;
   s.base_force_ratio_mean = r.base_force_ratio_mean;
   s.base_force_ratio_max = r.base_force_ratio_max;
+  s.base_force_n_mean = r.base_force_n_mean;
   s.screw_torque_n_m_mean = r.screw_torque_n_m_mean;
+  s.loaded_particles_mean = r.loaded_particles_mean;
+  s.mfr_eq12_g_s = r.mfr_eq12_g_s;
   s.jammed = r.jammed;
+  s.steady = r.stopped_by == dem::StopReason::kSteady;
+  s.averaged_from_s = r.averaged_from_s;
+  s.averaged_to_s = r.averaged_to_s;
   s.particles = static_cast<std::uint32_t>(r.particles);
   s.steps = r.steps;
   s.wall_s = r.wall_s;

@@ -1,3 +1,4 @@
+#include "config/dem_case.hpp"
 #include "daemon/dem/dem_service.hpp"
 
 #include <cxxabi.h>
@@ -90,7 +91,7 @@ void DemService::run() {
         raise(dds::AlarmSeverity::kWarning, alarm_code::kDemWorkerLost, "", why);
       });
     } else {
-      runner_ = std::make_unique<LocalDemRunner>(dem::io::default_cache_dir(config_.dem), "afsd-feederd", stop_);
+      runner_ = std::make_unique<LocalDemRunner>(afsd::config::default_cache_dir(config_.dem), "afsd-feederd", stop_);
     }
     if (!measured_.empty()) {
       spdlog::info("dem: {} measured points from {}", measured_.size(), config_.dem.measured_points_file);

@@ -8,6 +8,7 @@ add_library(afsd_dem
   insertion.cpp
   scenarios.cpp
   feeder_case.cpp
+  plateau.cpp
 )
 target_include_directories(afsd_dem PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_dem PUBLIC Threads::Threads)

@@ -815,6 +815,38 @@ double Engine::mean_coordination() const {
   return size() == 0 ? 0.0 : 2.0 * static_cast<double>(pair_contacts_) / static_cast<double>(size());
 }
 
+std::vector<double> Engine::max_contact_normal_force_n() const {
+  if (rebuild_pending_) throw std::logic_error("max_contact_normal_force_n: particles were added or removed since the last step");
+  std::vector<double> f(size(), 0.0);
+  // Eq. (4): F_n = 4 E* a^3 / (3 R*) = 4/3 E* a delta, a = sqrt(R* delta); damping left out (a static load).
+  auto hertz = [](double e_star_pa, double r_eff_m, double overlap_m) {
+    return (4.0 / 3.0) * e_star_pa * std::sqrt(r_eff_m * overlap_m) * overlap_m;
+  };
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (removed_[i]) continue;
+    for (std::uint32_t k = nb_offset_[i]; k < nb_offset_[i + 1]; ++k) {
+      const std::uint32_t j = nb_j_[k];
+      if (removed_[j]) continue;
+      const double dx = x_[i] - x_[j], dy = y_[i] - y_[j], dz = z_[i] - z_[j];
+      const double overlap = r_[i] + r_[j] - std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (overlap <= 0.0) continue;
+      const double fn = hertz(coefficients(mat_[i], mat_[j]).e_star_pa, nb_const_[k].r_eff_m, overlap);
+      f[i] = std::max(f[i], fn);
+      f[j] = std::max(f[j], fn);
+    }
+    for (std::uint32_t k = wc_offset_[i]; k < wc_offset_[i + 1]; ++k) {
+      Vec3 n, point;
+      double overlap = 0.0;
+      bool face = true;
+      // A shared mesh edge may report one contact twice; the largest force is the same either way.
+      if (!wall_contact(i, wc_entry_[k], n, overlap, point, face)) continue;
+      const double fn = hertz(coefficients(mat_[i], walls_[wc_entry_[k].wall].material()).e_star_pa, r_[i], overlap);
+      f[i] = std::max(f[i], fn);
+    }
+  }
+  return f;
+}
+
 std::size_t Engine::memory_bytes() const {
   std::size_t bytes = 0;
   for (const auto* v : {&x_, &y_, &z_, &vx_, &vy_, &vz_, &wx_, &wy_, &wz_, &fx_, &fy_, &fz_, &tx_, &ty_, &tz_, &r_, &m_,

@@ -94,6 +94,11 @@ class Engine {
   std::size_t wall_contacts() const { return wall_contacts_; }
   // Particle-particle contacts per particle, 2 C / N.
   double mean_coordination() const;
+  // The largest elastic normal force (Eq. 4) any contact presses on each particle with, N, by index
+  // (0 for a removed or untouched particle): how the feeder case counts the particles carrying more
+  // than 2 N (the paper's Fig. 11). From the neighbour and wall lists of the last step, so call it
+  // between run() and the next insertion or removal; throws std::logic_error otherwise.
+  std::vector<double> max_contact_normal_force_n() const;
   std::uint64_t rebuilds() const { return rebuilds_; }
   std::size_t neighbour_pairs() const { return nb_j_.size(); }
   // Heap bytes held by particle, neighbour and contact-history storage.

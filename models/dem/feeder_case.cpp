@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "models/dem/insertion.hpp"
+#include "models/dem/plateau.hpp"
 
 namespace afsd::dem {
 
@@ -118,6 +119,8 @@ FeederCase::FeederCase(FeederRig rig, FeederPowder powder, FeederSettings settin
   require(r.blade_thickness_mm > 0.0 && r.blade_thickness_mm < r.pitch_mm, "blade_thickness_mm",
           num(r.blade_thickness_mm) + " mm must be in (0, pitch_mm " + num(r.pitch_mm) + " mm)");
   require(r.blade_turns > 0.0 && r.blade_turns <= 50.0, "blade_turns", num(r.blade_turns) + " must be in (0, 50]");
+  require(r.funnel_wall_thickness_mm > 0.0 && r.funnel_wall_thickness_mm <= 20.0, "funnel_wall_thickness_mm",
+          num(r.funnel_wall_thickness_mm) + " mm must be in (0, 20] mm");
   require(r.screw_bottom_above_outlet_mm >= 0.0, "screw_bottom_above_outlet_mm", "must be >= 0 mm");
   require(r.fill_height_mm > r.screw_bottom_above_outlet_mm, "fill_height_mm",
           num(r.fill_height_mm) + " mm must exceed screw_bottom_above_outlet_mm " + num(r.screw_bottom_above_outlet_mm) +
@@ -137,7 +140,19 @@ FeederCase::FeederCase(FeederRig rig, FeederPowder powder, FeederSettings settin
           num(s.transient_s) + " s must be in [0, duration_s " + num(s.duration_s) + " s)");
   require(s.phi_jam > 0.0 && s.phi_jam < 0.75, "phi_jam", num(s.phi_jam) + " must be in (0, 0.75)");
   require(s.sample_interval_s > 0.0 && s.feed_interval_s > 0.0, "sample_interval_s", "intervals must be > 0 s");
-  require(s.removal_margin_mm > 0.0, "removal_margin_mm", "must be > 0 mm");
+  require(s.removal_downstream_mm > 0.0 && s.removal_downstream_mm <= 100.0, "removal_downstream_mm",
+          num(s.removal_downstream_mm) + " mm must be in (0, 100] mm");
+  require(s.steady_window_s > 0.0 && (!s.until_steady || 2.0 * s.steady_window_s <= s.duration_s - s.transient_s),
+          "steady_window_s",
+          num(s.steady_window_s) + " s must be in (0, (duration_s - transient_s) / 2 = " +
+              num(0.5 * (s.duration_s - s.transient_s)) + " s]: the plateau rule compares two windows");
+  require(s.steady_window_s >= s.sample_interval_s, "steady_window_s",
+          num(s.steady_window_s) + " s must cover at least one probe sample (" + num(s.sample_interval_s) + " s)");
+  require(s.steady_tolerance_fraction > 0.0 && s.steady_tolerance_fraction < 1.0, "steady_tolerance_fraction",
+          num(s.steady_tolerance_fraction) + " must be in (0, 1)");
+  require(s.steady_phi_tolerance > 0.0 && s.steady_phi_tolerance < 0.1, "steady_phi_tolerance",
+          num(s.steady_phi_tolerance) + " must be in (0, 0.1)");
+  require(s.loaded_particle_force_n > 0.0, "loaded_particle_force_n", "must be > 0 N");
   require(s.settle_time_s > 0.0, "settle_time_s", "must be > 0 s");
   require(s.threads >= 1, "threads", "must be >= 1");
 }
@@ -148,6 +163,36 @@ double FeederCase::funnel_radius_m(double z_m) const {
   const double r_o = 0.5 * rig_.contracting_outlet_diameter_mm * kMm;
   const double z_sb = rig_.screw_bottom_above_outlet_mm * kMm;
   return z_m >= z_sb ? r_i : r_o + (r_i - r_o) * std::max(0.0, z_m) / z_sb;
+}
+
+double FeederCase::funnel_outer_radius_m() const {
+  return (0.5 * rig_.funnel_inner_diameter_mm + rig_.funnel_wall_thickness_mm) * kMm;
+}
+
+CylinderRegion FeederCase::cell_1(double gap_mm) const {
+  const double z_sb = rig_.screw_bottom_above_outlet_mm * kMm;
+  const double bottom_m = std::max(z_sb - kCellIHeight_m, -gap_mm * kMm);
+  double diameter_m = kCellDiameter_m;
+  if (rig_.outlet == Outlet::kContracting) {
+    diameter_m = (rig_.contracting_outlet_diameter_mm - rig_.funnel_inner_diameter_mm) * kMm + kCellDiameter_m;
+  }
+  return {{0.0, 0.0, bottom_m}, {0.0, 0.0, 1.0}, 0.5 * diameter_m, z_sb - bottom_m};
+}
+
+CylinderRegion FeederCase::cell_2() const {
+  return {{0.0, 0.0, rig_.screw_bottom_above_outlet_mm * kMm}, {0.0, 0.0, 1.0}, 0.5 * kCellDiameter_m, kCellIIHeight_m};
+}
+
+double FeederCase::cell_2_free_volume_m3() const {
+  const double r_s = 0.5 * rig_.shaft_diameter_mm * kMm, r_b = 0.5 * rig_.blade_diameter_mm * kMm;
+  const double p = rig_.pitch_mm * kMm, t = rig_.blade_thickness_mm * kMm;
+  // The shaft fills r_s over the cell's height; the blade, a helical slab t thick (axially) between
+  // r_s and r_b, fills pi (r_b^2 - r_s^2) t of every pitch of its length, so the share of the cell's
+  // height it spans (blade from the screw's bottom end up blade_turns pitches, plus its thickness).
+  const double h = kCellIIHeight_m;
+  const double blade_h = std::min(h, rig_.blade_turns * p + t);
+  const double screw_m3 = kPi * r_s * r_s * h + kPi * (r_b * r_b - r_s * r_s) * t * blade_h / p;
+  return cell_2().volume_m3() - screw_m3;
 }
 
 // Conservative test for placing a sphere: true when it would cut the funnel wall, the outlet plane
@@ -227,20 +272,24 @@ TriangleMesh FeederCase::screw_mesh() const {
 TriangleMesh FeederCase::funnel_mesh() const {
   TriangleMesh m;
   const double z_top = rig_.fill_height_mm * kMm + kFeedZoneHeight_m + kFunnelHeadroom_m;
-  std::vector<std::pair<double, double>> profile;
+  const double r_o = funnel_outer_radius_m();
+  // One surface of revolution, so the mesh's edge and vertex contacts at the outlet's corners count
+  // once: the outer wall down to the outlet, the annular bottom face inwards, then the inner wall up
+  // (through the cone of the contracting outlet).
+  std::vector<std::pair<double, double>> profile{{r_o, kOuterWallHeight_mm * kMm}, {r_o, 0.0}};
   if (rig_.outlet == Outlet::kContracting) {
     const double z_sb = rig_.screw_bottom_above_outlet_mm * kMm;
     for (int j = 0; j <= 4; ++j) profile.emplace_back(funnel_radius_m(z_sb * j / 4), z_sb * j / 4);
-    profile.emplace_back(funnel_radius_m(z_top), z_top);
   } else {
-    profile = {{funnel_radius_m(0.0), 0.0}, {funnel_radius_m(z_top), z_top}};
+    profile.emplace_back(funnel_radius_m(0.0), 0.0);
   }
+  profile.emplace_back(funnel_radius_m(z_top), z_top);
   // Tall faces span many cells of the engine's grid; rings every 2 mm keep the triangles compact.
   std::vector<std::pair<double, double>> fine{profile.front()};
   for (std::size_t j = 1; j < profile.size(); ++j) {
     const auto [r0, z0] = profile[j - 1];
     const auto [r1, z1] = profile[j];
-    const int n = std::max(1, static_cast<int>(std::ceil((z1 - z0) / kShaftSegmentHeight_m)));
+    const int n = std::max(1, static_cast<int>(std::ceil(std::hypot(r1 - r0, z1 - z0) / kShaftSegmentHeight_m)));
     for (int q = 1; q <= n; ++q) fine.emplace_back(r0 + (r1 - r0) * q / n, z0 + (z1 - z0) * q / n);
   }
   add_revolution(m, fine, 2 * kSegmentsPerTurn);
@@ -258,12 +307,7 @@ std::unique_ptr<Engine> FeederCase::make_engine(double gap_mm) const {
   cfg.threads = settings_.threads;
   auto e = std::make_unique<Engine>(cfg);
   e->add_wall(Wall("base", PlaneGeometry{{0.0, 0.0, -gap_mm * kMm}, {0.0, 0.0, 1.0}}));
-  const double z_top = rig_.fill_height_mm * kMm + kFeedZoneHeight_m + kFunnelHeadroom_m;
-  if (rig_.outlet == Outlet::kStraight) {
-    e->add_wall(Wall("funnel", CylinderGeometry{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, funnel_radius_m(0.0), 0.0, z_top}));
-  } else {
-    e->add_wall(Wall("funnel", funnel_mesh()));
-  }
+  e->add_wall(Wall("funnel", funnel_mesh()));
   e->add_wall(Wall("screw", screw_mesh(), screw_motion(0.0)));
   return e;
 }
@@ -297,6 +341,15 @@ void FeederCase::settle(Engine& e, const std::atomic<bool>* cancel) const {
   run_cancellable(steps / 2);
 }
 
+const char* to_string(StopReason reason) {
+  switch (reason) {
+    case StopReason::kSteady: return "steady";
+    case StopReason::kDuration: return "duration";
+    case StopReason::kCancelled: return "cancelled";
+  }
+  return "?";
+}
+
 FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHooks& hooks) const {
   require(std::isfinite(point.u_mm_s) && point.u_mm_s >= 0.0 && point.u_mm_s <= 1000.0, "u_mm_s",
           num(point.u_mm_s) + " mm/s must be in [0, 1000] mm/s");
@@ -309,8 +362,10 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
   const auto t0 = std::chrono::steady_clock::now();
   const double dt = e.dt_s();
   const double r_i = 0.5 * rig_.funnel_inner_diameter_mm * kMm;
-  const double r_remove = r_i + settings_.removal_margin_mm * kMm;
-  const double z_sb = rig_.screw_bottom_above_outlet_mm * kMm;
+  const double r_o = funnel_outer_radius_m();
+  const double x_remove_m = -(r_o + settings_.removal_downstream_mm * kMm);
+  const double r_stray_m = 5.0 * r_o;  // a particle thrown this far from the axis is taken out too
+  const double z_base_m = -point.gap_mm * kMm;
   const double fill_m = rig_.fill_height_mm * kMm;
   const double omega_rad_s = point.omega_rpm * 2.0 * kPi / 60.0;
   WallMotion base_motion;
@@ -318,20 +373,20 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
   e.wall(kBaseWall).set_motion(base_motion);
   e.wall(kScrewWall).set_motion(screw_motion(omega_rad_s));
 
-  // Cell I: the 4 mm under the screw's bottom end, reaching into the gap when the screw sits lower.
-  const double cell_1_bottom_m = std::max(z_sb - kCellIHeight_m, -point.gap_mm * kMm);
-  const CylinderRegion cell_1{{0.0, 0.0, cell_1_bottom_m}, {0.0, 0.0, 1.0}, 0.5 * kCellDiameter_m, z_sb - cell_1_bottom_m};
-  const CylinderRegion cell_2{{0.0, 0.0, z_sb}, {0.0, 0.0, 1.0}, 0.5 * kCellDiameter_m, kCellIIHeight_m};
+  const CylinderRegion cell1 = cell_1(point.gap_mm);
+  const CylinderRegion cell2 = cell_2();
+  const double cell2_free_m3 = cell_2_free_volume_m3();
   const CylinderRegion feed_zone{{0.0, 0.0, fill_m}, {0.0, 0.0, 1.0}, funnel_radius_m(fill_m), kFeedZoneHeight_m};
 
   // The bed as it starts: its weight normalises the base force (Fig. 12), its count in the funnel is
   // what the top feed keeps.
   double weight_n = 0.0;
   std::size_t funnel_target = 0;
+  auto in_funnel = [r_i](const Vec3& x) { return x.z > 0.0 && x.x * x.x + x.y * x.y < r_i * r_i; };
   for (std::size_t i = 0; i < e.size(); ++i) {
     if (e.removed(i)) continue;
     weight_n += e.mass_kg(i) * kGravity_m_s2;
-    funnel_target += e.position_m(i).z > 0.0 ? 1 : 0;
+    funnel_target += in_funnel(e.position_m(i)) ? 1 : 0;
   }
   require(weight_n > 0.0, "engine", "holds no settled bed");
 
@@ -339,24 +394,38 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
   out.point = point;
   out.dt_s = dt;
   out.transient_s = settings_.transient_s;
+  out.bed_weight_n = weight_n;
   const auto sample_steps = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(settings_.sample_interval_s / dt)));
   const auto total_steps = static_cast<std::uint64_t>(std::ceil(settings_.duration_s / dt));
   const auto feed_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(settings_.feed_interval_s / dt)));
   const auto snapshot_every = hooks.snapshot_every_s > 0.0
                                   ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(hooks.snapshot_every_s / dt)))
                                   : 0;
-  Series phi_1, phi_2, base_ratio, torque;
+  const double sample_s = static_cast<double>(sample_steps) * dt;
+  PlateauRule plateau(static_cast<std::size_t>(std::max(1.0, std::round(settings_.steady_window_s / sample_s))), sample_s,
+                      {settings_.steady_tolerance_fraction, settings_.steady_phi_tolerance});
+  std::vector<FeederSample> measured;  // the samples after the transient
+  FeederSample before_measuring;       // the last sample of the transient (time and delivered mass)
   std::vector<std::uint8_t> counted;  // by particle id: already counted as delivered
-  double outflow_kg = 0.0, delivered_kg = 0.0, particle_steps = 0.0;
+  double delivered_kg = 0.0, particle_steps = 0.0;
   Rng rng(settings_.seed ^ 0x9E3779B97F4A7C15ull);
   InsertRequest feed;
   const double sign = point.omega_rpm < 0.0 ? -1.0 : 1.0;
+  auto count_delivered = [&](std::size_t i) {
+    const std::uint64_t id = e.id(i);
+    if (id >= counted.size()) counted.resize(id + 1024, 0);
+    if (counted[id]) return;
+    counted[id] = 1;
+    delivered_kg += e.mass_kg(i);
+  };
 
   if (hooks.on_snapshot && snapshot_every > 0) hooks.on_snapshot(e, 0.0);
   std::uint64_t done = 0;
+  out.stopped_by = StopReason::kDuration;
   while (done < total_steps) {
     if (hooks.cancel != nullptr && hooks.cancel->load(std::memory_order_relaxed)) {
       out.cancelled = true;
+      out.stopped_by = StopReason::kCancelled;
       break;
     }
     const std::uint64_t n = std::min(sample_steps, total_steps - done);
@@ -366,79 +435,111 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
     e.run(n);
     done += n;
     const double t = static_cast<double>(done) * dt;
-    const bool measuring = t > settings_.transient_s;
-
-    // Delivered powder: below the outlet and out of the funnel's footprint, counted once.
-    for (std::size_t i = 0; i < e.size(); ++i) {
-      if (e.removed(i)) continue;
-      const Vec3 x = e.position_m(i);
-      if (x.z >= 0.0 || x.x * x.x + x.y * x.y <= r_i * r_i) continue;
-      const std::uint64_t id = e.id(i);
-      if (id >= counted.size()) counted.resize(id + 1024, 0);
-      if (counted[id]) continue;
-      counted[id] = 1;
-      delivered_kg += e.mass_kg(i);
-      if (measuring) outflow_kg += e.mass_kg(i);
-    }
-    e.remove_particles_if([&](std::size_t i) {
-      const Vec3 x = e.position_m(i);
-      return x.x * x.x + x.y * x.y > r_remove * r_remove || x.z < -point.gap_mm * kMm - 5e-3;
-    });
 
     FeederSample sample;
     sample.time_s = t;
-    sample.phi_cell1 = probe(e, cell_1).packing_fraction;
-    sample.phi_cell2 = probe(e, cell_2).packing_fraction;
+    const std::vector<double> max_force_n = e.max_contact_normal_force_n();  // before any removal
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      sample.loaded_particles += max_force_n[i] > settings_.loaded_particle_force_n ? 1 : 0;
+    }
+    // Delivered powder: below the outlet and out of the funnel's footprint downstream, counted once;
+    // taken out removal_downstream_mm further on (or anywhere once it strays far from the funnel).
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      if (e.removed(i)) continue;
+      const Vec3 x = e.position_m(i);
+      if (x.z < 0.0 && x.x < -r_o) count_delivered(i);
+    }
+    e.remove_particles_if([&](std::size_t i) {
+      const Vec3 x = e.position_m(i);
+      const bool out_of_case = x.x < x_remove_m || x.z < z_base_m - 5e-3 || x.x * x.x + x.y * x.y > r_stray_m * r_stray_m;
+      if (out_of_case && x.z < 0.0) count_delivered(i);
+      return out_of_case;
+    });
+
+    sample.phi_cell1 = probe(e, cell1).packing_fraction;
+    const RegionProbe cell2_probe = probe(e, cell2);
+    sample.phi_cell2 = cell2_probe.packing_fraction;
     const double base_steps = static_cast<double>(std::max<std::uint64_t>(1, e.wall(kBaseWall).load_steps()));
     const double screw_steps = static_cast<double>(std::max<std::uint64_t>(1, e.wall(kScrewWall).load_steps()));
     sample.base_force_ratio = -e.wall(kBaseWall).force_n().z / base_steps / weight_n;
     sample.screw_torque_n_m = -sign * e.wall(kScrewWall).torque_nm().z / screw_steps;
     sample.delivered_g = delivered_kg * 1e3;
-    if (measuring) {
-      phi_1.add(sample.phi_cell1);
-      phi_2.add(sample.phi_cell2);
-      base_ratio.add(sample.base_force_ratio);
-      torque.add(sample.screw_torque_n_m);
+    sample.particles = e.size();
+    bool steady = false;
+    if (t > settings_.transient_s) {
+      measured.push_back(sample);
+      steady = plateau.add(sample.phi_cell1, sample.base_force_ratio, sample.delivered_g);
+    } else {
+      before_measuring = sample;
     }
     if (done % feed_every < n) {
-      std::size_t in_funnel = 0;
-      for (std::size_t i = 0; i < e.size(); ++i) in_funnel += (!e.removed(i) && e.position_m(i).z > 0.0) ? 1 : 0;
-      if (in_funnel < funnel_target) {
+      std::size_t in_funnel_now = 0;
+      for (std::size_t i = 0; i < e.size(); ++i) in_funnel_now += (!e.removed(i) && in_funnel(e.position_m(i))) ? 1 : 0;
+      if (in_funnel_now < funnel_target) {
         // The screw has turned: test candidates in its reference pose.
         const Wall& screw = e.wall(kScrewWall);
-        feed.count = funnel_target - in_funnel;
+        feed.count = funnel_target - in_funnel_now;
         feed.attempts_per_particle = 50;
         feed.blocked = [&](const Vec3& c, double r) { return inside_solid(screw.to_reference(c), r); };
         insert_random(e, feed_zone, sizes_, feed, rng);
       }
     }
     if (hooks.on_snapshot && snapshot_every > 0 && done % snapshot_every < n) hooks.on_snapshot(e, t);
-    if (hooks.on_sample) {
-      sample.particles = e.size();
-      hooks.on_sample(sample);
-    }
+    if (hooks.on_sample) hooks.on_sample(sample);
     if (hooks.on_progress) {
       const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       hooks.on_progress(t, settings_.duration_s, wall_s > 0.0 ? particle_steps / wall_s : 0.0);
     }
+    if (steady && settings_.until_steady) {
+      out.stopped_by = StopReason::kSteady;
+      break;
+    }
   }
 
+  // The averaging window: the two plateau windows when steady, else the whole measured span.
+  const std::size_t end = measured.size();
+  const std::size_t begin = out.stopped_by == StopReason::kSteady ? end - 2 * plateau.window_samples() : 0;
+  const FeederSample& origin = begin == 0 ? before_measuring : measured[begin - 1];
+  Series phi_1, phi_2, base_ratio, torque, loaded;
+  for (std::size_t k = begin; k < end; ++k) {
+    const FeederSample& m = measured[k];
+    phi_1.add(m.phi_cell1);
+    phi_2.add(m.phi_cell2);
+    base_ratio.add(m.base_force_ratio);
+    torque.add(m.screw_torque_n_m);
+    loaded.add(static_cast<double>(m.loaded_particles));
+  }
   out.steps = done;
-  out.measured_s = std::max(0.0, static_cast<double>(done) * dt - settings_.transient_s);
-  out.outflow_g = outflow_kg * 1e3;
+  out.averaged_from_s = origin.time_s;
+  out.averaged_to_s = end > 0 ? measured.back().time_s : origin.time_s;
+  out.measured_s = out.averaged_to_s - out.averaged_from_s;
+  out.outflow_g = end > 0 ? measured.back().delivered_g - origin.delivered_g : 0.0;
   out.mfr_g_s = out.measured_s > 0.0 ? out.outflow_g / out.measured_s : 0.0;
   const double d_i = rig_.funnel_inner_diameter_mm * kMm, d_s = rig_.shaft_diameter_mm * kMm;
+  const double rho = powder_.material.density_kg_m3;
   // Eq. (14): MFR / (pi/4 rho_p (D_i^2 - D_s^2)), kg/s over kg/m -> m/s -> mm/s.
-  out.nmfr_mm_s = out.mfr_g_s * 1e-3 / (0.25 * kPi * powder_.material.density_kg_m3 * (d_i * d_i - d_s * d_s)) * 1e3;
+  out.nmfr_mm_s = out.mfr_g_s * 1e-3 / (0.25 * kPi * rho * (d_i * d_i - d_s * d_s)) * 1e3;
+  // Eq. (12) with U_particle = U and phi_th = 0.5, as a mass rate: kg/s -> g/s.
+  constexpr double kPhiTh = 0.5;
+  const double effective_gap_m = std::max(0.0, (point.gap_mm - powder_.d50_mm) * kMm);
+  out.mfr_eq12_g_s = rho * point.u_mm_s * kMm * effective_gap_m * d_i * kPhiTh * 1e3;
+  out.cell1_volume_mm3 = cell1.volume_m3() * 1e9;
+  out.cell2_volume_mm3 = cell2.volume_m3() * 1e9;
+  out.cell2_free_volume_mm3 = cell2_free_m3 * 1e9;
   out.phi_cell1_mean = phi_1.mean();
   out.phi_cell1_min = phi_1.lowest();
   out.phi_cell1_max = phi_1.highest();
   out.phi_cell2_mean = phi_2.mean();
   out.phi_cell2_min = phi_2.lowest();
   out.phi_cell2_max = phi_2.highest();
+  out.phi_cell2_free_mean = phi_2.mean() * cell2.volume_m3() / cell2_free_m3;
   out.base_force_ratio_mean = base_ratio.mean();
   out.base_force_ratio_max = base_ratio.highest();
+  out.base_force_n_mean = out.base_force_ratio_mean * weight_n;
+  out.base_force_n_max = out.base_force_ratio_max * weight_n;
   out.screw_torque_n_m_mean = torque.mean();
+  out.loaded_particles_mean = loaded.mean();
+  out.loaded_particles_max = static_cast<std::size_t>(loaded.highest());
   out.jammed = out.phi_cell1_mean > settings_.phi_jam;
   out.particles = 0;
   for (std::size_t i = 0; i < e.size(); ++i) out.particles += e.removed(i) ? 0 : 1;
@@ -449,9 +550,9 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
 
 std::string FeederCase::settled_bed_key() const {
   std::ostringstream k;
-  k << "feeder-bed-v1 D_i " << num(rig_.funnel_inner_diameter_mm) << " D_b " << num(rig_.blade_diameter_mm) << " D_s "
+  k << "feeder-bed-v2 D_i " << num(rig_.funnel_inner_diameter_mm) << " D_b " << num(rig_.blade_diameter_mm) << " D_s "
     << num(rig_.shaft_diameter_mm) << " p " << num(rig_.pitch_mm) << " t_s " << num(rig_.blade_thickness_mm)
-    << " screw_bottom " << num(rig_.screw_bottom_above_outlet_mm) << " turns " << num(rig_.blade_turns) << " fill "
+    << " wall " << num(rig_.funnel_wall_thickness_mm) << " screw_bottom " << num(rig_.screw_bottom_above_outlet_mm) << " turns " << num(rig_.blade_turns) << " fill "
     << num(rig_.fill_height_mm) << " outlet " << (rig_.outlet == Outlet::kStraight ? "straight" : "contracting");
   if (rig_.outlet == Outlet::kContracting) k << " outlet_d " << num(rig_.contracting_outlet_diameter_mm);
   // The tessellation too: a bed cached against other meshes would not load (their triangle counts differ).

@@ -4,6 +4,7 @@ afsd_add_gtest(dem_engine_test LABEL unit SOURCES engine_test.cpp LIBS afsd_dem 
 afsd_add_gtest(dem_io_test LABEL unit SOURCES io_test.cpp LIBS afsd_dem afsd_dem_io)
 afsd_add_gtest(dem_case_file_test LABEL unit SOURCES case_file_test.cpp LIBS afsd_dem_io)
 afsd_add_gtest(dem_feeder_case_test LABEL unit SOURCES feeder_case_test.cpp LIBS afsd_dem afsd_dem_io)
+afsd_add_gtest(dem_plateau_test LABEL unit SOURCES plateau_test.cpp LIBS afsd_dem)
 # The reduced feeder case's bed is settled once (fixture) and every run test starts from it.
 afsd_add_gtest(dem_feeder_bed_setup LABEL integration SOURCES feeder_bed_setup_test.cpp LIBS afsd_dem_io
   PROPERTIES FIXTURES_SETUP dem_settled_bed TIMEOUT 900)

@@ -201,6 +201,30 @@ TEST(DemEngine, RemovedParticlesLeaveAndInsertedOnesJoin) {
   EXPECT_EQ(e->size(), 220u - removed.count);
 }
 
+// A column of two spheres at rest on a floor: the lower one is pressed by the floor with the weight
+// of both and by the upper one with the upper one's weight; the largest force on each is what the
+// feeder counts particles "carrying more than 2 N" by.
+TEST(DemEngine, MaxContactNormalForceIsTheLargestContactLoadAtRest) {
+  EngineConfig cfg;
+  cfg.min_particle_radius_m = 0.5e-3;
+  Engine e(cfg);
+  e.add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  ParticleState p;
+  p.radius_m = 0.5e-3;
+  p.position_m = {0, 0, 0.5e-3};
+  e.add_particle(p);
+  p.position_m = {0, 0, 1.5e-3};
+  e.add_particle(p);
+  EXPECT_THROW(e.max_contact_normal_force_n(), std::logic_error);  // no step yet: no lists
+  e.run(static_cast<std::uint64_t>(0.05 / e.dt_s()));  // damped to rest
+  const double weight_n = e.mass_kg(0) * 9.81;
+  const std::vector<double> f = e.max_contact_normal_force_n();
+  ASSERT_EQ(f.size(), 2u);
+  const std::size_t lower = e.position_m(0).z < e.position_m(1).z ? 0 : 1;
+  EXPECT_NEAR(f[lower], 2.0 * weight_n, 0.02 * weight_n);
+  EXPECT_NEAR(f[1 - lower], weight_n, 0.02 * weight_n);
+}
+
 TEST(DemEngine, TimeStepIsTheRayleighFraction) {
   EngineConfig cfg;
   cfg.min_particle_radius_m = 0.41e-3;

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "config/dem_case.hpp"
 #include "config/feeder_config.hpp"
 #include "models/dem/io/feeder_cache.hpp"
 #include "tests/support/dem_config.hpp"
@@ -20,7 +21,7 @@ TEST(FeederSettledBed, PouredBedRestsInTheFunnelAtTheFillLevel) {
   const fs::path dir = fs::temp_directory_path() / ("afsd-dem-bed-" + std::to_string(::getpid()));
   const auto config = afsd::config::load_feeder_config(afsd::test::write_reduced_config(dir, "off"));
   fs::remove_all(dir);
-  const FeederCase c = io::feeder_case_from_config(config);
+  const FeederCase c = afsd::config::feeder_case_from_config(config);
   fs::remove(io::settled_bed_path(c, AFSD_DEM_TEST_CACHE_DIR));  // settle now, as a first run would
   const io::SettledEngine s = io::settled_feeder_engine(c, 0.0, AFSD_DEM_TEST_CACHE_DIR);
   ASSERT_TRUE(s.settled_now);

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "config/dem_case.hpp"
 #include "config/feeder_config.hpp"
 #include "config/yaml_reader.hpp"
 #include "models/dem/feeder_case.hpp"
@@ -40,7 +41,8 @@ TEST(FeederCase, ScrewMeshSpansShaftToBladeFromTheScrewBottomUp) {
 TEST(FeederCase, MeshesHaveNoDegenerateTriangles) {
   FeederRig contracting;
   contracting.outlet = Outlet::kContracting;
-  for (const TriangleMesh& m : {FeederCase({}, {}, {}).screw_mesh(), FeederCase(contracting, {}, {}).funnel_mesh()}) {
+  for (const TriangleMesh& m : {FeederCase({}, {}, {}).screw_mesh(), FeederCase({}, {}, {}).funnel_mesh(),
+                                FeederCase(contracting, {}, {}).funnel_mesh()}) {
     for (const auto& t : m.triangles) {
       const Vec3 a = m.vertices_m[t[0]], b = m.vertices_m[t[1]], c = m.vertices_m[t[2]];
       ASSERT_GT(norm(cross(b - a, c - a)), 1e-12) << "zero-area triangle";
@@ -55,13 +57,85 @@ TEST(FeederCase, ContractingFunnelNarrowsToItsOutletBelowTheScrew) {
   double rho_outlet = 1.0, rho_top = 0.0;
   for (const auto& v : c.funnel_mesh().vertices_m) {
     if (std::abs(v.z) < 1e-12) rho_outlet = std::min(rho_outlet, rho(v));
-    if (v.z > 4e-3 + 1e-9) rho_top = std::max(rho_top, rho(v));
+    // Above the outer wall only the inner wall is left.
+    if (v.z > FeederCase::kOuterWallHeight_mm * 1e-3 + 1e-9) rho_top = std::max(rho_top, rho(v));
   }
   EXPECT_NEAR(rho_outlet, 6e-3, 1e-9);
   EXPECT_NEAR(rho_top, 10e-3, 1e-9);
-  // The straight funnel is an exact cylinder wall; the contracting one a mesh.
-  EXPECT_EQ(FeederCase({}, {}, {}).make_engine(3.0)->wall(FeederCase::kFunnelWall).geometry().index(), 1u);
-  EXPECT_EQ(c.make_engine(3.0)->wall(FeederCase::kFunnelWall).geometry().index(), 2u);
+  // Cell I's 18 mm disc would reach outside the cone: its equivalent keeps 1 mm to the wall at the outlet.
+  EXPECT_NEAR(c.cell_1(3.0).radius_m, 5e-3, 1e-12);
+  EXPECT_NEAR(FeederCase({}, {}, {}).cell_1(3.0).radius_m, 9e-3, 1e-12);
+}
+
+// On the rig the gap is set with feeler gauges between the funnel's flat bottom face and the base:
+// the mesh has that face (D_i to D_i + 2 t_w at z = 0) and the base lies the gap below it.
+TEST(FeederCase, BottomFaceIsInTheMeshAndTheGapIsMeasuredFromIt) {
+  FeederRig rig;
+  rig.funnel_wall_thickness_mm = 3.0;
+  const FeederCase c(rig, {}, {});
+  const TriangleMesh m = c.funnel_mesh();
+  // A point under the face, 0.4 mm below it halfway across: its closest funnel point is on the face.
+  const Vec3 below{0.0, 11.5e-3, -0.4e-3};
+  double best = 1.0;
+  Vec3 closest;
+  for (const auto& t : m.triangles) {
+    const ClosestPoint cp = closest_point_on_triangle(below, m.vertices_m[t[0]], m.vertices_m[t[1]], m.vertices_m[t[2]]);
+    const double d = norm(cp.point - below);
+    if (d < best) {
+      best = d;
+      closest = cp.point;
+    }
+  }
+  EXPECT_NEAR(best, 0.4e-3, 1e-6);
+  EXPECT_NEAR(closest.z, 0.0, 1e-12);
+  double rho_face_max = 0.0;
+  for (const auto& v : m.vertices_m) {
+    if (std::abs(v.z) < 1e-12) rho_face_max = std::max(rho_face_max, rho(v));
+  }
+  EXPECT_NEAR(rho_face_max, 13e-3, 1e-9);  // D_i / 2 + t_w
+  const auto e = c.make_engine(1.5);
+  EXPECT_DOUBLE_EQ(std::get<PlaneGeometry>(e->wall(FeederCase::kBaseWall).geometry()).point_m.z, -1.5e-3);
+  EXPECT_EQ(e->wall(FeederCase::kFunnelWall).geometry().index(), 2u);  // the face and walls as one mesh
+}
+
+TEST(FeederCase, CellTwoFreeVolumeIsTheCellLessTheScrew) {
+  const FeederCase c({}, {}, {});
+  // 18 x 8 mm cell: 2035.75 mm^3; shaft 8 mm across over 8 mm: 402.12; blade 2 mm thick from 4 to
+  // 8 mm radius, one pitch in the cell: pi (64 - 16) 2 = 301.59.
+  EXPECT_NEAR(c.cell_2().volume_m3() * 1e9, 2035.75, 0.01);
+  EXPECT_NEAR(c.cell_2_free_volume_m3() * 1e9, 2035.75 - 402.12 - 301.59, 0.02);
+}
+
+// Deposited powder rides the base out from under the face and away downstream; nothing is taken
+// out at the sides of the outlet. Particles placed on the base under the face and beside the funnel
+// are all delivered (counted once, where they leave the footprint downstream) and removed.
+TEST(FeederCase, PowderUnderTheFaceIsCarriedOffByTheBaseNotRemovedAtTheSides) {
+  FeederSettings s;
+  s.duration_s = 0.6;
+  s.transient_s = 0.001;
+  s.until_steady = false;
+  s.steady_window_s = 0.1;
+  const FeederCase c({}, {}, s);
+  auto e = c.make_engine(2.0);
+  const double r = 0.45e-3;
+  double mass_kg = 0.0;
+  for (const double y_mm : {-16.0, -11.0, 11.0, 16.0}) {  // under the face (|y| 11) and beside the funnel (16)
+    ParticleState p;
+    p.position_m = {0.0, y_mm * 1e-3, -2e-3 + r};
+    p.radius_m = r;
+    e->add_particle(p);
+    mass_kg += e->config().materials[0].density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;
+  }
+  std::size_t least_particles = 99;
+  FeederHooks hooks;
+  hooks.on_sample = [&](const FeederSample& sample) {
+    // At 50 mm/s they pass x = -14 mm (face edge 12 mm + 2 mm) after about 0.28 s; before that none goes.
+    if (sample.time_s < 0.2) least_particles = std::min(least_particles, sample.particles);
+  };
+  const FeederResult out = c.run(*e, {50.0, 0.0, 2.0}, hooks);
+  EXPECT_EQ(least_particles, 4u);
+  EXPECT_EQ(out.particles, 0u);
+  EXPECT_NEAR(out.outflow_g, mass_kg * 1e3, 1e-9);
 }
 
 TEST(FeederCase, EngineHasTheBaseAGapBelowTheOutlet) {
@@ -99,8 +173,14 @@ TEST(FeederCase, ImpossibleRigsAreRefusedNamingTheField) {
   narrow.contracting_outlet_diameter_mm = 1.5;
   EXPECT_NE(message(narrow).find("contracting_outlet_diameter_mm"), std::string::npos);
   FeederSettings s;
-  s.transient_s = 1.0;
+  s.transient_s = 2.0;
   EXPECT_NE(message({}, s).find("transient_s"), std::string::npos);
+  FeederSettings window;
+  window.steady_window_s = 0.8;  // two windows do not fit in 1.5 - 0.1 s
+  EXPECT_NE(message({}, window).find("steady_window_s"), std::string::npos);
+  FeederRig no_wall;
+  no_wall.funnel_wall_thickness_mm = 0.0;
+  EXPECT_NE(message(no_wall).find("funnel_wall_thickness_mm"), std::string::npos);
 }
 
 TEST(FeederCase, RunRefusesAPointForAnotherGapOrOutOfRange) {
@@ -169,7 +249,7 @@ class DemConfig : public ::testing::Test {
 TEST_F(DemConfig, ShippedSectionLoadsIntoTheCase) {
   const auto c = afsd::config::load_feeder_config(fs::path(AFSD_SOURCE_DIR) / "config" / "afsd-feeder.yaml");
   EXPECT_EQ(c.dem.mode, afsd::config::DemMode::kThread);
-  const FeederCase f = io::feeder_case_from_config(c);
+  const FeederCase f = afsd::config::feeder_case_from_config(c);
   EXPECT_DOUBLE_EQ(f.rig().funnel_inner_diameter_mm, c.geometry.funnel_inner_diameter_mm);
   EXPECT_DOUBLE_EQ(f.rig().pitch_mm, c.geometry.pitch_mm);
   EXPECT_DOUBLE_EQ(f.powder().material.density_kg_m3, c.powder.physics.density_kg_m3);
@@ -182,12 +262,18 @@ TEST_F(DemConfig, BadKeysAreRefusedWithFileLineAndRange) {
   const std::string fill = load_error("  fill_height_mm: 28.0", "  fill_height_mm: 3.0");
   EXPECT_NE(fill.find("dem.fill_height_mm"), std::string::npos) << fill;
   EXPECT_NE(fill.find("screw_bottom_above_outlet_mm"), std::string::npos) << fill;
-  const std::string transient = load_error("  transient_s: 0.1", "  transient_s: 0.6");
+  const std::string transient = load_error("  transient_s: 0.1", "  transient_s: 1.6");
   EXPECT_NE(transient.find("dem.transient_s"), std::string::npos) << transient;
   EXPECT_NE(transient.find("c.yaml:"), std::string::npos) << transient;
   EXPECT_NE(load_error("  phi_jam: 0.6", "  phi_jam: 0.9").find("dem.phi_jam"), std::string::npos);
   EXPECT_NE(load_error("  threads: 1 ", "  threads: 0 ").find("dem.threads"), std::string::npos);
-  EXPECT_NE(load_error("  blade_turns: 2.0", "  blade_turns: 2.0\n  blade_turn: 3").find("blade_turn"), std::string::npos);
+  EXPECT_NE(load_error("  blade_turns: 3.0", "  blade_turns: 3.0\n  blade_turn: 3").find("blade_turn"), std::string::npos);
+  const std::string window = load_error("  steady_window_s: 0.2", "  steady_window_s: 0.8");
+  EXPECT_NE(window.find("dem.steady_window_s"), std::string::npos) << window;
+  EXPECT_NE(window.find("0.7"), std::string::npos) << window;  // (1.5 - 0.1) / 2
+  EXPECT_NE(load_error("  funnel_wall_thickness_mm: 2.0", "  funnel_wall_thickness_mm: 0").find("dem.funnel_wall_thickness_mm"),
+            std::string::npos);
+  EXPECT_NE(load_error("  until_steady: true", "  until_steady: 3").find("dem.until_steady"), std::string::npos);
 }
 
 }  // namespace

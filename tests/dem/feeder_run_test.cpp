@@ -10,6 +10,7 @@
 #include <fstream>
 #include <set>
 
+#include "config/dem_case.hpp"
 #include "config/feeder_config.hpp"
 #include "models/dem/io/checkpoint.hpp"
 #include "models/dem/io/feeder_cache.hpp"
@@ -30,7 +31,7 @@ const fs::path& reduced_config() {
 }
 const fs::path& kConfig = reduced_config();
 
-FeederCase reduced_case() { return io::feeder_case_from_config(afsd::config::load_feeder_config(kConfig)); }
+FeederCase reduced_case() { return afsd::config::feeder_case_from_config(afsd::config::load_feeder_config(kConfig)); }
 
 void expect_physical(const FeederResult& r) {
   for (double phi : {r.phi_cell1_mean, r.phi_cell1_min, r.phi_cell1_max, r.phi_cell2_mean}) {
@@ -44,17 +45,25 @@ void expect_physical(const FeederResult& r) {
   EXPECT_TRUE(std::isfinite(r.screw_torque_n_m_mean));
   EXPECT_GT(r.particles, 2000u);
   EXPECT_GT(r.steps, 30000u);
-  EXPECT_NEAR(r.measured_s, 0.02, 1e-5);  // duration 0.03 s less the 0.01 s transient
+  EXPECT_EQ(r.stopped_by, StopReason::kDuration);  // the reduced case runs without the plateau rule
+  EXPECT_NEAR(r.measured_s, r.averaged_to_s - r.averaged_from_s, 1e-12);
+  EXPECT_NEAR(r.averaged_from_s, 0.01, 1e-3);  // everything after the transient
 }
 
 TEST(FeederRun, PowderFlowsThroughAThreeMillimetreGap) {
-  const FeederCase c = reduced_case();
-  const FeederResult r = io::run_feeder_point(c, {20.0, 100.0, 3.0}, AFSD_DEM_TEST_CACHE_DIR);
+  // Delivered powder is counted once the base has carried it out from under the funnel's bottom
+  // face: long enough and fast enough for that (2 mm of face at 50 mm/s).
+  FeederSettings s = reduced_case().settings();
+  s.duration_s = 0.1;
+  s.transient_s = 0.01;
+  const FeederCase c(reduced_case().rig(), reduced_case().powder(), s);
+  const FeederResult r = io::run_feeder_point(c, {50.0, 100.0, 3.0}, AFSD_DEM_TEST_CACHE_DIR);
   EXPECT_GT(r.mfr_g_s, 0.0);
   EXPECT_GT(r.outflow_g, 0.0);
   // Eq. (14) with rho 2700 kg/m^3, D_i 20 mm, D_s 8 mm.
   EXPECT_NEAR(r.nmfr_mm_s, r.mfr_g_s * 1e-3 / (0.25 * kPi * 2700.0 * (4e-4 - 0.64e-4)) * 1e3, 1e-9);
   expect_physical(r);
+  EXPECT_NEAR(r.averaged_to_s, 0.1, 1e-3);
   EXPECT_FALSE(r.jammed);
   EXPECT_EQ(r.jammed, r.phi_cell1_mean > 0.6);
 }
@@ -67,6 +76,8 @@ TEST(FeederRun, NothingFlowsThroughAGapBelowTheParticleSize) {
   EXPECT_EQ(r.outflow_g, 0.0);
   EXPECT_EQ(r.mfr_g_s, 0.0);
   expect_physical(r);
+  EXPECT_NEAR(r.averaged_to_s, 0.03, 1e-3);
+  EXPECT_EQ(r.mfr_eq12_g_s, 0.0);  // Eq. (12): no effective gap
 }
 
 TEST(FeederRun, SamePointFromTheCacheRunsBitwiseTheSame) {
@@ -144,7 +155,7 @@ TEST(AfsdDemExportStl, ScrewAndFunnelReadBackAsTheCaseMeshes) {
     EXPECT_EQ(read.triangles.size(), expected.triangles.size()) << part;
     double rho_max = 0.0;
     for (const auto& v : read.vertices_m) rho_max = std::max(rho_max, std::hypot(v.x, v.y));
-    EXPECT_NEAR(rho_max, part == "screw" ? 8e-3 : 10e-3, 1e-6) << part;
+    EXPECT_NEAR(rho_max, part == "screw" ? 8e-3 : 12e-3, 1e-6) << part;  // D_b / 2; D_i / 2 + the 2 mm wall
   }
   fs::remove_all(dir);
 }

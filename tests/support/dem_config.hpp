@@ -1,5 +1,5 @@
 // The reduced feeder DEM case every DEM test runs, so CI stays short: one blade turn, a 9 mm bed,
-// 0.03 s per point. The settled bed lives in one cache directory shared by all DEM tests (the CTest
+// 0.03 s per point, no plateau rule. The settled bed lives in one cache directory shared by all DEM tests (the CTest
 // fixture dem_settled_bed settles it once, before them).
 #pragma once
 
@@ -22,6 +22,8 @@ inline std::string reduced_dem_section(const std::string& mode, const std::strin
          "  fill_height_mm: 9\n"
          "  duration_s: 0.03\n"
          "  transient_s: 0.01\n"
+         "  until_steady: false\n"
+         "  steady_window_s: 0.005\n"
          "  screw_bottom_above_outlet_mm: 4\n"
          "  threads: 1\n"
          "  cache_dir: " + cache_dir + "\n" + extra;

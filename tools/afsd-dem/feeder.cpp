@@ -1,7 +1,9 @@
+#include "config/dem_case.hpp"
 #include "tools/afsd-dem/feeder.hpp"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -35,10 +37,13 @@ int run_feeder(const FeederOptions& o) {
   config::FeederConfig c = load_config(o.config_path, o.powder, o.outlet);
   if (o.duration_s > 0.0) c.dem.duration_s = o.duration_s;
   if (o.transient_s >= 0.0) c.dem.transient_s = o.transient_s;
+  if (o.until_steady) c.dem.until_steady = true;
+  if (o.fixed_duration) c.dem.until_steady = false;
+  if (o.steady_window_s > 0.0) c.dem.steady_window_s = o.steady_window_s;
   if (!o.cache_dir.empty()) c.dem.cache_dir = o.cache_dir;
   c.dem.threads = o.threads > 0 ? o.threads : hardware_threads();
-  const FeederCase feeder = io::feeder_case_from_config(c);
-  const std::filesystem::path cache_dir = io::default_cache_dir(c.dem);
+  const FeederCase feeder = afsd::config::feeder_case_from_config(c);
+  const std::filesystem::path cache_dir = afsd::config::default_cache_dir(c.dem);
 
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) std::fprintf(stderr, "settled bed: %s\n", io::settled_bed_path(feeder, cache_dir).c_str());
@@ -61,10 +66,10 @@ int run_feeder(const FeederOptions& o) {
   if (!o.csv.empty()) {
     csv.open(o.csv);
     if (!csv) throw std::runtime_error("--csv: cannot write " + o.csv);
-    csv << "time_s,phi_cell1,phi_cell2,base_force_ratio,screw_torque_n_m,delivered_g,particles\n";
+    csv << "time_s,phi_cell1,phi_cell2,base_force_ratio,screw_torque_n_m,delivered_g,loaded_particles,particles\n";
     hooks.on_sample = [&](const FeederSample& s) {
       csv << s.time_s << "," << s.phi_cell1 << "," << s.phi_cell2 << "," << s.base_force_ratio << ","
-          << s.screw_torque_n_m << "," << s.delivered_g << "," << s.particles << "\n";
+          << s.screw_torque_n_m << "," << s.delivered_g << "," << s.loaded_particles << "," << s.particles << "\n";
     };
   }
   double last_print_s = -1.0;
@@ -86,20 +91,36 @@ int run_feeder(const FeederOptions& o) {
                               {"omega_rpm", o.point.omega_rpm},
                               {"gap_mm", o.point.gap_mm},
                               {"duration_s", c.dem.duration_s},
+                              {"until_steady", c.dem.until_steady},
+                              {"steady_window_s", c.dem.steady_window_s},
+                              {"stopped_by", to_string(r.stopped_by)},
                               {"transient_s", r.transient_s},
+                              {"averaged_from_s", r.averaged_from_s},
+                              {"averaged_to_s", r.averaged_to_s},
                               {"measured_s", r.measured_s},
                               {"mfr_g_s", r.mfr_g_s},
                               {"nmfr_mm_s", r.nmfr_mm_s},
+                              {"mfr_eq12_g_s", r.mfr_eq12_g_s},
                               {"outflow_g", r.outflow_g},
                               {"phi_cell1_mean", r.phi_cell1_mean},
                               {"phi_cell1_min", r.phi_cell1_min},
                               {"phi_cell1_max", r.phi_cell1_max},
+                              {"cell1_volume_mm3", r.cell1_volume_mm3},
                               {"phi_cell2_mean", r.phi_cell2_mean},
                               {"phi_cell2_min", r.phi_cell2_min},
                               {"phi_cell2_max", r.phi_cell2_max},
+                              {"phi_cell2_free_mean", r.phi_cell2_free_mean},
+                              {"cell2_volume_mm3", r.cell2_volume_mm3},
+                              {"cell2_free_volume_mm3", r.cell2_free_volume_mm3},
                               {"base_force_ratio_mean", r.base_force_ratio_mean},
                               {"base_force_ratio_max", r.base_force_ratio_max},
+                              {"base_force_n_mean", r.base_force_n_mean},
+                              {"base_force_n_max", r.base_force_n_max},
+                              {"bed_weight_n", r.bed_weight_n},
                               {"screw_torque_n_m_mean", r.screw_torque_n_m_mean},
+                              {"loaded_particles_mean", r.loaded_particles_mean},
+                              {"loaded_particles_max", r.loaded_particles_max},
+                              {"loaded_particle_force_n", feeder.settings().loaded_particle_force_n},
                               {"phi_jam", feeder.settings().phi_jam},
                               {"jammed", r.jammed},
                               {"particles", r.particles},
@@ -120,7 +141,7 @@ int run_feeder(const FeederOptions& o) {
 
 int export_stl(const ExportOptions& o) {
   const config::FeederConfig c = load_config(o.config_path, "", o.outlet);
-  const FeederCase feeder = io::feeder_case_from_config(c);
+  const FeederCase feeder = afsd::config::feeder_case_from_config(c);
   const TriangleMesh mesh = o.part == "screw" ? feeder.screw_mesh() : feeder.funnel_mesh();
   const double scale = o.units == "mm" ? 1e3 : 1.0;
   const std::string out = o.out.empty() ? o.part + ".stl" : o.out;

@@ -14,6 +14,9 @@ struct FeederOptions {
   FeederPoint point;
   double duration_s = 0.0;       // 0: the config's dem.duration_s
   double transient_s = -1.0;     // < 0: the config's dem.transient_s
+  bool until_steady = false;     // --until-steady: stop at the plateau (dem.steady_*), at most duration_s
+  bool fixed_duration = false;   // --fixed-duration: run the whole duration_s (neither: dem.until_steady)
+  double steady_window_s = 0.0;  // 0: the config's dem.steady_window_s
   int threads = 0;               // 0: all cores
   std::string outlet;            // empty: the config's
   std::string cache_dir;         // empty: the config's / default

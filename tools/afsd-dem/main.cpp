@@ -208,6 +208,12 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-6, 100.0));
   feeder_cmd->add_option("--transient-s", feeder.transient_s, "start-up skipped by the averages (default: dem.transient_s)")
       ->check(CLI::Range(0.0, 100.0));
+  auto* until_steady = feeder_cmd->add_flag(
+      "--until-steady", feeder.until_steady,
+      "stop once cell I packing, MFR and base force reach a plateau, at most --duration-s (default: dem.until_steady)");
+  feeder_cmd->add_flag("--fixed-duration", feeder.fixed_duration, "run the whole --duration-s")->excludes(until_steady);
+  feeder_cmd->add_option("--steady-window-s", feeder.steady_window_s, "plateau window (default: dem.steady_window_s)")
+      ->check(CLI::Range(1e-6, 50.0));
   feeder_cmd->add_option("--threads", feeder.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   feeder_cmd->add_option("--outlet", feeder.outlet, "funnel outlet (default: dem.outlet)")
       ->check(CLI::IsMember({"straight", "contracting"}));

@@ -1,3 +1,4 @@
+#include "config/dem_case.hpp"
 #include "tools/afsd-dem/worker.hpp"
 
 #include <signal.h>
@@ -115,9 +116,9 @@ int run_worker(const WorkerOptions& options) {
   presence.time_unix_ns(dds::now_unix_ns());
   presence_writer->write(&presence);
   std::fprintf(stderr, "afsd-dem worker %s: on domain %ld at %s, cache %s\n", name.c_str(), config.dds.domain_id,
-               priority.c_str(), io::default_cache_dir(config.dem).c_str());
+               priority.c_str(), afsd::config::default_cache_dir(config.dem).c_str());
 
-  daemon::LocalDemRunner runner(io::default_cache_dir(config.dem), name, stop);
+  daemon::LocalDemRunner runner(afsd::config::default_cache_dir(config.dem), name, stop);
   std::uint64_t case_id = 0;
   msg::DemRequest r;
   while (requests.pop(r, stop)) {

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -23,47 +22,6 @@ std::uint64_t fnv1a(const std::string& text) {
 }
 
 }  // namespace
-
-FeederCase feeder_case_from_config(const config::FeederConfig& c) {
-  FeederRig rig;
-  rig.funnel_inner_diameter_mm = c.geometry.funnel_inner_diameter_mm;
-  rig.blade_diameter_mm = c.geometry.blade_diameter_mm;
-  rig.shaft_diameter_mm = c.geometry.shaft_diameter_mm;
-  rig.pitch_mm = c.geometry.pitch_mm;
-  rig.blade_thickness_mm = c.geometry.blade_thickness_mm;
-  rig.screw_bottom_above_outlet_mm = c.dem.screw_bottom_above_outlet_mm;
-  rig.blade_turns = c.dem.blade_turns;
-  rig.fill_height_mm = c.dem.fill_height_mm;
-  rig.outlet = c.dem.outlet == "contracting" ? Outlet::kContracting : Outlet::kStraight;
-  rig.contracting_outlet_diameter_mm = c.dem.contracting_outlet_diameter_mm;
-  FeederPowder powder;
-  powder.name = c.powder.name;
-  powder.d10_mm = c.powder.d10_mm;
-  powder.d50_mm = c.powder.physics.particle_size_mm;
-  powder.d90_mm = c.powder.d90_mm;
-  // Table 2 is the paper's only contact material; a powder brings its own density.
-  powder.material = table2_material();
-  powder.material.density_kg_m3 = c.powder.physics.density_kg_m3;
-  FeederSettings s;
-  s.duration_s = c.dem.duration_s;
-  s.transient_s = c.dem.transient_s;
-  s.phi_jam = c.dem.phi_jam;
-  s.removal_margin_mm = c.dem.removal_margin_mm;
-  s.threads = static_cast<int>(c.dem.threads);
-  return FeederCase(rig, powder, s);
-}
-
-std::filesystem::path default_cache_dir(const config::DemConfig& dem) {
-  if (!dem.cache_dir.empty()) return dem.cache_dir;
-  if (const char* d = std::getenv("CACHE_DIRECTORY"); d != nullptr && *d != '\0') return d;
-  if (const char* d = std::getenv("XDG_CACHE_HOME"); d != nullptr && *d != '\0') {
-    return std::filesystem::path(d) / "afsd-feeder";
-  }
-  if (const char* d = std::getenv("HOME"); d != nullptr && *d != '\0') {
-    return std::filesystem::path(d) / ".cache" / "afsd-feeder";
-  }
-  throw std::runtime_error("dem.cache_dir: not set and neither CACHE_DIRECTORY, XDG_CACHE_HOME nor HOME is");
-}
 
 std::filesystem::path settled_bed_path(const FeederCase& c, const std::filesystem::path& cache_dir) {
   char hex[17];

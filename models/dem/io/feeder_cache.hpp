@@ -1,24 +1,14 @@
-// The feeder case from the daemon's config, and its settled beds cached as checkpoints: the bed is
-// poured once per rig and powder (FeederCase::settled_bed_key) and every operating point starts
-// from the cached file.
+// Settled beds of the feeder case cached as checkpoints: the bed is poured once per rig and powder
+// (FeederCase::settled_bed_key) and every operating point starts from the cached file. The case from
+// the daemon's config is config/dem_case.hpp.
 #pragma once
 
 #include <filesystem>
 #include <string>
 
-#include "config/feeder_config.hpp"
 #include "models/dem/feeder_case.hpp"
 
 namespace afsd::dem::io {
-
-// The rig: and dem: sections and the powder in use, as one FeederCase; the same config the daemon's
-// model uses, so the DEM and the model describe one rig. Throws std::invalid_argument naming the
-// field for a rig the DEM cannot build.
-FeederCase feeder_case_from_config(const config::FeederConfig& config);
-
-// dem.cache_dir if set, else $CACHE_DIRECTORY (systemd's CacheDirectory=), else
-// $XDG_CACHE_HOME/afsd-feeder, else $HOME/.cache/afsd-feeder.
-std::filesystem::path default_cache_dir(const config::DemConfig& dem);
 
 // The cached bed's file name in cache_dir for this case.
 std::filesystem::path settled_bed_path(const FeederCase& c, const std::filesystem::path& cache_dir);
