@@ -14,7 +14,10 @@
 #
 # Writes $OUT/dem-sweep-points.csv (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed: `afsd-model calibrate
 # --points`), $OUT/dem-sweep-jam.csv (u_mm_s,omega_rpm,gap_mm,jammed: `afsd-model fit --csv`),
-# $OUT/dem-sweep-details.csv (every probe of every point) and prints `afsd-model fit` on the points.
+# $OUT/dem-sweep-details.csv (every probe of every point), the paper's figures from the points done
+# (afsd-plot, each with its CSV beside it: dem-fig12-base-force-vs-time, dem-fig13-cell1-vs-gap,
+# dem-fig14-q-screw-vs-q-gap, dem-fig18a-mfr-vs-omega, dem-fig18b-mfr-vs-gap, dem-fig19-cell2-vs-omega)
+# and prints `afsd-model fit` on the points.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 GRID=${1:-$ROOT/bench/dem-cases/paper-grid.csv}
@@ -26,7 +29,8 @@ WORK=${WORK:-$ROOT/out/dem-sweep}
 OUT=${OUT:-$ROOT/docs/figures/feeder}
 DEM="$BUILD/bin/afsd-dem"
 MODEL="$BUILD/bin/afsd-model"
-for tool in "$DEM" "$MODEL"; do [ -x "$tool" ] || { echo "no $tool: build it first" >&2; exit 1; }; done
+PLOT="$BUILD/bin/afsd-plot"
+for tool in "$DEM" "$MODEL" "$PLOT"; do [ -x "$tool" ] || { echo "no $tool: build it first" >&2; exit 1; }; done
 [ -r "$GRID" ] || { echo "no grid $GRID" >&2; exit 1; }
 [ "$(head -n1 "$GRID" | tr -d '\r')" = "u_mm_s,omega_rpm,gap_mm" ] || { echo "$GRID:1: header must be u_mm_s,omega_rpm,gap_mm" >&2; exit 1; }
 mkdir -p "$OUT" "$WORK/runs"
@@ -55,8 +59,8 @@ if [ "${COLLECT_ONLY:-0}" != 1 ]; then
   tail -n +2 "$GRID" | tr -d '\r' | grep -v '^$' | xargs -P "$JOBS" -I{} bash -c 'run_point "$@"' _ {}
 fi
 
-python3 - "$GRID" "$WORK" "$OUT" "$ROOT/bench" <<'PY'
-import json, os, sys
+python3 - "$GRID" "$WORK" "$OUT" "$ROOT/bench" "$CONFIG" <<'PY'
+import csv, json, math, os, sys
 grid, work, out = sys.argv[1], sys.argv[2], sys.argv[3]
 sys.path.insert(0, sys.argv[4])
 from feeder_points import write_csv
@@ -70,7 +74,9 @@ for line in open(grid).read().splitlines()[1:]:
     if not os.path.exists(path):
         missing.append(name)
         continue
-    rows.append(json.load(open(path)))
+    row = json.load(open(path))
+    row["name"] = name
+    rows.append(row)
 write_csv(os.path.join(out, "dem-sweep-points.csv"), ["u_mm_s", "omega_rpm", "gap_mm", "mfr_g_s", "jammed"], rows)
 write_csv(os.path.join(out, "dem-sweep-jam.csv"), ["u_mm_s", "omega_rpm", "gap_mm", "jammed"], rows)
 cols = ["u_mm_s", "omega_rpm", "gap_mm", "mfr_g_s", "mfr_eq12_g_s", "jammed", "phi_cell1_mean", "phi_cell1_min",
@@ -78,6 +84,47 @@ cols = ["u_mm_s", "omega_rpm", "gap_mm", "mfr_g_s", "mfr_eq12_g_s", "jammed", "p
         "base_force_n_mean", "screw_torque_n_m_mean", "loaded_particles_mean", "stopped_by", "averaged_from_s",
         "averaged_to_s", "particles", "steps", "wall_s"]
 write_csv(os.path.join(out, "dem-sweep-details.csv"), cols, rows)
+
+# The figures' data, each a CSV beside its PNG; a figure with fewer than two points is left out.
+def figure(name, cols, subset):
+    subset = sorted(subset, key=lambda r: tuple(r[c] for c in cols[:2]))
+    if len(subset) >= 2:
+        write_csv(os.path.join(out, name + ".csv"), cols, subset)
+def at(u=None, omega=None, gap=None):
+    return [r for r in rows if (u is None or r["u_mm_s"] == u) and (omega is None or r["omega_rpm"] == omega)
+            and (gap is None or r["gap_mm"] == gap)]
+figure("dem-fig13-cell1-vs-gap", ["omega_rpm", "gap_mm", "phi_cell1_mean", "phi_cell1_min", "phi_cell1_max"],
+       [r for r in at(u=20) if r["omega_rpm"] in (10, 100)])
+figure("dem-fig18a-mfr-vs-omega", ["u_mm_s", "omega_rpm", "mfr_g_s", "nmfr_mm_s", "jammed"],
+       [r for r in at(gap=3.0) if not r["jammed"]])
+figure("dem-fig18b-mfr-vs-gap", ["omega_rpm", "gap_mm", "mfr_g_s", "mfr_eq12_g_s", "jammed"], at(u=20, omega=100))
+figure("dem-fig19-cell2-vs-omega", ["u_mm_s", "omega_rpm", "phi_cell2_mean", "phi_cell2_free_mean"], at(gap=3.0))
+# Fig. 12: the base force over the bed weight against time at 1, 2 and 3.5 mm (U 20, 100 rpm).
+series = []
+for r in at(u=20, omega=100):
+    if r["gap_mm"] not in (1.0, 2.0, 3.5):
+        continue
+    with open(os.path.join(work, "runs", r["name"] + ".csv")) as f:
+        for s in csv.DictReader(f):
+            series.append({"gap_mm": r["gap_mm"], "time_s": float(s["time_s"]),
+                           "base_force_ratio": max(float(s["base_force_ratio"]), 1e-3)})
+if len({s["gap_mm"] for s in series}) >= 2:
+    write_csv(os.path.join(out, "dem-fig12-base-force-vs-time.csv"), ["gap_mm", "time_s", "base_force_ratio"], series)
+# Fig. 14: Eq. (11) against Eq. (12) (phi_th 0.5, L_eff = p - t_s) from the config's rig and powder.
+def key(text, k):
+    return next(l.split(":", 1)[1].split("#")[0].strip() for l in text.splitlines() if l.strip().startswith(k + ":"))
+cfg = open(sys.argv[5]).read()
+d_i, d_s, p, t_s = (float(key(cfg, k)) for k in ("funnel_inner_diameter_mm", "shaft_diameter_mm", "pitch_mm",
+                                                   "blade_thickness_mm"))
+powder = key(cfg, "powder")
+d_p = float(key(open(os.path.join(os.path.dirname(sys.argv[5]), "powders", powder + ".yaml")).read(), "d50_mm"))
+q = []
+for r in rows:
+    q_screw = math.pi / 4 * (d_i**2 - d_s**2) * (p - t_s) * r["omega_rpm"] / 60 * 0.5
+    q_gap = r["u_mm_s"] * max(r["gap_mm"] - d_p, 0.0) * d_i * 0.5
+    q.append({"jammed": int(r["jammed"]), "q_gap_mm3_s": q_gap, "q_screw_mm3_s": q_screw})
+figure("dem-fig14-q-screw-vs-q-gap", ["jammed", "q_gap_mm3_s", "q_screw_mm3_s"], q)
+
 print(f"# {len(rows)} points done" + (f"; not yet: {' '.join(missing)}" if missing else ""))
 for r in rows:
     print(f"U {r['u_mm_s']:>4g} mm/s  omega {r['omega_rpm']:>5g} rpm  gap {r['gap_mm']:>4g} mm:  "
@@ -85,6 +132,24 @@ for r in rows:
           f"base {r['base_force_ratio_mean']:.2f} x weight  {'JAMMED' if r['jammed'] else 'free'}  "
           f"({r['stopped_by']} at {r['averaged_to_s']:.3f} s)")
 PY
+plot() {  # plot NAME afsd-plot-arguments...: only where the figure's CSV was written
+  local name=$1; shift
+  [ -s "$OUT/$name.csv" ] && "$PLOT" --csv "$OUT/$name.csv" --out "$OUT/$name.png" "$@"
+  return 0
+}
+plot dem-fig12-base-force-vs-time --x time_s --y base_force_ratio --group gap_mm --lines --log-y \
+  --title "Fig. 12: base force / bed weight (U 20 mm/s, 100 rpm)" --xlabel "time (s)" --ylabel "force ratio"
+plot dem-fig13-cell1-vs-gap --x gap_mm --y phi_cell1_mean,phi_cell1_min,phi_cell1_max --group omega_rpm \
+  --hline 0.6:phi_j --hline 0.634:phi_RCP --title "Fig. 13: cell I packing fraction (U 20 mm/s)" \
+  --xlabel "gap (mm)" --ylabel "packing fraction"
+plot dem-fig14-q-screw-vs-q-gap --x q_gap_mm3_s --y q_screw_mm3_s --group jammed --points \
+  --title "Fig. 14: Eq. (11) against Eq. (12), DEM verdicts" --xlabel "Q_gap (mm3/s)" --ylabel "Q_screw (mm3/s)"
+plot dem-fig18a-mfr-vs-omega --x omega_rpm --y mfr_g_s --group u_mm_s \
+  --title "Fig. 18a: MFR against screw speed (gap 3 mm, free points)" --xlabel "omega (rpm)" --ylabel "MFR (g/s)"
+plot dem-fig18b-mfr-vs-gap --x gap_mm --y mfr_g_s,mfr_eq12_g_s \
+  --title "Fig. 18b: MFR against the gap (U 20 mm/s, 100 rpm)" --xlabel "gap (mm)" --ylabel "MFR (g/s)"
+plot dem-fig19-cell2-vs-omega --x omega_rpm --y phi_cell2_mean,phi_cell2_free_mean --group u_mm_s \
+  --title "Fig. 19: cell II packing fraction (gap 3 mm)" --xlabel "omega (rpm)" --ylabel "packing fraction"
 if [ "$(wc -l < "$OUT/dem-sweep-jam.csv")" -gt 2 ]; then
   "$MODEL" --config "$CONFIG" fit --csv "$OUT/dem-sweep-jam.csv" || true
 fi
