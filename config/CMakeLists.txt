@@ -1,9 +1,8 @@
 # afsd_config: loading and validating the YAML configuration (boundary code: throws ConfigError).
 add_library(afsd_config
-  yaml_reader.cpp
   feeder_config.cpp
   measured_points.cpp
 )
 target_include_directories(afsd_config PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_config PUBLIC afsd_models yaml-cpp)
+target_link_libraries(afsd_config PUBLIC afsd_models afsd_yaml)
 target_compile_definitions(afsd_config PRIVATE AFSD_CONFIG_DIR="${AFSD_CONFIG_DIR}")

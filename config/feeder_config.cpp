@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::config {
 

@@ -1,5 +1,5 @@
 // The daemon's and tools' configuration: config/afsd-feeder.yaml and config/powders/*.yaml.
-// Loading validates everything (see yaml_reader.hpp for the error format); a config that loads is
+// Loading validates everything (see models/yaml/yaml_reader.hpp for the error format); a config that loads is
 // consistent: shaft < blade < funnel, blade thickness < pitch, gap > particle size.
 #pragma once
 

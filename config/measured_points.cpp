@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::config {
 

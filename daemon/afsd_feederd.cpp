@@ -18,7 +18,6 @@
 
 #include "config/feeder_config.hpp"
 #include "config/measured_points.hpp"
-#include "config/yaml_reader.hpp"
 #include "daemon/dds/dds_bridge.hpp"
 #include "daemon/dem/dem_service.hpp"
 #include "daemon/feeder_loop.hpp"
@@ -29,6 +28,7 @@
 #include "drivers/from_config.hpp"
 #include "drivers/sim/sim_control.hpp"
 #include "drivers/sim/sim_rig.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::daemon {
 

@@ -6,4 +6,5 @@ add_library(afsd_models
   feeder/rf_fit.cpp
 )
 target_include_directories(afsd_models PUBLIC ${CMAKE_SOURCE_DIR})
+add_subdirectory(yaml)
 add_subdirectory(dem)

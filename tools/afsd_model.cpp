@@ -17,10 +17,10 @@
 
 #include "config/feeder_config.hpp"
 #include "config/measured_points.hpp"
-#include "config/yaml_reader.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "models/feeder/calibration.hpp"
 #include "models/feeder/rf_fit.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace {
 

@@ -19,11 +19,11 @@
 #include <vector>
 
 #include "config/feeder_config.hpp"
-#include "config/yaml_reader.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/from_config.hpp"
 #include "drivers/sim/sim_control.hpp"
 #include "drivers/sim/sim_rig.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace {
 

@@ -26,4 +26,4 @@ add_library(afsd_dem_io
   io/case_file.cpp
   io/feeder_cache.cpp
 )
-target_link_libraries(afsd_dem_io PUBLIC afsd_dem afsd_config)
+target_link_libraries(afsd_dem_io PUBLIC afsd_dem afsd_yaml afsd_config)

@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "config/measured_points.hpp"
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::config {
 namespace {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "config/feeder_config.hpp"
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 #include "tests/support/config_files.hpp"
 
 namespace afsd::config {

@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "config/yaml_reader.hpp"
 #include "models/dem/io/case_file.hpp"
 #include "models/dem/io/stl.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::dem {
 namespace {

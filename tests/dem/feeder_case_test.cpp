@@ -6,9 +6,9 @@
 #include <fstream>
 
 #include "config/feeder_config.hpp"
-#include "config/yaml_reader.hpp"
 #include "models/dem/feeder_case.hpp"
 #include "models/dem/io/feeder_cache.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace {
 

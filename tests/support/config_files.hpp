@@ -11,7 +11,7 @@
 #include <string>
 
 #include "config/feeder_config.hpp"
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::test {
 

@@ -18,10 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "config/yaml_reader.hpp"
 #include "models/dem/io/checkpoint.hpp"
 #include "models/dem/io/vtk.hpp"
 #include "models/dem/scenarios.hpp"
+#include "models/yaml/yaml_reader.hpp"
 #include "tools/afsd-dem/feeder.hpp"
 #include "tools/afsd-dem/progress.hpp"
 #include "tools/afsd-dem/run_case.hpp"

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "config/yaml_reader.hpp"
 #include "models/dem/io/stl.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::dem::io {
 

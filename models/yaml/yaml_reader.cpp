@@ -1,4 +1,4 @@
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 #include <cmath>
 #include <fstream>
