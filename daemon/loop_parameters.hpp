@@ -31,7 +31,7 @@ struct LoopParameters {
   std::size_t powder_index = 0;          // the powder in use
   double gap_mm = 3.0;                   // delta in use
   control::ControlLimits limits;
-  control::JamConfig jam;
+  control::JamParameters jam;
   double telemetry_rate_hz = 50.0;
   double health_rate_hz = 2.0;
   double mfr_max_g_s = 1000.0;           // commands above this are typos, not targets

@@ -4,4 +4,4 @@ add_library(afsd_control
   jam_supervisor.cpp
 )
 target_include_directories(afsd_control PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_control PUBLIC afsd_models afsd_config)
+target_link_libraries(afsd_control PUBLIC afsd_models)

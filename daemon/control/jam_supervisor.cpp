@@ -28,11 +28,11 @@ JamOutputs JamSupervisor::output(JamEvent event) const {
     case JamPhase::kStopping: out.screw_owned = true; break;
     case JamPhase::kReversing:
       out.screw_owned = true;
-      out.screw_omega_rpm = -config_.reverse_rpm;
+      out.screw_omega_rpm = -parameters_.reverse_rpm;
       break;
     case JamPhase::kForwarding:
       out.screw_owned = true;
-      out.screw_omega_rpm = config_.forward_rpm;
+      out.screw_omega_rpm = parameters_.forward_rpm;
       break;
     case JamPhase::kLockedOut: out.safe_stop = true; break;
   }
@@ -43,7 +43,7 @@ void JamSupervisor::declare_jam(const JamInputs& in, const char* cause) {
   cause_ = cause;
   ++tries_;
   omega_at_jam_rpm_ = std::max(in.omega_cmd_rpm, std::abs(in.screw_omega_rpm));
-  phase_ = tries_ > config_.max_tries ? JamPhase::kLockedOut : JamPhase::kStopping;
+  phase_ = tries_ > parameters_.max_tries ? JamPhase::kLockedOut : JamPhase::kStopping;
   phase_time_s_ = 0.0;
   above_limit_s_ = 0.0;
   history_count_ = 0;
@@ -74,26 +74,26 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
       history_count_ = std::min(history_count_ + 1, kHistory);
       // Walk back from the newest sample to the oldest one still inside the window.
       double slope_percent_s = 0.0;
-      const double window_s = config_.slope_window_ms / 1000.0;
+      const double window_s = parameters_.slope_window_ms / 1000.0;
       for (std::size_t back = 2; back <= history_count_; ++back) {
         const std::size_t idx = (history_head_ + kHistory - back) % kHistory;
         const double age_s = time_s_ - time_history_[idx];
         if (age_s > window_s + 1e-12) break;
         if (age_s > 0.0) slope_percent_s = (in.screw_torque_percent - torque_history_[idx]) / age_s;
       }
-      above_limit_s_ = in.screw_torque_percent > config_.torque_limit_percent ? above_limit_s_ + dt_s : 0.0;
+      above_limit_s_ = in.screw_torque_percent > parameters_.torque_limit_percent ? above_limit_s_ + dt_s : 0.0;
 
       if (in.feeding) {
         feeding_clean_s_ += dt_s;
-        if (feeding_clean_s_ >= config_.clean_interval_s) tries_ = 0;
+        if (feeding_clean_s_ >= parameters_.clean_interval_s) tries_ = 0;
       }
       const char* cause = nullptr;
       if (in.overload_alarm) {
         cause = "drive overload alarm";
-      } else if (above_limit_s_ * 1000.0 >= config_.torque_hold_ms) {
+      } else if (above_limit_s_ * 1000.0 >= parameters_.torque_hold_ms) {
         cause = "torque above limit";
-      } else if (in.feeding && slope_percent_s > config_.torque_slope_percent_s &&
-                 in.screw_torque_percent > 0.5 * config_.torque_limit_percent) {
+      } else if (in.feeding && slope_percent_s > parameters_.torque_slope_percent_s &&
+                 in.screw_torque_percent > 0.5 * parameters_.torque_limit_percent) {
         cause = "torque rising too fast";
       }
       if (cause == nullptr) return output(JamEvent::kNone);
@@ -104,11 +104,11 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
     case JamPhase::kStopping: {
       JamOutputs out = output(JamEvent::kNone);
       out.request_fault_reset = in.drive_faulted;
-      if (!in.drive_faulted && std::abs(in.screw_omega_rpm) < config_.stopped_omega_rpm) {
+      if (!in.drive_faulted && std::abs(in.screw_omega_rpm) < parameters_.stopped_omega_rpm) {
         phase_ = JamPhase::kReversing;
         phase_time_s_ = 0.0;
         angle_deg_ = 0.0;
-      } else if (phase_time_s_ * 1000.0 > config_.stop_timeout_ms) {
+      } else if (phase_time_s_ * 1000.0 > parameters_.stop_timeout_ms) {
         phase_ = JamPhase::kLockedOut;
         cause_ = "screw did not stop after a jam";
         return output(JamEvent::kLockedOut);
@@ -127,9 +127,9 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
       if ((reversing && in.screw_omega_rpm < 0.0) || (!reversing && in.screw_omega_rpm > 0.0)) {
         angle_deg_ += degrees_per_s * dt_s;
       }
-      const double target_deg = reversing ? config_.reverse_angle_deg : config_.forward_angle_deg;
+      const double target_deg = reversing ? parameters_.reverse_angle_deg : parameters_.forward_angle_deg;
       // A screw that cannot make the angle in four times the nominal time is still jammed.
-      const double nominal_s = target_deg / (6.0 * (reversing ? config_.reverse_rpm : config_.forward_rpm));
+      const double nominal_s = target_deg / (6.0 * (reversing ? parameters_.reverse_rpm : parameters_.forward_rpm));
       if (angle_deg_ >= target_deg) {
         if (reversing) {
           phase_ = JamPhase::kForwarding;
@@ -138,7 +138,7 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
           return output(JamEvent::kNone);
         }
         phase_ = JamPhase::kMonitoring;
-        omega_cap_rpm_ = config_.resume_factor * omega_at_jam_rpm_;
+        omega_cap_rpm_ = parameters_.resume_factor * omega_at_jam_rpm_;
         feeding_clean_s_ = 0.0;
         history_count_ = 0;
         return output(JamEvent::kCleared);

@@ -12,12 +12,25 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "config/feeder_config.hpp"
-
 namespace afsd::control {
 
-// The settings come from the config's jam section (config/feeder_config.hpp).
-using JamConfig = config::JamConfig;
+// The state machine's settings; the daemon fills them from the config's jam section
+// (daemon/loop_parameters.cpp), as it fills ControlLimits.
+struct JamParameters {
+  double torque_limit_percent = 80.0;      // of rated torque
+  double torque_hold_ms = 100.0;           // level above the limit this long means a jam
+  double torque_slope_percent_s = 800.0;   // or rising faster than this ...
+  double slope_window_ms = 50.0;           // ... over this window
+  double stopped_omega_rpm = 0.5;          // |omega| below this: the screw has stopped
+  double stop_timeout_ms = 2000.0;         // the screw must stop within this after a jam
+  double reverse_rpm = 30.0;
+  double reverse_angle_deg = 360.0;        // backwards by this angle
+  double forward_rpm = 30.0;
+  double forward_angle_deg = 360.0;
+  double resume_factor = 0.7;              // resume at this share of the speed at the jam
+  double clean_interval_s = 10.0;          // feeding this long without a jam resets the try count
+  long max_tries = 3;
+};
 
 enum class JamPhase : std::uint8_t {
   kMonitoring,   // feeding; watching torque and alarms
@@ -55,7 +68,7 @@ struct JamOutputs {
 
 class JamSupervisor {
  public:
-  explicit JamSupervisor(const JamConfig& config) : config_(config) {}
+  explicit JamSupervisor(const JamParameters& parameters) : parameters_(parameters) {}
 
   JamOutputs update(const JamInputs& in, double dt_s);
 
@@ -68,7 +81,7 @@ class JamSupervisor {
   JamOutputs output(JamEvent event) const;
   void declare_jam(const JamInputs& in, const char* cause);
 
-  JamConfig config_;
+  JamParameters parameters_;
   JamPhase phase_ = JamPhase::kMonitoring;
   double above_limit_s_ = 0.0;
   double phase_time_s_ = 0.0;

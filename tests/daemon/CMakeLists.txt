@@ -1,6 +1,9 @@
 afsd_add_gtest(test_control LABEL unit
   SOURCES test_control_policy.cpp test_jam_supervisor.cpp
   LIBS afsd_control)
+afsd_add_gtest(test_loop_parameters LABEL unit
+  SOURCES test_loop_parameters.cpp
+  LIBS afsd_daemon)
 afsd_add_gtest(test_rt LABEL unit
   SOURCES test_rt.cpp
   LIBS afsd_rt)

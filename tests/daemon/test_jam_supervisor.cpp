@@ -8,8 +8,8 @@ namespace {
 
 constexpr double kDt = 0.002;
 
-JamConfig config() {
-  JamConfig c;
+JamParameters parameters() {
+  JamParameters c;
   c.torque_limit_percent = 80.0;
   c.torque_hold_ms = 100.0;
   c.torque_slope_percent_s = 800.0;
@@ -33,12 +33,12 @@ JamInputs feeding(double torque_percent, double omega_rpm = 60.0) {
 }
 
 TEST(JamSupervisor, NormalTorqueIsNoJam) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   for (int i = 0; i < 5000; ++i) EXPECT_EQ(jam.update(feeding(40.0), kDt).phase, JamPhase::kMonitoring);
 }
 
 TEST(JamSupervisor, LevelAboveLimitForHoldTime) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   int cycles = 0;
   JamOutputs out;
   do {
@@ -53,13 +53,13 @@ TEST(JamSupervisor, LevelAboveLimitForHoldTime) {
 }
 
 TEST(JamSupervisor, ShortSpikeBelowHoldTimeIsNoJam) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   for (int i = 0; i < 20; ++i) EXPECT_EQ(jam.update(feeding(85.0), kDt).event, JamEvent::kNone);
   for (int i = 0; i < 500; ++i) EXPECT_EQ(jam.update(feeding(40.0), kDt).event, JamEvent::kNone);
 }
 
 TEST(JamSupervisor, FastRiseIsAJamBeforeTheLevel) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   for (int i = 0; i < 100; ++i) jam.update(feeding(30.0), kDt);
   JamOutputs out;
   double torque = 30.0;
@@ -75,7 +75,7 @@ TEST(JamSupervisor, FastRiseIsAJamBeforeTheLevel) {
 }
 
 TEST(JamSupervisor, OverloadAlarmIsAJam) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   JamInputs in = feeding(40.0);
   in.overload_alarm = true;
   const JamOutputs out = jam.update(in, kDt);
@@ -103,7 +103,7 @@ JamOutputs run_clearing(JamSupervisor& jam, bool faulted_first, int* reverse_cyc
 }
 
 TEST(JamSupervisor, ClearingStopsResetsReversesForwardsAndResumesLower) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   int reverse_cycles = 0;
   const JamOutputs out = run_clearing(jam, true, &reverse_cycles);
   EXPECT_EQ(out.event, JamEvent::kCleared);
@@ -115,7 +115,7 @@ TEST(JamSupervisor, ClearingStopsResetsReversesForwardsAndResumesLower) {
 }
 
 TEST(JamSupervisor, TooManyTriesLocksOutUntilTheOperatorClears) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   int reverse_cycles = 0;
   EXPECT_EQ(run_clearing(jam, false, &reverse_cycles).event, JamEvent::kCleared);
   EXPECT_EQ(run_clearing(jam, false, &reverse_cycles).event, JamEvent::kCleared);
@@ -133,7 +133,7 @@ TEST(JamSupervisor, TooManyTriesLocksOutUntilTheOperatorClears) {
 }
 
 TEST(JamSupervisor, ScrewThatWillNotTurnBackIsAFurtherTry) {
-  JamSupervisor jam(config());
+  JamSupervisor jam(parameters());
   JamInputs in = feeding(40.0);
   in.overload_alarm = true;
   jam.update(in, kDt);
@@ -149,7 +149,7 @@ TEST(JamSupervisor, ScrewThatWillNotTurnBackIsAFurtherTry) {
 }
 
 TEST(JamSupervisor, CleanIntervalResetsTheTryCount) {
-  JamConfig c = config();
+  JamParameters c = parameters();
   c.clean_interval_s = 1.0;
   JamSupervisor jam(c);
   int reverse_cycles = 0;
