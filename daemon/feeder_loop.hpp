@@ -28,8 +28,8 @@
 #include "daemon/loop_parameters.hpp"
 #include "daemon/rt/latency_stats.hpp"
 #include "daemon/rt/seqlock.hpp"
+#include "daemon/rt/spsc_queue.hpp"
 #include "daemon/rt/triple_buffer.hpp"
-#include "daemon/spsc_queue.hpp"
 #include "drivers/asda_a2/asda_a2.hpp"
 #include "drivers/canopen/master.hpp"
 
@@ -244,11 +244,11 @@ class FeederLoop {
 
   rt::TripleBuffer<LoopParameters> parameters_input_;
   rt::TripleBuffer<ModelCalibration> calibration_input_;
-  SpscQueue<dds::AlarmSample, 16> alarm_input_;
+  rt::SpscQueue<dds::AlarmSample, 16> alarm_input_;
   rt::Seqlock<LoopStatus> status_;
   std::atomic<std::uint64_t> heartbeat_{0};
   std::atomic<bool> ready_{false};
-  SpscQueue<LogEvent, 256> log_queue_;
+  rt::SpscQueue<LogEvent, 256> log_queue_;
 };
 
 }  // namespace afsd::daemon

@@ -8,4 +8,4 @@ add_library(afsd_dds
   topics.cpp
 )
 target_include_directories(afsd_dds PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_dds PUBLIC afsd_idl afsd_config afsd_control fastrtps Threads::Threads PRIVATE spdlog::spdlog)
+target_link_libraries(afsd_dds PUBLIC afsd_idl afsd_config afsd_control afsd_rt fastrtps Threads::Threads PRIVATE spdlog::spdlog)

@@ -23,7 +23,7 @@
 
 #include "config/feeder_config.hpp"
 #include "daemon/dds/samples.hpp"
-#include "daemon/spsc_queue.hpp"
+#include "daemon/rt/spsc_queue.hpp"
 
 namespace afsd::dds {
 
@@ -77,14 +77,14 @@ class DdsBridge {
   config::DdsConfig config_;
   std::unique_ptr<Impl> impl_;
 
-  SpscQueue<DriveStateSample, kDriveQueueCapacity> drive_queue_;
-  SpscQueue<SetpointSample, kTelemetryQueueCapacity> setpoint_queue_;
-  SpscQueue<PredictionSample, kTelemetryQueueCapacity> prediction_queue_;
-  SpscQueue<LoopHealthSample, kTelemetryQueueCapacity> health_queue_;
-  SpscQueue<AlarmSample, kEventQueueCapacity> alarm_queue_;
-  SpscQueue<CommandReplySample, kEventQueueCapacity> reply_queue_;
-  SpscQueue<DemResultSample, kEventQueueCapacity> dem_queue_;
-  SpscQueue<CommandSample, kEventQueueCapacity> command_queue_;
+  rt::SpscQueue<DriveStateSample, kDriveQueueCapacity> drive_queue_;
+  rt::SpscQueue<SetpointSample, kTelemetryQueueCapacity> setpoint_queue_;
+  rt::SpscQueue<PredictionSample, kTelemetryQueueCapacity> prediction_queue_;
+  rt::SpscQueue<LoopHealthSample, kTelemetryQueueCapacity> health_queue_;
+  rt::SpscQueue<AlarmSample, kEventQueueCapacity> alarm_queue_;
+  rt::SpscQueue<CommandReplySample, kEventQueueCapacity> reply_queue_;
+  rt::SpscQueue<DemResultSample, kEventQueueCapacity> dem_queue_;
+  rt::SpscQueue<CommandSample, kEventQueueCapacity> command_queue_;
 
   std::atomic<std::uint64_t> dropped_samples_{0};
   std::atomic<std::uint64_t> commands_received_{0};

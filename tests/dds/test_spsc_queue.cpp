@@ -6,10 +6,12 @@
 #include <thread>
 
 #include "daemon/dds/samples.hpp"
-#include "daemon/spsc_queue.hpp"
+#include "daemon/rt/spsc_queue.hpp"
 
 namespace afsd {
 namespace {
+
+using rt::SpscQueue;
 
 TEST(SpscQueue, PopsInPushOrderAndReportsEmpty) {
   SpscQueue<int, 8> q;

@@ -9,7 +9,7 @@
 #include <new>
 #include <type_traits>
 
-namespace afsd {
+namespace afsd::rt {
 
 template <typename T, std::size_t Capacity>
 class SpscQueue {
@@ -59,4 +59,4 @@ class SpscQueue {
   alignas(kLine) std::array<T, Capacity> slots_{};
 };
 
-}  // namespace afsd
+}  // namespace afsd::rt
