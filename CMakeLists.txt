@@ -52,6 +52,7 @@ add_subdirectory(models)
 add_subdirectory(config)
 add_subdirectory(drivers)
 add_subdirectory(idl)
+add_subdirectory(dds)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 

@@ -10,9 +10,9 @@ add_library(afsd_daemon
   loop_parameters.cpp
 )
 target_include_directories(afsd_daemon PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds afsd_drivers afsd_config)
+target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds_bridge afsd_asda_a2 afsd_config)
 
 add_subdirectory(dem)
 
 add_executable(afsd-feederd afsd_feederd.cpp)
-target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_systemd CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_sim_drives afsd_systemd CLI11::CLI11 spdlog::spdlog)

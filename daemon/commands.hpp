@@ -3,8 +3,8 @@
 // Runs on the loop thread: no allocation, reasons are formatted into fixed buffers.
 #pragma once
 
-#include "daemon/dds/samples.hpp"
 #include "daemon/loop_parameters.hpp"
+#include "dds/samples.hpp"
 
 namespace afsd::daemon {
 

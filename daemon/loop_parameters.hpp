@@ -10,7 +10,7 @@
 #include "config/feeder_config.hpp"
 #include "daemon/control/control_policy.hpp"
 #include "daemon/control/jam_supervisor.hpp"
-#include "daemon/dds/samples.hpp"
+#include "dds/samples.hpp"
 #include "models/feeder/feeder_model.hpp"
 
 namespace afsd::daemon {

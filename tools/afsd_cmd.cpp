@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/dds/topics.hpp"
+#include "dds/topics.hpp"
 #include "idl/commandPubSubTypes.h"
 
 #include <fastdds/dds/publisher/DataWriterListener.hpp>

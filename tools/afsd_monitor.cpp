@@ -16,8 +16,8 @@
 #include <optional>
 #include <thread>
 
-#include "daemon/dds/samples.hpp"
-#include "daemon/dds/topics.hpp"
+#include "dds/samples.hpp"
+#include "dds/topics.hpp"
 #include "idl/alarmPubSubTypes.h"
 #include "idl/commandPubSubTypes.h"
 #include "idl/demPubSubTypes.h"

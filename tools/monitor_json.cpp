@@ -1,6 +1,6 @@
 #include "tools/monitor_json.hpp"
 
-#include "daemon/dds/samples.hpp"
+#include "dds/samples.hpp"
 
 namespace afsd::tools {
 

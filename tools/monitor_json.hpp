@@ -1,5 +1,5 @@
 // JSON for afsd-monitor --json: one object per sample, the sample's fields under their IDL names,
-// enums as their lower-case names (see daemon/dds/samples.hpp), plus "topic".
+// enums as their lower-case names (see dds/samples.hpp), plus "topic".
 #pragma once
 
 #include <nlohmann/json.hpp>

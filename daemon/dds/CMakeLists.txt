@@ -1,11 +1,8 @@
-# afsd_dds: the daemon's DDS bridge (participant, topics, QoS, publisher thread, command subscriber)
-# and the topic/QoS definitions the tools share with it.
-add_library(afsd_dds
-  convert.cpp
+# afsd_dds_bridge: the daemon's DDS side on top of the DDS layer (dds/): one participant, the
+# publisher thread, the command subscriber, telemetry decimation and the stale shared-memory cleanup.
+add_library(afsd_dds_bridge
   dds_bridge.cpp
-  samples.cpp
   shm_cleaner.cpp
-  topics.cpp
 )
-target_include_directories(afsd_dds PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_dds PUBLIC afsd_idl afsd_config afsd_control afsd_rt fastrtps Threads::Threads PRIVATE spdlog::spdlog)
+target_include_directories(afsd_dds_bridge PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_dds_bridge PUBLIC afsd_dds afsd_config afsd_rt Threads::Threads PRIVATE spdlog::spdlog)

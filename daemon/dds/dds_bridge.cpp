@@ -7,10 +7,10 @@
 #include <functional>
 #include <optional>
 
-#include "daemon/dds/convert.hpp"
 #include "daemon/dds/decimator.hpp"
 #include "daemon/dds/shm_cleaner.hpp"
-#include "daemon/dds/topics.hpp"
+#include "dds/convert.hpp"
+#include "dds/topics.hpp"
 #include "idl/alarmPubSubTypes.h"
 #include "idl/commandPubSubTypes.h"
 #include "idl/demPubSubTypes.h"

@@ -22,8 +22,8 @@
 #include <thread>
 
 #include "config/feeder_config.hpp"
-#include "daemon/dds/samples.hpp"
 #include "daemon/rt/spsc_queue.hpp"
+#include "dds/samples.hpp"
 
 namespace afsd::dds {
 

@@ -6,4 +6,4 @@ add_library(afsd_dem_service
   remote_runner.cpp
 )
 target_include_directories(afsd_dem_service PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_dem_service PUBLIC afsd_daemon afsd_dem_io afsd_dds PRIVATE spdlog::spdlog)
+target_link_libraries(afsd_dem_service PUBLIC afsd_daemon afsd_dem_io afsd_dds_bridge PRIVATE spdlog::spdlog)

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "config/feeder_config.hpp"
-#include "daemon/dds/samples.hpp"
+#include "dds/samples.hpp"
 #include "models/dem/feeder_case.hpp"
 
 namespace afsd::daemon {

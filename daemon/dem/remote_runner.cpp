@@ -6,7 +6,7 @@
 #include <chrono>
 #include <vector>
 
-#include "daemon/dds/topics.hpp"
+#include "dds/topics.hpp"
 #include "idl/demPubSubTypes.h"
 
 namespace afsd::daemon {

@@ -2,15 +2,15 @@
 # participants in-process and the tools as processes (integration). Each test uses its own domain ID.
 afsd_add_gtest(test_dds_units LABEL unit
   SOURCES test_spsc_queue.cpp test_decimator.cpp test_shm_cleaner.cpp test_dds_config.cpp
-  LIBS afsd_dds)
+  LIBS afsd_dds_bridge)
 afsd_add_gtest(test_dds_bridge LABEL integration
   SOURCES test_dds_bridge.cpp
-  LIBS afsd_dds)
+  LIBS afsd_dds_bridge)
 afsd_add_gtest(test_dds_tools LABEL integration
   SOURCES test_dds_tools.cpp
-  LIBS afsd_dds nlohmann_json::nlohmann_json)
+  LIBS afsd_dds_bridge nlohmann_json::nlohmann_json)
 add_dependencies(test_dds_tools afsd-monitor afsd-cmd)
 afsd_add_gtest(test_dds_security LABEL integration
   SOURCES test_dds_security.cpp
-  LIBS afsd_dds)
+  LIBS afsd_dds_bridge)
 add_dependencies(test_dds_security afsd-monitor afsd-cmd)

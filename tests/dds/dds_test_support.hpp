@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/dds/topics.hpp"
+#include "dds/topics.hpp"
 
 namespace afsd::test {
 

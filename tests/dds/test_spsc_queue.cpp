@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <thread>
 
-#include "daemon/dds/samples.hpp"
 #include "daemon/rt/spsc_queue.hpp"
+#include "dds/samples.hpp"
 
 namespace afsd {
 namespace {

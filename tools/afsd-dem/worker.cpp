@@ -12,10 +12,10 @@
 #include <thread>
 
 #include "config/feeder_config.hpp"
-#include "daemon/dds/convert.hpp"
-#include "daemon/dds/topics.hpp"
+#include "dds/convert.hpp"
 #include "daemon/dem/dem_runner.hpp"
 #include "daemon/rt/realtime_setup.hpp"
+#include "dds/topics.hpp"
 #include "idl/demPubSubTypes.h"
 #include "models/dem/io/feeder_cache.hpp"
 

@@ -1,7 +1,7 @@
 // Plain samples <-> fastddsgen types. Used by the bridge's publisher thread (not the loop).
 #pragma once
 
-#include "daemon/dds/samples.hpp"
+#include "dds/samples.hpp"
 #include "idl/alarm.h"
 #include "idl/command.h"
 #include "idl/dem.h"

@@ -1,4 +1,4 @@
-#include "daemon/dds/topics.hpp"
+#include "dds/topics.hpp"
 
 #include <ctime>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>

@@ -1,4 +1,4 @@
-#include "daemon/dds/samples.hpp"
+#include "dds/samples.hpp"
 
 #include <array>
 

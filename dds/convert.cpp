@@ -1,4 +1,4 @@
-#include "daemon/dds/convert.hpp"
+#include "dds/convert.hpp"
 
 #include <limits>
 
