@@ -1,5 +1,7 @@
-# afsd_config: loading and validating the YAML configuration (boundary code: throws ConfigError).
+# afsd_config: loading and validating the YAML configuration and the CSV files (measured points,
+# jam observations, plot data) (boundary code: throws ConfigError).
 add_library(afsd_config
+  csv_table.cpp
   feeder_config.cpp
   measured_points.cpp
 )

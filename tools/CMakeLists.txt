@@ -10,4 +10,4 @@ target_link_libraries(afsd-dem PRIVATE afsd_dem_io afsd_dem_service CLI11::CLI11
 add_executable(afsd-sim-drive afsd_sim_drive.cpp)
 target_link_libraries(afsd-sim-drive PRIVATE afsd_sim_drives CLI11::CLI11)
 add_executable(afsd-plot afsd_plot.cpp)
-target_link_libraries(afsd-plot PRIVATE PkgConfig::CAIRO CLI11::CLI11)
+target_link_libraries(afsd-plot PRIVATE afsd_config PkgConfig::CAIRO CLI11::CLI11)

@@ -175,61 +175,23 @@ int run_invert(const Options& opt) {
   return ok ? 0 : 3;
 }
 
-bool parse_bool(const std::string& text, bool& value) {
-  if (text == "1" || text == "true" || text == "yes" || text == "jam" || text == "jammed") return value = true, true;
-  if (text == "0" || text == "false" || text == "no" || text == "free") return value = false, true;
-  return false;
-}
-
-double parse_field(const std::string& text, const std::string& where, const char* column) {
-  double v = 0.0;
-  if (!afsd::config::parse_number_text(text, v) || v < 0.0) {
-    throw UsageError(where + ": " + column + " '" + text + "' is not a number >= 0");
+// A CSV file's error (FILE:LINE: column: problem) after the option that named the file.
+template <typename Load>
+auto named_by_option(const char* option, Load load) {
+  try {
+    return load();
+  } catch (const afsd::config::ConfigError& e) {
+    throw UsageError(std::string(option) + ": " + e.what());
   }
-  return v;
-}
-
-std::vector<afsd::feeder::JamObservation> read_observations(const std::string& path, double particle_size_mm) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("--csv: cannot open " + path);
-  std::string line;
-  if (!std::getline(in, line)) throw UsageError(path + ": empty file; expected header u_mm_s,omega_rpm,gap_mm,jammed");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != "u_mm_s,omega_rpm,gap_mm,jammed") {
-    throw UsageError(path + ":1: header '" + line + "' must be u_mm_s,omega_rpm,gap_mm,jammed");
-  }
-  std::vector<afsd::feeder::JamObservation> rows;
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const std::string where = path + ":" + std::to_string(number);
-    std::vector<std::string> fields;
-    std::stringstream split(line);
-    for (std::string f; std::getline(split, f, ',');) fields.push_back(f);
-    if (fields.size() != 4) {
-      throw UsageError(where + ": expected 4 fields u_mm_s,omega_rpm,gap_mm,jammed, got " + std::to_string(fields.size()));
-    }
-    afsd::feeder::JamObservation o;
-    o.point.u_mm_s = parse_field(fields[0], where, "u_mm_s");
-    o.point.omega_rpm = parse_field(fields[1], where, "omega_rpm");
-    o.point.gap_mm = parse_field(fields[2], where, "gap_mm");
-    if (o.point.gap_mm <= particle_size_mm) {
-      throw UsageError(where + ": gap_mm " + fmt(o.point.gap_mm) + " must exceed the particle size " +
-                       fmt(particle_size_mm) + " mm");
-    }
-    if (!parse_bool(fields[3], o.jammed)) {
-      throw UsageError(where + ": jammed '" + fields[3] + "' must be 1/0, true/false or yes/no");
-    }
-    rows.push_back(o);
-  }
-  if (rows.empty()) throw UsageError(path + ": no observations after the header");
-  return rows;
 }
 
 int run_fit(const Options& opt) {
   Options with_gap = opt;
   const Setup s = load(with_gap);
-  const auto rows = read_observations(opt.csv_path, s.powder.physics.particle_size_mm);
+  const auto rows = named_by_option("--csv", [&] {
+    return afsd::config::load_jam_observations(opt.csv_path, s.powder.physics.particle_size_mm);
+  });
+  if (rows.empty()) throw UsageError("--csv: " + opt.csv_path + ": no observations after the header");
   const auto fit = afsd::feeder::fit_rf_crit(s.model(), rows);
   if (opt.json) {
     nlohmann::json miss = nlohmann::json::array();
@@ -262,7 +224,9 @@ int run_fit(const Options& opt) {
 // where the knee and the jam boundary move for each (U, gap) of the file.
 int run_calibrate(const Options& opt) {
   const Setup s = load(opt);
-  const auto points = afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm);
+  const auto points = named_by_option("--points", [&] {
+    return afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm);
+  });
   if (points.empty()) throw UsageError("--points: " + opt.csv_path + ": no points after the header");
   const FeederModel shipped = s.model();
   const afsd::feeder::Calibration calibration = afsd::feeder::calibrate(shipped, points);

@@ -10,14 +10,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "config/csv_table.hpp"
 
 namespace {
 
@@ -45,70 +45,19 @@ struct Options {
 
 // ---- CSV ----------------------------------------------------------------------------------------
 
-std::string trim(const std::string& s) {
-  const auto first = s.find_first_not_of(" \t\r");
-  if (first == std::string::npos) return "";
-  return s.substr(first, s.find_last_not_of(" \t\r") - first + 1);
-}
-
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream split(line);
-  for (std::string f; std::getline(split, f, ',');) fields.push_back(trim(f));
-  if (!line.empty() && line.back() == ',') fields.emplace_back();  // getline drops a trailing empty field
-  return fields;
-}
-
-struct Row {
-  int line_number;  // 1-based line in the file, for error messages
-  std::vector<std::string> cells;
-};
-
-struct Table {
-  std::string path;
-  std::vector<std::string> header;
-  std::vector<Row> rows;
-
-  std::size_t column(const std::string& name, const char* option) const {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it != header.end()) return static_cast<std::size_t>(it - header.begin());
-    std::string known;
-    for (const auto& h : header) known += (known.empty() ? "" : ", ") + h;
-    throw UsageError(std::string(option) + ": no column '" + name + "' in " + path + "; columns: " + known);
-  }
-
-  double number(const Row& row, std::size_t column) const {
-    const std::string& text = row.cells[column];
-    double v = 0.0;
-    const char* end = text.data() + text.size();
-    const bool plus = text.starts_with('+') && !text.starts_with("+-");  // from_chars takes no '+'
-    const auto [ptr, ec] = std::from_chars(text.data() + (plus ? 1 : 0), end, v);
-    if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v)) {
-      throw UsageError(path + ":" + std::to_string(row.line_number) + ": column '" + header[column] + "' value '" +
-                       text + "' is not a number");
-    }
-    return v;
-  }
-};
-
-Table read_table(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError("--csv: cannot open " + path);
-  Table t{path, {}, {}};
-  std::string line;
-  if (!std::getline(in, line) || trim(line).empty()) throw UsageError(path + ": empty file; expected a header row");
-  t.header = split_fields(line);
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (trim(line).empty()) continue;
-    Row row{number, split_fields(line)};
-    if (row.cells.size() != t.header.size()) {
-      throw UsageError(path + ":" + std::to_string(number) + ": " + std::to_string(row.cells.size()) +
-                       " fields, the header has " + std::to_string(t.header.size()));
-    }
-    t.rows.push_back(std::move(row));
-  }
-  if (t.rows.empty()) throw UsageError(path + ": no data rows after the header");
+// The file through the one CSV reader (config/csv_table.hpp); its errors are ConfigErrors naming
+// FILE:LINE: column. Any header: the options name the columns.
+afsd::config::CsvTable read_table(const std::string& path) {
+  afsd::config::CsvTable t = afsd::config::CsvTable::read(path, "CSV file");
+  if (t.rows().empty()) throw UsageError(path + ": no data rows after the header");
   return t;
+}
+
+std::size_t column(const afsd::config::CsvTable& t, const std::string& name, const char* option) {
+  if (const auto c = t.find_column(name)) return *c;
+  std::string known;
+  for (const auto& h : t.header()) known += (known.empty() ? "" : ", ") + h;
+  throw UsageError(std::string(option) + ": no column '" + name + "' in " + t.file() + "; columns: " + known);
 }
 
 // ---- data ---------------------------------------------------------------------------------------
@@ -128,17 +77,17 @@ struct RefLine {
   std::string label;
 };
 
-std::vector<Series> build_series(const Table& t, const Options& opt) {
-  const std::size_t x_col = t.column(opt.x_column, "--x");
+std::vector<Series> build_series(const afsd::config::CsvTable& t, const Options& opt) {
+  const std::size_t x_col = column(t, opt.x_column, "--x");
   std::vector<std::size_t> y_cols;
-  for (const auto& y : opt.y_columns) y_cols.push_back(t.column(y, "--y"));
+  for (const auto& y : opt.y_columns) y_cols.push_back(column(t, y, "--y"));
   const bool grouped = !opt.group_column.empty();
-  const std::size_t group_col = grouped ? t.column(opt.group_column, "--group") : 0;
+  const std::size_t group_col = grouped ? column(t, opt.group_column, "--group") : 0;
 
   // Groups in order of first appearance, so colours follow the file.
   std::vector<std::string> groups;
-  for (const auto& row : t.rows) {
-    const std::string g = grouped ? row.cells[group_col] : "";
+  for (const auto& row : t.rows()) {
+    const std::string g = grouped ? row.fields[group_col] : "";
     if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
   }
   std::vector<Series> series;
@@ -149,14 +98,13 @@ std::vector<Series> build_series(const Table& t, const Options& opt) {
       series.push_back({name, {}});
     }
   }
-  for (const auto& row : t.rows) {
+  for (const auto& row : t.rows()) {
     const double x = t.number(row, x_col);
-    const auto g = std::find(groups.begin(), groups.end(), grouped ? row.cells[group_col] : "") - groups.begin();
+    const auto g = std::find(groups.begin(), groups.end(), grouped ? row.fields[group_col] : "") - groups.begin();
     for (std::size_t yi = 0; yi < y_cols.size(); ++yi) {
       const double y = t.number(row, y_cols[yi]);
       if (opt.log_y && y <= 0.0) {
-        throw UsageError(t.path + ":" + std::to_string(row.line_number) + ": column '" + opt.y_columns[yi] +
-                         "' value " + row.cells[y_cols[yi]] + " is not > 0, which --log-y needs");
+        throw t.error(row, y_cols[yi], row.fields[y_cols[yi]] + " is not > 0, which --log-y needs");
       }
       series[yi * groups.size() + static_cast<std::size_t>(g)].points.push_back({x, y});
     }
@@ -519,7 +467,7 @@ void write_png(cairo_surface_t* surface, const std::string& out_path) {
 }
 
 int run(const Options& opt) {
-  const Table table = read_table(opt.csv_path);
+  const afsd::config::CsvTable table = read_table(opt.csv_path);
   const Chart chart(opt, build_series(table, opt), parse_hlines(opt));
   cairo_surface_t* surface = chart.render();
   try {
@@ -568,6 +516,9 @@ int main(int argc, char** argv) {
     return run(opt);
   } catch (const UsageError& e) {
     std::cerr << "afsd-plot: " << e.what() << "\n";
+    return 2;
+  } catch (const afsd::config::ConfigError& e) {
+    std::cerr << "afsd-plot: --csv: " << e.what() << "\n";
     return 2;
   }
 }

@@ -7,3 +7,6 @@ afsd_add_gtest(test_can_config LABEL unit
 afsd_add_gtest(test_measured_points LABEL unit
   SOURCES test_measured_points.cpp
   LIBS afsd_config)
+afsd_add_gtest(test_csv_table LABEL unit
+  SOURCES test_csv_table.cpp
+  LIBS afsd_config)

@@ -6,5 +6,5 @@ afsd_add_gtest(test_afsd_plot_cli LABEL integration
   SOURCES test_afsd_plot_cli.cpp
   LIBS PkgConfig::CAIRO)
 add_dependencies(test_afsd_plot_cli afsd-plot)
-# No project library to bring the source root in (the tool is standalone): tests/support/ needs it.
+# No project library to bring the source root in: tests/support/ needs it.
 target_include_directories(test_afsd_plot_cli PRIVATE ${CMAKE_SOURCE_DIR})

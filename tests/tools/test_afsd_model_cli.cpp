@@ -124,7 +124,7 @@ TEST_F(FitCsv, MalformedRowNamesTheRow) {
   write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,0\n10,abc,3,1\n");
   const auto r = model({"fit", "--csv", path_.string()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(":3: omega_rpm 'abc'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(":3: omega_rpm: 'abc' is not a number"), std::string::npos) << r.err;
 }
 
 TEST_F(FitCsv, BadHeaderAndBadLabel) {
@@ -133,7 +133,7 @@ TEST_F(FitCsv, BadHeaderAndBadLabel) {
   write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,maybe\n");
   const auto r = model({"fit", "--csv", path_.string()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(":2: jammed 'maybe'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(":2: jammed: 'maybe' must be 1/0, true/false or yes/no"), std::string::npos) << r.err;
 }
 
 // calibrate: the measured-points file of dem.measured_points_file, refitted as the daemon does.
