@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -69,13 +68,14 @@ struct Setup {
 
 Setup load(const Options& opt) {
   Setup s{afsd::config::load_feeder_config(opt.config_path), {}, 0.0};
-  s.powder = s.config.powder;
   if (!opt.powder.empty()) {
-    const auto path = afsd::config::resolve_powder(opt.config_path, opt.powder);
-    std::ifstream probe(path);
-    if (!probe) throw UsageError("--powder: no powder '" + opt.powder + "' (looked for " + path.string() + ")");
-    s.powder = afsd::config::load_powder(path);
+    try {
+      s.config = afsd::config::with_powder(std::move(s.config), opt.powder);
+    } catch (const afsd::config::ConfigError& e) {
+      throw UsageError("--powder: powder '" + opt.powder + "' does not load: " + e.what());
+    }
   }
+  s.powder = s.config.powder;
   s.gap_mm = opt.gap_mm.value_or(s.config.gap_mm);
   if (!std::isfinite(s.gap_mm) || s.gap_mm <= s.powder.physics.particle_size_mm) {
     throw UsageError("--gap-mm: " + fmt(s.gap_mm) + " mm must exceed the particle size d50 " +
