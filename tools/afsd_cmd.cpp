@@ -104,6 +104,8 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--sender", sender, "name the daemon sees and echoes in its reply")->capture_default_str();
   app.require_subcommand(1);
+  // --config, --domain-id, --timeout-s, ... are taken before or after the subcommand.
+  app.fallthrough();
 
   msg::FeederCommand command;
   app.add_subcommand("enable", "enable the feeder (drives to Operation Enabled)")->callback([&] {

@@ -297,6 +297,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "afsd-model: the reduced-order screw feeder model (jam boundary, MFR, inversion, RF_crit fit, calibration)"};
   app.require_subcommand(1);
+  // Options of the app itself are taken before or after the subcommand (set before adding them).
+  app.fallthrough();
   Options opt;
   app.add_option("--config", opt.config_path, "feeder config YAML")->capture_default_str();
   app.add_flag("--json", opt.json, "print one JSON object instead of text");
@@ -304,7 +306,6 @@ int main(int argc, char** argv) {
   auto add_common = [&](CLI::App* sub, bool with_gap = true) {
     sub->add_option("--powder", opt.powder, "powder name (A, B, C) or path to a powder YAML; default: the config's");
     if (with_gap) sub->add_option("--gap-mm", opt.gap_mm, "gap between funnel outlet and base, mm; default: the config's");
-    sub->add_flag("--json", opt.json, "print one JSON object instead of text");
   };
   CLI::App* jam = app.add_subcommand("jam", "RF, RF_crit, jam speed, knee, MFR and verdict at one operating point");
   add_common(jam);

@@ -253,6 +253,13 @@ TEST(AfsdCmd, NoDaemonTimesOut) {
   EXPECT_NE(r.err.find("no afsd-feederd"), std::string::npos) << r.err;
 }
 
+TEST(AfsdCmd, CommonOptionsAlsoComeAfterTheSubcommand) {
+  const test::ProcessResult r =
+      test::run_process({kBin + "/afsd-cmd", "enable", "--domain-id", "198", "--timeout-s", "1"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no afsd-feederd on domain 198 within 1 s"), std::string::npos) << r.err;
+}
+
 TEST(AfsdCmd, ConflictingTargetsAreAUsageError) {
   const test::ProcessResult both =
       test::run_process({kBin + "/afsd-cmd", "--domain-id", "197", "set", "--omega-rpm", "80", "--mfr-g-s", "0.5"});

@@ -56,6 +56,19 @@ TEST(AfsdModelCli, TrafficStoppedGivesNullRfAndJammed) {
   EXPECT_TRUE(j["jammed"].get<bool>());
 }
 
+TEST(AfsdModelCli, CommonOptionsGoBeforeOrAfterTheSubcommand) {
+  const std::string config = std::string(AFSD_SOURCE_DIR) + "/config/afsd-feeder.yaml";
+  const auto after = model({"jam", "--u-mm-s", "10", "--omega-rpm", "30", "--config", config, "--json"});
+  ASSERT_EQ(after.exit_code, 0) << after.err;
+  const auto before = model({"--config", config, "--json", "jam", "--u-mm-s", "10", "--omega-rpm", "30"});
+  ASSERT_EQ(before.exit_code, 0) << before.err;
+  EXPECT_EQ(nlohmann::json::parse(after.out), nlohmann::json::parse(before.out));
+  // The --config after the subcommand is the one read.
+  const auto missing = model({"jam", "--u-mm-s", "10", "--omega-rpm", "30", "--config", "/nonexistent/afsd.yaml"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/afsd.yaml"), std::string::npos) << missing.err;
+}
+
 TEST(AfsdModelCli, PowderByPath) {
   const std::string path = std::string(AFSD_SOURCE_DIR) + "/config/powders/B.yaml";
   const auto r = model({"jam", "--powder", path, "--u-mm-s", "10", "--omega-rpm", "100", "--json"});
