@@ -1,7 +1,6 @@
 #include "daemon/commands.hpp"
 
 #include <cmath>
-#include <cstdio>
 
 namespace afsd::daemon {
 
@@ -10,9 +9,7 @@ namespace {
 CommandOutcome reject(const char* field, const char* format, double a = 0.0, double b = 0.0, double c = 0.0) {
   CommandOutcome out;
   out.field.set(field);
-  char text[193];
-  std::snprintf(text, sizeof text, format, a, b, c);
-  out.reason.set(text);
+  out.reason.format(format, a, b, c);
   return out;
 }
 
@@ -93,10 +90,7 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       const std::size_t index = parameters.find_powder(command.powder_name.view());
       if (index >= parameters.powder_count) {
         CommandOutcome out = reject("powder_name", "");
-        char text[193];
-        std::snprintf(text, sizeof text, "no powder '%s' in the config's powders/ folder",
-                      command.powder_name.data);
-        out.reason.set(text);
+        out.reason.format("no powder '%s' in the config's powders/ folder", command.powder_name.data);
         return out;
       }
       if (settings.request.enabled) return reject("powder_name", "disable feeding before changing the powder");

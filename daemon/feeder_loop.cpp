@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdarg>
-#include <cstdio>
 
 #include "daemon/rt/cycle_timer.hpp"
 #include "daemon/rt/realtime_setup.hpp"
@@ -607,12 +606,10 @@ void FeederLoop::raise(dds::AlarmSeverity severity, std::uint32_t code, const ch
   a.code = code;
   a.source.set(source);
   a.field.set(field);
-  char text[193];
   va_list args;
   va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
+  a.message.vformat(format, args);
   va_end(args);
-  a.message.set(text);
   emit_alarm(a);
 }
 
@@ -652,12 +649,10 @@ void FeederLoop::clear_alarm(std::uint32_t code, const char* source) {
 void FeederLoop::log(LogEvent::Level level, const char* format, ...) {
   LogEvent e;
   e.level = level;
-  char text[225];
   va_list args;
   va_start(args, format);
-  std::vsnprintf(text, sizeof text, format, args);
+  e.text.vformat(format, args);
   va_end(args);
-  e.text.set(text);
   log_queue_.try_push(e);
 }
 

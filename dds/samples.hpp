@@ -5,7 +5,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string_view>
 
@@ -22,6 +24,16 @@ struct FixedText {
     const std::size_t n = std::min(text.size(), N);
     if (n > 0) std::memcpy(data, text.data(), n);  // an empty view may carry a null pointer
     data[n] = '\0';
+  }
+  // printf into the text, cut at N characters like set(); no buffer of the caller's, no allocation.
+  [[gnu::format(printf, 2, 3)]] void format(const char* format, ...) noexcept {
+    va_list args;
+    va_start(args, format);
+    vformat(format, args);
+    va_end(args);
+  }
+  void vformat(const char* format, va_list args) noexcept {
+    if (std::vsnprintf(data, sizeof data, format, args) < 0) data[0] = '\0';
   }
   std::string_view view() const noexcept { return {data, std::strlen(data)}; }
 };

@@ -170,13 +170,12 @@ void DemService::handle(const std::string& powder, const DemRun& run, bool model
   table_.push_back({powder, r, model_jam_predicted});
 
   if (r.jammed != model_jam_predicted) {
-    char text[193];
-    std::snprintf(text, sizeof text,
-                  "DEM case %llu at %s: DEM %s (phi_I %.3f vs phi_j %.2f), model %s (RF %.2f vs RF_crit %.2f)",
-                  static_cast<unsigned long long>(case_id), describe(r.point).c_str(), r.jammed ? "jammed" : "free",
-                  r.phi_cell1_mean, config_.dem.phi_jam, model_jam_predicted ? "jammed" : "free", status.rf,
-                  status.rf_crit);
-    raise(dds::AlarmSeverity::kWarning, alarm_code::kDemJamDisagrees, "jammed", text);
+    dds::FixedText<192> text;
+    text.format("DEM case %llu at %s: DEM %s (phi_I %.3f vs phi_j %.2f), model %s (RF %.2f vs RF_crit %.2f)",
+                static_cast<unsigned long long>(case_id), describe(r.point).c_str(), r.jammed ? "jammed" : "free",
+                r.phi_cell1_mean, config_.dem.phi_jam, model_jam_predicted ? "jammed" : "free", status.rf,
+                status.rf_crit);
+    raise(dds::AlarmSeverity::kWarning, alarm_code::kDemJamDisagrees, "jammed", text.data);
   }
   calibrate(powder);
 }
@@ -214,14 +213,13 @@ void DemService::calibrate(const std::string& powder) {
   c.mfr = entry.mfr;
   c.rf_crit_dem = rf_crit_powder_ == powder ? rf_crit_dem_ : 0.0;
   loop_.calibration_input().publish(c);
-  char text[193];
-  std::snprintf(text, sizeof text,
-                "calibration %u for powder %s: phi_gap %.4f%s, phi_screw_eta %.4f%s from %zu points (rms %.3g g/s), "
-                "RF_crit(DEM) %.3g",
-                c.version, powder.c_str(), c.mfr.phi_gap, fit.phi_gap_fitted ? "" : " (kept)", c.mfr.phi_screw_eta,
-                fit.phi_screw_eta_fitted ? "" : " (kept)", fit.used_points, fit.rms_residual_g_s, c.rf_crit_dem);
-  spdlog::info("dem: {}", text);
-  raise(dds::AlarmSeverity::kInfo, alarm_code::kDemCalibrated, "", text);
+  dds::FixedText<192> text;
+  text.format("calibration %u for powder %s: phi_gap %.4f%s, phi_screw_eta %.4f%s from %zu points (rms %.3g g/s), "
+              "RF_crit(DEM) %.3g",
+              c.version, powder.c_str(), c.mfr.phi_gap, fit.phi_gap_fitted ? "" : " (kept)", c.mfr.phi_screw_eta,
+              fit.phi_screw_eta_fitted ? "" : " (kept)", fit.used_points, fit.rms_residual_g_s, c.rf_crit_dem);
+  spdlog::info("dem: {}", text.data);
+  raise(dds::AlarmSeverity::kInfo, alarm_code::kDemCalibrated, "", text.data);
 }
 
 }  // namespace afsd::daemon

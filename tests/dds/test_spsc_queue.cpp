@@ -73,6 +73,14 @@ TEST(FixedText, CutsAtItsBoundAndTakesEmptyText) {
   EXPECT_EQ(text.view(), "");
 }
 
+TEST(FixedText, FormatsAndCutsAtItsBound) {
+  dds::FixedText<16> text;
+  text.format("AL%03d at %.1f rpm", 6, 42.31);
+  EXPECT_EQ(text.view(), "AL006 at 42.3 rp");
+  text.format("%s", "");
+  EXPECT_EQ(text.view(), "");
+}
+
 TEST(SpscQueue, TwoThreadsLoseAndReorderNothing) {
   constexpr std::uint64_t kCount = 200000;
   SpscQueue<std::uint64_t, 64> q;
