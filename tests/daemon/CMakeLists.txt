@@ -4,6 +4,9 @@ afsd_add_gtest(test_control LABEL unit
 afsd_add_gtest(test_loop_parameters LABEL unit
   SOURCES test_loop_parameters.cpp
   LIBS afsd_daemon)
+afsd_add_gtest(test_deadline_skip LABEL unit
+  SOURCES test_deadline_skip.cpp)
+target_include_directories(test_deadline_skip PRIVATE ${CMAKE_SOURCE_DIR})
 afsd_add_gtest(test_rt LABEL unit
   SOURCES test_rt.cpp
   LIBS afsd_rt)

@@ -18,6 +18,7 @@
 
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
+#include "tests/support/deadline_skip.hpp"
 
 namespace {
 
@@ -68,10 +69,6 @@ class DemDaemon : public Daemon {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
 
-  struct LoopWindow {
-    std::uint64_t cycles = 0;
-    std::uint64_t overruns = 0;
-  };
   // The loop between two instants, from loop_health's cumulative counts: the last sample at or before
   // `begin_ns` (else the first) and the first at or after `end_ns` (else the last).
   static LoopWindow loop_between(const std::vector<json>& samples, double begin_ns, double end_ns) {
@@ -155,12 +152,8 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   ASSERT_NE(settled_at, std::string::npos) << "the window was to cover a settle: " << log;
   std::cout << log.substr(settled_at, log.find('\n', settled_at) - settled_at) << "\n";
 
-  // The loop's deadlines from the feed command to the result (settle, then point), and after. This
-  // VM is shared: when the host takes a vCPU away or other programs keep the CPUs busy, the loop
-  // misses deadlines with no DEM at all (bench/dem-loop-deadlines.sh). So the busy window's misses
-  // count against the DEM unless the idle window after it, as long, missed deadlines too, or the
-  // host stole enough CPU time in the busy window to cause them all: a miss needs the loop to lose
-  // most of a 2 ms period, so S seconds stolen can cost up to S / 2 ms deadlines.
+  // The loop's deadlines from the feed command to the result (settle, then point), and after; when
+  // the busy window's misses count against the DEM: tests/support/deadline_skip.hpp.
   const double result_ns = r["time_unix_ns"].get<double>();
   const LoopWindow busy = loop_between(samples, busy_begin_ns, result_ns);
   const LoopWindow idle = loop_between(samples, result_ns, result_ns + idle_s * 1e9);
@@ -169,15 +162,9 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
             << "loop with the DEM idle afterwards: " << idle.cycles << " cycles, " << idle.overruns
             << " overruns; host stole " << steal_idle_s << " s of CPU\n";
   EXPECT_GT(busy.cycles, 0u);
-  if (busy.overruns > 0 && idle.overruns > 0) {
-    GTEST_SKIP() << "the machine misses loop deadlines without the DEM too (" << idle.overruns << " in "
-                 << idle.cycles << " idle cycles): the DEM window's " << busy.overruns << " overruns say nothing";
-  }
   constexpr double kPeriodS = 2e-3;
-  if (busy.overruns > 0 && static_cast<double>(busy.overruns) <= steal_busy_s / kPeriodS) {
-    GTEST_SKIP() << "the host stole " << steal_busy_s << " s of CPU while the DEM ran, enough for all of its "
-                 << busy.overruns << " overruns: they say nothing about the DEM";
-  }
+  const std::string skip = deadline_skip_reason(busy, idle, steal_busy_s, kPeriodS);
+  if (!skip.empty()) GTEST_SKIP() << skip;
   EXPECT_EQ(busy.overruns, 0u) << "while the DEM settled and ran, with none in " << idle.cycles
                                << " idle cycles after (host steal " << steal_busy_s << " s busy, " << steal_idle_s
                                << " s idle)";
