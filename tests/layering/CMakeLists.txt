@@ -1,0 +1,3 @@
+# The include rules between the layers (models/, the CANopen layer of drivers/), read from the
+# source tree.
+afsd_add_gtest(test_layering LABEL unit SOURCES test_includes.cpp)
