@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "config/yaml_reader.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace afsd::daemon {
 
@@ -52,8 +52,20 @@ LoopParameters make_loop_parameters(const config::FeederConfig& config, std::uin
   p.limits.omega_max_rpm = config.control.omega_max_rpm;
   p.limits.u_max_mm_s = config.control.u_max_mm_s;
   p.limits.omega_ramp_rpm_s = config.control.omega_ramp_rpm_s;
-  p.jam = config.jam;
   p.limits.stopped_omega_rpm = config.jam.stopped_omega_rpm;
+  p.jam.torque_limit_percent = config.jam.torque_limit_percent;
+  p.jam.torque_hold_ms = config.jam.torque_hold_ms;
+  p.jam.torque_slope_percent_s = config.jam.torque_slope_percent_s;
+  p.jam.slope_window_ms = config.jam.slope_window_ms;
+  p.jam.stopped_omega_rpm = config.jam.stopped_omega_rpm;
+  p.jam.stop_timeout_ms = config.jam.stop_timeout_ms;
+  p.jam.reverse_rpm = config.jam.reverse_rpm;
+  p.jam.reverse_angle_deg = config.jam.reverse_angle_deg;
+  p.jam.forward_rpm = config.jam.forward_rpm;
+  p.jam.forward_angle_deg = config.jam.forward_angle_deg;
+  p.jam.resume_factor = config.jam.resume_factor;
+  p.jam.clean_interval_s = config.jam.clean_interval_s;
+  p.jam.max_tries = config.jam.max_tries;
   p.telemetry_rate_hz = config.dds.telemetry_rate_hz;
   p.health_rate_hz = config.dds.health_rate_hz;
   return p;

@@ -5,11 +5,13 @@
 #include <cstdint>
 #include <thread>
 
-#include "daemon/dds/samples.hpp"
-#include "daemon/spsc_queue.hpp"
+#include "daemon/rt/spsc_queue.hpp"
+#include "dds/samples.hpp"
 
 namespace afsd {
 namespace {
+
+using rt::SpscQueue;
 
 TEST(SpscQueue, PopsInPushOrderAndReportsEmpty) {
   SpscQueue<int, 8> q;
@@ -68,6 +70,14 @@ TEST(FixedText, CutsAtItsBoundAndTakesEmptyText) {
   text.set("AL006 overload");
   EXPECT_EQ(text.view(), "AL00");
   text.set(std::string_view{});
+  EXPECT_EQ(text.view(), "");
+}
+
+TEST(FixedText, FormatsAndCutsAtItsBound) {
+  dds::FixedText<16> text;
+  text.format("AL%03d at %.1f rpm", 6, 42.31);
+  EXPECT_EQ(text.view(), "AL006 at 42.3 rp");
+  text.format("%s", "");
   EXPECT_EQ(text.view(), "");
 }
 

@@ -7,9 +7,9 @@
 
 #include "config/dem_case.hpp"
 #include "config/feeder_config.hpp"
-#include "config/yaml_reader.hpp"
 #include "models/dem/feeder_case.hpp"
 #include "models/dem/io/feeder_cache.hpp"
+#include "models/yaml/yaml_reader.hpp"
 
 namespace {
 

@@ -56,6 +56,19 @@ TEST(AfsdModelCli, TrafficStoppedGivesNullRfAndJammed) {
   EXPECT_TRUE(j["jammed"].get<bool>());
 }
 
+TEST(AfsdModelCli, CommonOptionsGoBeforeOrAfterTheSubcommand) {
+  const std::string config = std::string(AFSD_SOURCE_DIR) + "/config/afsd-feeder.yaml";
+  const auto after = model({"jam", "--u-mm-s", "10", "--omega-rpm", "30", "--config", config, "--json"});
+  ASSERT_EQ(after.exit_code, 0) << after.err;
+  const auto before = model({"--config", config, "--json", "jam", "--u-mm-s", "10", "--omega-rpm", "30"});
+  ASSERT_EQ(before.exit_code, 0) << before.err;
+  EXPECT_EQ(nlohmann::json::parse(after.out), nlohmann::json::parse(before.out));
+  // The --config after the subcommand is the one read.
+  const auto missing = model({"jam", "--u-mm-s", "10", "--omega-rpm", "30", "--config", "/nonexistent/afsd.yaml"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/afsd.yaml"), std::string::npos) << missing.err;
+}
+
 TEST(AfsdModelCli, PowderByPath) {
   const std::string path = std::string(AFSD_SOURCE_DIR) + "/config/powders/B.yaml";
   const auto r = model({"jam", "--powder", path, "--u-mm-s", "10", "--omega-rpm", "100", "--json"});
@@ -124,7 +137,7 @@ TEST_F(FitCsv, MalformedRowNamesTheRow) {
   write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,0\n10,abc,3,1\n");
   const auto r = model({"fit", "--csv", path_.string()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(":3: omega_rpm 'abc'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(":3: omega_rpm: 'abc' is not a number"), std::string::npos) << r.err;
 }
 
 TEST_F(FitCsv, BadHeaderAndBadLabel) {
@@ -133,7 +146,7 @@ TEST_F(FitCsv, BadHeaderAndBadLabel) {
   write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,maybe\n");
   const auto r = model({"fit", "--csv", path_.string()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(":2: jammed 'maybe'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(":2: jammed: 'maybe' must be 1/0, true/false or yes/no"), std::string::npos) << r.err;
 }
 
 // calibrate: the measured-points file of dem.measured_points_file, refitted as the daemon does.
