@@ -116,4 +116,6 @@ dem:
   rerun_gap_mm: 0.25               # or the gap this much
   # cache_dir: /var/cache/afsd-feeder   # settled beds; default $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
   # measured_points_file: measured.csv  # u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed rows for the calibration
+  calibration_min_points_per_branch: 3   # refit phi_gap / phi_screw_eta only from at least this many points
+                                   # on its side of the knee (and only when the change exceeds its standard error)
   remote_timeout_s: 1800.0         # remote: a request without a result this long goes to another worker

@@ -233,6 +233,9 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
   if (m.has("cache_dir")) d.cache_dir = resolve("cache_dir");
   if (m.has("measured_points_file")) d.measured_points_file = resolve("measured_points_file");
   d.remote_timeout_s = optional_number(m, "remote_timeout_s", {0.0, 86400.0, "s", true}, d.remote_timeout_s);
+  // The calibration's guard against too few points (models/feeder/mfr_fit.hpp).
+  d.calibration_min_points_per_branch = static_cast<std::size_t>(optional_integer(
+      m, "calibration_min_points_per_branch", 1, 100000, static_cast<long>(d.calibration_min_points_per_branch)));
   m.finish();
   return d;
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "models/feeder/feeder_model.hpp"
+#include "models/feeder/mfr_fit.hpp"
 
 namespace afsd::config {
 
@@ -123,6 +124,8 @@ struct DemConfig {
   double rerun_gap_mm = 0.25;                    // or the gap this much
   std::string cache_dir;                         // settled beds; empty: $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
   std::string measured_points_file;              // CSV of measured points for the calibration; empty: none
+  // The calibration refits a coefficient only from at least this many points on its branch.
+  std::size_t calibration_min_points_per_branch = feeder::kDefaultMinPointsPerBranch;
   double remote_timeout_s = 1800.0;              // remote: a request without result this long goes to another worker
 };
 

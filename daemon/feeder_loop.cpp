@@ -539,9 +539,15 @@ void FeederLoop::publish_telemetry() {
   p.model_version = model_version_;
   p.phi_gap = parameters_.powder().mfr.phi_gap;
   p.phi_screw_eta = parameters_.powder().mfr.phi_screw_eta;
-  p.rf_crit_dem = calibration_.version != 0 && calibration_.powder_name.view() == parameters_.powder().name.view()
-                      ? calibration_.rf_crit_dem
-                      : 0.0;
+  if (calibration_.version != 0 && calibration_.powder_name.view() == parameters_.powder().name.view()) {
+    p.phi_gap_fitted = calibration_.phi_gap.fitted;
+    p.phi_gap_points = calibration_.phi_gap.branch_points;
+    p.phi_gap_std_error = calibration_.phi_gap.std_error;
+    p.phi_screw_eta_fitted = calibration_.phi_screw_eta.fitted;
+    p.phi_screw_eta_points = calibration_.phi_screw_eta.branch_points;
+    p.phi_screw_eta_std_error = calibration_.phi_screw_eta.std_error;
+    p.rf_crit_dem = calibration_.rf_crit_dem;
+  }
   p.deposited_g = deposited_g_;
   p.travel_mm = travel_mm_;
   p.deposited_g_per_mm = travel_mm_ > 0.0 ? deposited_g_ / travel_mm_ : 0.0;

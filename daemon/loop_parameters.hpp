@@ -12,6 +12,7 @@
 #include "daemon/control/jam_supervisor.hpp"
 #include "daemon/dds/samples.hpp"
 #include "models/feeder/feeder_model.hpp"
+#include "models/feeder/mfr_fit.hpp"
 
 namespace afsd::daemon {
 
@@ -48,14 +49,24 @@ struct LoopParameters {
   }
 };
 
+// Where a coefficient in use comes from, as afsd/prediction reports it.
+struct CoefficientSource {
+  bool fitted = false;                          // by a calibration; false: the powder file's value
+  std::uint32_t branch_points = 0;              // points on its branch in that fit
+  double std_error = feeder::kNotAvailable;     // that fit's standard error; NaN when not fitted
+};
+
 // Model coefficients refitted by the DEM thread's calibration (daemon/dem), for one powder. The loop
 // applies them to that powder's entry and keeps them across a reload (SIGHUP) of the config.
 struct ModelCalibration {
   std::uint32_t version = 0;  // 1, 2, ... per daemon run; 0: no calibration
   dds::FixedText<32> powder_name;
   feeder::MfrCoefficients mfr;
-  double rf_crit_dem = 0.0;   // RF_crit fitted to the DEM's (and measured) jam verdicts; 0: none yet.
-                              // Reported only: the jam margin keeps the powder file's RF_crit.
+  CoefficientSource phi_gap;
+  CoefficientSource phi_screw_eta;
+  double rf_crit_dem = feeder::kNotAvailable;  // RF_crit fitted to the DEM's (and measured) jam verdicts;
+                                               // NaN: none yet (no jammed and free points both).
+                                               // Reported only: the jam margin keeps the powder file's RF_crit.
 };
 
 // Builds the loop's parameters from a loaded config: every powder file in the config's powders/

@@ -258,14 +258,16 @@ int run_fit(const Options& opt) {
   return 0;
 }
 
-// The daemon's calibration (models/feeder/calibration.hpp) on a measured-points file alone, and
-// where the knee and the jam boundary move for each (U, gap) of the file.
+// The daemon's calibration (models/feeder/calibration.hpp, with the config's
+// dem.calibration_min_points_per_branch) on a measured-points file alone, and where the knee and the
+// jam boundary move for each (U, gap) of the file.
 int run_calibrate(const Options& opt) {
   const Setup s = load(opt);
   const auto points = afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm);
   if (points.empty()) throw UsageError("--points: " + opt.csv_path + ": no points after the header");
   const FeederModel shipped = s.model();
-  const afsd::feeder::Calibration calibration = afsd::feeder::calibrate(shipped, points);
+  const std::size_t min_points = s.config.dem.calibration_min_points_per_branch;
+  const afsd::feeder::Calibration calibration = afsd::feeder::calibrate(shipped, points, {min_points});
   const afsd::feeder::MfrFit& fit = calibration.mfr;
   const std::optional<double>& rf_crit = calibration.rf_crit;
   afsd::feeder::PowderPhysics physics = s.powder.physics;
@@ -288,36 +290,39 @@ int run_calibrate(const Options& opt) {
     }
     nlohmann::json j{{"powder", s.powder.name},
                      {"points", points.size()},
-                     {"phi_gap", fit.coefficients.phi_gap},
-                     {"phi_gap_before", s.powder.mfr.phi_gap},
-                     {"phi_gap_fitted", fit.phi_gap_fitted},
-                     {"phi_screw_eta", fit.coefficients.phi_screw_eta},
-                     {"phi_screw_eta_before", s.powder.mfr.phi_screw_eta},
-                     {"phi_screw_eta_fitted", fit.phi_screw_eta_fitted},
+                     {"used_points", fit.used_points},
+                     {"min_points_per_branch", min_points},
                      {"gap_side_points", fit.gap_side_points},
                      {"screw_side_points", fit.screw_side_points},
-                     {"used_points", fit.used_points},
                      {"rms_residual_g_s", fit.rms_residual_g_s},
                      {"rf_crit", rf_crit ? nlohmann::json(*rf_crit) : nlohmann::json(nullptr)},
+                     {"rf_crit_before", s.powder.physics.rf_crit},
+                     {"jammed_points", calibration.jammed_points},
+                     {"free_points", calibration.free_points},
                      {"knees", knees}};
+    // Per coefficient: the value after, before, whether fitted, the verdict, the points on its branch,
+    // the least-squares value judged and its standard error (null when there is none).
+    auto coefficient = [&](const std::string& name, const afsd::feeder::CoefficientFit& c) {
+      j[name] = c.value;
+      j[name + "_before"] = c.present;
+      j[name + "_fitted"] = c.fitted();
+      j[name + "_verdict"] = afsd::feeder::to_string(c.verdict);
+      j[name + "_points"] = c.branch_points;
+      j[name + "_proposed"] = number(c.proposed);
+      j[name + "_std_error"] = number(c.std_error);
+    };
+    coefficient("phi_gap", fit.phi_gap);
+    coefficient("phi_screw_eta", fit.phi_screw_eta);
     std::cout << j.dump() << "\n";
     return 0;
   }
-  auto coefficient = [](const char* name, double before, double after, bool fitted_here, std::size_t side_points) {
-    std::cout << "  " << name << " " << fmt(before) << " -> " << fmt(after)
-              << (fitted_here ? " (fitted, " + std::to_string(side_points) + " points on its side of the knee)"
-                  : side_points == 0 ? std::string(" (kept: no point on its side of the knee)")
-                                     : std::string(" (kept: the points do not hold it, or it came out unphysical)"))
-              << "\n";
-  };
   std::cout << "powder " << s.powder.name << ", " << points.size() << " points from " << opt.csv_path << " ("
-            << fit.used_points << " used for the MFR fit, rms " << fmt(fit.rms_residual_g_s, 3) << " g/s)\n";
-  coefficient("phi_gap      ", s.powder.mfr.phi_gap, fit.coefficients.phi_gap, fit.phi_gap_fitted, fit.gap_side_points);
-  coefficient("phi_screw_eta", s.powder.mfr.phi_screw_eta, fit.coefficients.phi_screw_eta, fit.phi_screw_eta_fitted,
-              fit.screw_side_points);
-  std::cout << "  RF_crit       "
-            << (rf_crit ? fmt(s.powder.physics.rf_crit) + " -> " + fmt(*rf_crit) + " (from the jam verdicts)"
-                        : fmt(s.powder.physics.rf_crit) + " (kept: the file needs both jammed and free points)")
+            << fit.used_points << " used for the MFR fit, rms " << fmt(fit.rms_residual_g_s, 3)
+            << " g/s; a coefficient needs " << min_points << " points on its branch)\n";
+  std::cout << "  phi_gap       " << afsd::feeder::describe(fit.phi_gap, min_points) << "\n";
+  std::cout << "  phi_screw_eta " << afsd::feeder::describe(fit.phi_screw_eta, min_points) << "\n";
+  std::cout << "  RF_crit       " << fmt(s.powder.physics.rf_crit)
+            << (rf_crit ? " -> " : " kept, from the powder file; fitted: ") << afsd::feeder::describe_rf_crit(calibration)
             << "\n";
   for (const auto& [u, gap] : u_gaps) {
     std::cout << "  U " << fmt(u) << " mm/s, gap " << fmt(gap) << " mm: knee " << fmt(shipped.omega_knee_rpm(u, gap))

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
@@ -97,6 +98,26 @@ void line(std::string& out, const char* format, Args... args) {
   out.back() = '\n';
 }
 
+// A coefficient in use and where it comes from: "0.266 +- 0.004 (fitted, 12 points)" or
+// "0.550 (powder file)".
+std::string coefficient_text(double value, bool fitted, std::uint32_t points, double std_error) {
+  char text[80];
+  if (fitted) {
+    std::snprintf(text, sizeof text, "%.4g +- %.2g (fitted, %u points)", value, std_error, points);
+  } else {
+    std::snprintf(text, sizeof text, "%.4g (powder file)", value);
+  }
+  return text;
+}
+
+// RF_crit fitted from the DEM's verdicts, or "none" before there are jammed and free points.
+std::string rf_crit_dem_text(double rf_crit_dem) {
+  if (!std::isfinite(rf_crit_dem)) return "none";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f", rf_crit_dem);
+  return text;
+}
+
 std::string render(const RigView& v, long domain_id) {
   std::string out;
   line(out, "afsd-monitor   domain %ld   %s   samples %llu", domain_id, clock_text(dds::now_unix_ns()).c_str(),
@@ -119,6 +140,12 @@ std::string render(const RigView& v, long domain_id) {
          p->omega_knee_rpm(), p->mfr_g_s(), p->nmfr_mm_s(), p->model_version());
     line(out, "  deposited %.4f g/mm   (%.2f g over %.1f mm)", p->deposited_g_per_mm(), p->deposited_g(),
          p->travel_mm());
+    line(out, "  phi_gap %s   phi_screw_eta %s   RF_crit(DEM) %s",
+         coefficient_text(p->phi_gap(), p->phi_gap_fitted(), p->phi_gap_points(), p->phi_gap_std_error()).c_str(),
+         coefficient_text(p->phi_screw_eta(), p->phi_screw_eta_fitted(), p->phi_screw_eta_points(),
+                          p->phi_screw_eta_std_error())
+             .c_str(),
+         rf_crit_dem_text(p->rf_crit_dem()).c_str());
   } else {
     line(out, "MODEL   (no prediction yet)");
   }

@@ -70,7 +70,13 @@ nlohmann::json to_json(const msg::FeederPrediction& s) {
   AFSD_NUM(model_version);
   AFSD_NUM(phi_gap);
   AFSD_NUM(phi_screw_eta);
-  AFSD_NUM(rf_crit_dem);
+  AFSD_NUM(phi_gap_fitted);
+  AFSD_NUM(phi_gap_points);
+  AFSD_NUM(phi_gap_std_error);  // NaN (not fitted) is written as null
+  AFSD_NUM(phi_screw_eta_fitted);
+  AFSD_NUM(phi_screw_eta_points);
+  AFSD_NUM(phi_screw_eta_std_error);
+  AFSD_NUM(rf_crit_dem);  // NaN (none) is written as null
   AFSD_NUM(deposited_g_per_mm);
   AFSD_NUM(deposited_g);
   AFSD_NUM(travel_mm);

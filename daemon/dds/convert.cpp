@@ -75,6 +75,12 @@ void to_idl(const PredictionSample& in, msg::FeederPrediction& out) {
   out.model_version(in.model_version);
   out.phi_gap(in.phi_gap);
   out.phi_screw_eta(in.phi_screw_eta);
+  out.phi_gap_fitted(in.phi_gap_fitted);
+  out.phi_gap_points(in.phi_gap_points);
+  out.phi_gap_std_error(in.phi_gap_std_error);
+  out.phi_screw_eta_fitted(in.phi_screw_eta_fitted);
+  out.phi_screw_eta_points(in.phi_screw_eta_points);
+  out.phi_screw_eta_std_error(in.phi_screw_eta_std_error);
   out.rf_crit_dem(in.rf_crit_dem);
   out.deposited_g_per_mm(in.deposited_g_per_mm);
   out.deposited_g(in.deposited_g);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string_view>
 
 #include "daemon/control/control_policy.hpp"
@@ -102,7 +103,13 @@ struct PredictionSample {
   std::uint32_t model_version = 0;
   double phi_gap = 0.0;
   double phi_screw_eta = 0.0;
-  double rf_crit_dem = 0.0;
+  bool phi_gap_fitted = false;
+  std::uint32_t phi_gap_points = 0;
+  double phi_gap_std_error = std::numeric_limits<double>::quiet_NaN();
+  bool phi_screw_eta_fitted = false;
+  std::uint32_t phi_screw_eta_points = 0;
+  double phi_screw_eta_std_error = std::numeric_limits<double>::quiet_NaN();
+  double rf_crit_dem = std::numeric_limits<double>::quiet_NaN();  // NaN: none
   double deposited_g_per_mm = 0.0;
   double deposited_g = 0.0;
   double travel_mm = 0.0;

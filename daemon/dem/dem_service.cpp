@@ -182,7 +182,8 @@ void DemService::handle(const std::string& powder, const DemRun& run, bool model
 }
 
 // Refits the powder's coefficients from its table entries and (for the config's powder) the
-// measured points; hands a changed set to the loop under a new version.
+// measured points; logs what the calibration made of them, and hands a changed set to the loop under
+// a new version with where each coefficient comes from.
 void DemService::calibrate(const std::string& powder) {
   const std::size_t index = powders_.find_powder(powder);
   if (index >= powders_.powder_count) return;
@@ -195,32 +196,48 @@ void DemService::calibrate(const std::string& powder) {
     const feeder::OperatingPoint op{e.result.point.u_mm_s, e.result.point.omega_rpm, e.result.point.gap_mm};
     points.push_back({op, e.result.mfr_g_s, e.result.jammed});
   }
+  const std::size_t dem_points = points.size();
   if (powder == config_.powder.name) points.insert(points.end(), measured_.begin(), measured_.end());
 
-  const feeder::Calibration calibration = feeder::calibrate(model, points);
+  const feeder::Calibration calibration =
+      feeder::calibrate(model, points, {config_.dem.calibration_min_points_per_branch});
   const feeder::MfrFit& fit = calibration.mfr;
-  bool changed = fit.coefficients.phi_gap != entry.mfr.phi_gap || fit.coefficients.phi_screw_eta != entry.mfr.phi_screw_eta;
-  if (calibration.rf_crit) {
-    changed = changed || *calibration.rf_crit != rf_crit_dem_ || powder != rf_crit_powder_;
-    rf_crit_dem_ = *calibration.rf_crit;
-    rf_crit_powder_ = powder;
+  ModelCalibration& state = calibrated_[index];
+  const double rf_crit_dem = calibration.rf_crit.value_or(feeder::kNotAvailable);
+  const bool rf_crit_changed = std::isnan(rf_crit_dem) != std::isnan(state.rf_crit_dem) ||
+                               (!std::isnan(rf_crit_dem) && rf_crit_dem != state.rf_crit_dem);
+  const bool changed = fit.coefficients.phi_gap != entry.mfr.phi_gap ||
+                       fit.coefficients.phi_screw_eta != entry.mfr.phi_screw_eta || rf_crit_changed;
+  const std::string report = feeder::describe(calibration);
+  if (!changed) {
+    spdlog::info("dem: calibration for powder {} from {} DEM and {} measured points: {}; nothing changed", powder,
+                 dem_points, points.size() - dem_points, report);
+    return;
   }
-  if (!changed) return;
+  // A coefficient kept keeps its source (the powder file, or the earlier fit that set it).
+  auto take = [](CoefficientSource& source, const feeder::CoefficientFit& c) {
+    if (c.fitted()) source = {true, static_cast<std::uint32_t>(c.branch_points), c.std_error};
+  };
+  take(state.phi_gap, fit.phi_gap);
+  take(state.phi_screw_eta, fit.phi_screw_eta);
+  state.rf_crit_dem = rf_crit_dem;
   entry.mfr = fit.coefficients;
-
-  ModelCalibration c;
-  c.version = ++calibration_version_;
-  c.powder_name.set(powder);
-  c.mfr = entry.mfr;
-  c.rf_crit_dem = rf_crit_powder_ == powder ? rf_crit_dem_ : 0.0;
-  loop_.calibration_input().publish(c);
+  state.version = ++calibration_version_;
+  state.powder_name.set(powder);
+  state.mfr = entry.mfr;
+  loop_.calibration_input().publish(state);
+  spdlog::info("dem: calibration {} for powder {} from {} DEM and {} measured points (rms {:.3g} g/s): {}",
+               state.version, powder, dem_points, points.size() - dem_points, fit.rms_residual_g_s, report);
+  auto brief = [](const feeder::CoefficientFit& c) {
+    return c.fitted() ? "fitted, " + std::to_string(c.branch_points) + " points" : std::string("kept");
+  };
+  char rf_crit_text[24] = "none";
+  if (calibration.rf_crit) std::snprintf(rf_crit_text, sizeof rf_crit_text, "%.3g", *calibration.rf_crit);
   char text[193];
   std::snprintf(text, sizeof text,
-                "calibration %u for powder %s: phi_gap %.4f%s, phi_screw_eta %.4f%s from %zu points (rms %.3g g/s), "
-                "RF_crit(DEM) %.3g",
-                c.version, powder.c_str(), c.mfr.phi_gap, fit.phi_gap_fitted ? "" : " (kept)", c.mfr.phi_screw_eta,
-                fit.phi_screw_eta_fitted ? "" : " (kept)", fit.used_points, fit.rms_residual_g_s, c.rf_crit_dem);
-  spdlog::info("dem: {}", text);
+                "calibration %u for powder %s: phi_gap %.4g (%s), phi_screw_eta %.4g (%s), RF_crit(DEM) %s",
+                state.version, powder.c_str(), state.mfr.phi_gap, brief(fit.phi_gap).c_str(), state.mfr.phi_screw_eta,
+                brief(fit.phi_screw_eta).c_str(), rf_crit_text);
   raise(dds::AlarmSeverity::kInfo, alarm_code::kDemCalibrated, "", text);
 }
 

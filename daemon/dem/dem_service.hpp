@@ -1,7 +1,9 @@
 // The daemon's DEM twin (DESIGN.md section 6; README "The DEM thread"): a background thread at the
 // lowest priority that follows the loop's operating point, runs the feeder DEM case there, publishes
 // each result on afsd/dem_result, keeps a table of results and refits the model's MFR coefficients
-// from it (and from the measured points of dem.measured_points_file).
+// from it (and from the measured points of dem.measured_points_file) with models/feeder/calibration.hpp,
+// which refits a coefficient only from dem.calibration_min_points_per_branch points on its branch and
+// a change larger than its standard error; the log says what was fitted, from how many points, or why not.
 //
 // Hand-offs with the real-time loop, all wait-free for the loop:
 //   in:  the loop's status seqlock (measured U, omega, gap in use, powder, RF / RF_crit there);
@@ -12,6 +14,7 @@
 // raises alarm 0xA050 and ends the thread; the daemon goes on with the model alone.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -77,8 +80,8 @@ class DemService {
   std::vector<DemTableEntry> table_;
   std::uint64_t next_case_id_ = 1;
   std::uint32_t calibration_version_ = 0;
-  double rf_crit_dem_ = 0.0;
-  std::string rf_crit_powder_;
+  // Per powder (same index as powders_): where its coefficients come from and RF_crit(DEM).
+  std::array<ModelCalibration, LoopParameters::kMaxPowders> calibrated_{};
 
   // Point tracking (DEM thread).
   bool have_candidate_ = false;

@@ -216,14 +216,67 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
   EXPECT_EQ(first["model_version"].get<int>(), 2);
   EXPECT_NEAR(first["phi_gap"].get<double>(), truth.phi_gap, 1e-6);
   EXPECT_NEAR(first["phi_screw_eta"].get<double>(), truth.phi_screw_eta, 1e-6);
+  // Where they come from: fitted, from the measured points on each branch, with their standard errors.
+  EXPECT_TRUE(first["phi_gap_fitted"].get<bool>());
+  EXPECT_TRUE(first["phi_screw_eta_fitted"].get<bool>());
+  EXPECT_EQ(first["phi_gap_points"].get<int>() + first["phi_screw_eta_points"].get<int>(), 36);
+  EXPECT_GE(first["phi_screw_eta_points"].get<int>(), 3);
+  EXPECT_LT(first["phi_gap_std_error"].get<double>(), 1e-6);  // exact data
+  EXPECT_TRUE(first["rf_crit_dem"].is_null()) << first.dump();  // no jammed point yet
   const auto last = predictions.back();
   EXPECT_GE(last["model_version"].get<int>(), 3);
   EXPECT_TRUE(last["phi_gap"].get<double>() != truth.phi_gap || last["phi_screw_eta"].get<double>() != truth.phi_screw_eta ||
-              last["rf_crit_dem"].get<double>() > 0.0)
+              last["rf_crit_dem"].is_number())
       << last.dump();
   EXPECT_GE(alarms_with_code(samples, kDemCalibrated).size(), 1u);
   std::cout << "calibrated: " << last.dump() << "\n";
   loop_while_dem_ran(samples, of_topic(samples, "dem_result").back());
+}
+
+TEST_F(DemDaemon, CalibrationFromTheFirstDemPointAloneChangesNothingAndSaysWhy) {
+  // The run: the daemon on its defaults (no measured points, dem.calibration_min_points_per_branch
+  // 3) feeding at U 10 mm/s, 50 rpm, gap 3 mm with powder A. The DEM's one point must not change the
+  // model: version 1 stays, the coefficients stay the powder file's, RF_crit(DEM) is none, and the
+  // log says why.
+  start();
+  start_monitor();
+  feed_at("50", "10");
+  const std::string logged = "dem: calibration for powder A from 1 DEM and 0 measured points: ";
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(kDemWaitS);
+  while (read_text(dir_ / "daemon.err").find(logged) == std::string::npos && daemon_->running() &&
+         std::chrono::steady_clock::now() < until) {
+    sleep_s(0.2);
+  }
+  const std::string log = read_text(dir_ / "daemon.err");
+  const auto at = log.find(logged);
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::string line = log.substr(at, log.find('\n', at) - at);
+  std::cout << line << "\n";
+  EXPECT_NE(line.find("phi_gap 0.55 kept ("), std::string::npos) << line;
+  EXPECT_NE(line.find("phi_screw_eta 0.243 kept ("), std::string::npos) << line;
+  EXPECT_NE(line.find("3 needed)"), std::string::npos) << line;
+  EXPECT_NE(line.find("RF_crit none (needs jammed and free points: "), std::string::npos) << line;
+  EXPECT_NE(line.find("; nothing changed"), std::string::npos) << line;
+
+  // A prediction published after the calibration: the model as the config made it.
+  ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 30.0));
+  const auto screen = run_process({kBin + "/afsd-monitor", "--config", config(), "--once"});
+  const auto samples = samples_after(0.0);
+  ASSERT_FALSE(of_topic(samples, "dem_result").empty());
+  const auto p = of_topic(samples, "prediction").back();
+  EXPECT_EQ(p["model_version"].get<int>(), 1) << p.dump();
+  EXPECT_DOUBLE_EQ(p["phi_gap"].get<double>(), 0.55);
+  EXPECT_DOUBLE_EQ(p["phi_screw_eta"].get<double>(), 0.243);
+  EXPECT_FALSE(p["phi_gap_fitted"].get<bool>());
+  EXPECT_FALSE(p["phi_screw_eta_fitted"].get<bool>());
+  EXPECT_EQ(p["phi_screw_eta_points"].get<int>(), 0);
+  EXPECT_TRUE(p["phi_screw_eta_std_error"].is_null()) << p.dump();
+  EXPECT_TRUE(p["rf_crit_dem"].is_null()) << p.dump();  // none, not 0
+  EXPECT_TRUE(alarms_with_code(samples, kDemCalibrated).empty());
+  ASSERT_EQ(screen.exit_code, 0) << screen.err;
+  EXPECT_NE(screen.out.find("phi_gap 0.55 (powder file)   phi_screw_eta 0.243 (powder file)   RF_crit(DEM) none"),
+            std::string::npos)
+      << screen.out;
 }
 
 TEST_F(DemDaemon, BadMeasuredPointsFileIsRefusedAtStartNamingFileLineAndField) {

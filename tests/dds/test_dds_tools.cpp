@@ -82,6 +82,11 @@ class FakeLoop {
       p.omega_jam_rpm = 80.0;
       p.margin = 0.2;
       p.mfr_g_s = 0.42;
+      p.phi_gap = 0.749;  // fitted; phi_screw_eta the powder file's; RF_crit(DEM) none (NaN)
+      p.phi_gap_fitted = true;
+      p.phi_gap_points = 6;
+      p.phi_gap_std_error = 0.012;
+      p.phi_screw_eta = 0.243;
       bridge.push_prediction(p);
       DriveStateSample d;
       d.node_id = 1;
@@ -133,6 +138,12 @@ TEST(AfsdMonitor, JsonStreamCarriesPublishedSamplesUnderIdlNames) {
   EXPECT_DOUBLE_EQ(p.at("omega_jam_rpm").get<double>(), 80.0);
   EXPECT_DOUBLE_EQ(p.at("margin").get<double>(), 0.2);
   EXPECT_DOUBLE_EQ(p.at("mfr_g_s").get<double>(), 0.42);
+  EXPECT_TRUE(p.at("phi_gap_fitted").get<bool>());
+  EXPECT_EQ(p.at("phi_gap_points").get<int>(), 6);
+  EXPECT_DOUBLE_EQ(p.at("phi_gap_std_error").get<double>(), 0.012);
+  EXPECT_FALSE(p.at("phi_screw_eta_fitted").get<bool>());
+  EXPECT_TRUE(p.at("phi_screw_eta_std_error").is_null()) << p.dump();
+  EXPECT_TRUE(p.at("rf_crit_dem").is_null()) << p.dump();  // none yet, not 0
   EXPECT_EQ(last_by_topic["drive_state"].at("cia402_state"), "operation_enabled");
 
   // Exactly the IDL's fields, by name: nothing renamed, nothing missing.
@@ -161,6 +172,10 @@ TEST(AfsdMonitor, OncePrintsOneSnapshotAndExits) {
   ASSERT_EQ(screen.exit_code, 0) << screen.err;
   EXPECT_NE(screen.out.find("RF 4.00 / RF_crit 5.00"), std::string::npos) << screen.out;
   EXPECT_NE(screen.out.find("clamp jam_margin"), std::string::npos) << screen.out;
+  EXPECT_NE(screen.out.find("phi_gap 0.749 +- 0.012 (fitted, 6 points)   phi_screw_eta 0.243 (powder file)   "
+                            "RF_crit(DEM) none"),
+            std::string::npos)
+      << screen.out;
 }
 
 TEST(AfsdMonitor, OnceWithNothingPublishedFails) {

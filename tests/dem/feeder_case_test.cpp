@@ -190,4 +190,16 @@ TEST_F(DemConfig, BadKeysAreRefusedWithFileLineAndRange) {
   EXPECT_NE(load_error("  blade_turns: 2.0", "  blade_turns: 2.0\n  blade_turn: 3").find("blade_turn"), std::string::npos);
 }
 
+TEST_F(DemConfig, CalibrationMinPointsPerBranchIsValidated) {
+  const auto c = afsd::config::load_feeder_config(fs::path(AFSD_SOURCE_DIR) / "config" / "afsd-feeder.yaml");
+  EXPECT_EQ(c.dem.calibration_min_points_per_branch, 3u);
+  const std::string zero =
+      load_error("  calibration_min_points_per_branch: 3", "  calibration_min_points_per_branch: 0");
+  EXPECT_NE(zero.find("dem.calibration_min_points_per_branch"), std::string::npos) << zero;
+  EXPECT_NE(zero.find("allowed 1 <= value <= 100000"), std::string::npos) << zero;
+  const std::string fraction =
+      load_error("  calibration_min_points_per_branch: 3", "  calibration_min_points_per_branch: 2.5");
+  EXPECT_NE(fraction.find("not an integer"), std::string::npos) << fraction;
+}
+
 }  // namespace

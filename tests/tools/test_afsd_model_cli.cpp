@@ -159,7 +159,15 @@ TEST_F(FitCsv, CalibrateRecoversTheCoefficientsAndMovesTheKnee) {
   EXPECT_TRUE(j["phi_gap_fitted"].get<bool>());
   EXPECT_TRUE(j["phi_screw_eta_fitted"].get<bool>());
   EXPECT_DOUBLE_EQ(j["phi_gap_before"].get<double>(), 0.55);
+  EXPECT_EQ(j["phi_gap_verdict"], "fitted");
+  EXPECT_EQ(j["phi_screw_eta_verdict"], "fitted");
+  EXPECT_EQ(j["min_points_per_branch"].get<int>(), 3);  // the shipped dem.calibration_min_points_per_branch
+  EXPECT_GE(j["phi_gap_points"].get<int>(), 3);
+  EXPECT_GE(j["phi_screw_eta_points"].get<int>(), 3);
+  EXPECT_LT(j["phi_gap_std_error"].get<double>(), 1e-6);  // exact data
+  EXPECT_NEAR(j["phi_screw_eta_proposed"].get<double>(), 0.31, 1e-9);
   EXPECT_EQ(j["used_points"].get<std::size_t>() + 2, j["points"].get<std::size_t>());
+  EXPECT_EQ(j["jammed_points"].get<int>(), 2);
   EXPECT_LT(j["rms_residual_g_s"].get<double>(), 1e-9);
   ASSERT_TRUE(j["rf_crit"].is_number());  // jammed and free rows: RF_crit refitted
   ASSERT_EQ(j["knees"].size(), 3u);       // one per (U, gap) of the file
@@ -173,13 +181,61 @@ TEST_F(FitCsv, CalibrateKeepsRfCritWithoutJammedRowsAndSaysSo) {
   write("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n10,10,3,0.98,0\n20,10,3,1.82,0\n20,30,3,1.84,0\n");
   const auto r = model({"calibrate", "--points", path_.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("RF_crit       5 (kept: the file needs both jammed and free points)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("phi_screw_eta 0.243 -> 0.243 (kept"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("RF_crit       5 kept, from the powder file; fitted: none (needs jammed and free points: 0 "
+                       "jammed, 3 free)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("phi_screw_eta 0.243 kept (0 points on its branch, 3 needed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("phi_gap       0.55 -> "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(fitted, 3 points on its branch)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("U 20 mm/s, gap 3 mm: knee 71.7 -> "), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(model({"calibrate", "--points", path_.string(), "--json"}).out);
   EXPECT_TRUE(j["rf_crit"].is_null());
   EXPECT_TRUE(j["phi_gap_fitted"].get<bool>());
   EXPECT_FALSE(j["phi_screw_eta_fitted"].get<bool>());
+  EXPECT_EQ(j["phi_screw_eta_verdict"], "too few points on its branch");
+  EXPECT_TRUE(j["phi_screw_eta_std_error"].is_null());
+}
+
+// The scenario: the DEM's first point (U 10 mm/s, 50 rpm, gap 3 mm, 0.971 g/s, powder A)
+// lies beyond the model's knee; once it refitted phi_screw_eta alone. It must change nothing, and
+// say why, at the shipped minimum and at a minimum of one point per branch.
+TEST_F(FitCsv, CalibrateOnOnePointKeepsBothCoefficientsAndSaysWhy) {
+  write("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n10,50,3,0.971,0\n");
+  const auto r = model({"calibrate", "--powder", "A", "--points", path_.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("phi_gap       0.55 kept (0 points on its branch, 3 needed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("phi_screw_eta 0.243 kept (1 point on its branch, 3 needed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("knee 35.85 -> 35.85 rpm"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(model({"calibrate", "--powder", "A", "--points", path_.string(), "--json"}).out);
+  EXPECT_DOUBLE_EQ(j["phi_gap"].get<double>(), 0.55);
+  EXPECT_DOUBLE_EQ(j["phi_screw_eta"].get<double>(), 0.243);
+  EXPECT_FALSE(j["phi_gap_fitted"].get<bool>());
+  EXPECT_FALSE(j["phi_screw_eta_fitted"].get<bool>());
+  EXPECT_TRUE(j["rf_crit"].is_null());
+
+  // dem.calibration_min_points_per_branch 1 in a copy of the config: still kept, for want of a
+  // standard error.
+  const fs::path dir = fs::temp_directory_path() / ("afsd-calibrate-config-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir, fs::copy_options::recursive);
+  std::stringstream text;
+  text << std::ifstream(dir / "afsd-feeder.yaml").rdbuf();
+  std::string yaml = text.str();
+  const std::string key = "calibration_min_points_per_branch: 3";
+  ASSERT_NE(yaml.find(key), std::string::npos);
+  yaml.replace(yaml.find(key), key.size(), "calibration_min_points_per_branch: 1");
+  std::ofstream(dir / "afsd-feeder.yaml") << yaml;
+  const auto lax = model({"--config", (dir / "afsd-feeder.yaml").string(), "calibrate", "--powder", "A", "--points",
+                          path_.string(), "--json"});
+  fs::remove_all(dir);
+  ASSERT_EQ(lax.exit_code, 0) << lax.err;
+  const auto k = nlohmann::json::parse(lax.out);
+  EXPECT_EQ(k["min_points_per_branch"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(k["phi_gap"].get<double>(), 0.55);
+  EXPECT_DOUBLE_EQ(k["phi_screw_eta"].get<double>(), 0.243);
+  const std::string judged = k["phi_gap_points"].get<int>() == 1 ? "phi_gap" : "phi_screw_eta";
+  EXPECT_EQ(k[judged + "_verdict"], "standard error undefined") << lax.out;
 }
 
 TEST_F(FitCsv, CalibrateRefusesABadRowNamingFileLineAndField) {
