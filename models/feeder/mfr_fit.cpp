@@ -222,8 +222,8 @@ MfrFit fit_mfr_coefficients(const FeederModel& model, const std::vector<MfrObser
     }
   };
 
-  // Fit what is freed, judge it, hold what is refused and fit the rest again. Each round frees one
-  // coefficient fewer, so there are at most three; the last round's verdicts stand.
+  // Fit what is freed, judge it, hold what is refused and fit the rest again: a second fit at most,
+  // of one coefficient. A coefficient's last verdict stands.
   const Parameters start{present.phi_gap, present.phi_screw_eta};
   Parameters accepted = start;
   Freed freed{true, true};

@@ -22,7 +22,8 @@
 //     |fitted - present|: a change within the fit's own uncertainty is not knowledge;
 //   - it is physical, in (0, kMaxMfrCoefficient].
 // A coefficient refused is held at its present value and the other is fitted again alone, and judged
-// again (at most three fits). One point can therefore never change a coefficient. Pure, no I/O.
+// again (at most two fits). A calibration from one point can therefore never change a coefficient
+// (it leaves no residual to measure an error with). Pure, no I/O.
 #pragma once
 
 #include <cstddef>

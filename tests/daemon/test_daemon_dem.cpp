@@ -15,6 +15,7 @@
 #include <functional>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
@@ -230,6 +231,10 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
       << last.dump();
   EXPECT_GE(alarms_with_code(samples, kDemCalibrated).size(), 1u);
   std::cout << "calibrated: " << last.dump() << "\n";
+  std::istringstream log(read_text(dir_ / "daemon.err"));
+  for (std::string line; std::getline(log, line);) {
+    if (line.find("dem: calibration") != std::string::npos) std::cout << line << "\n";
+  }
   loop_while_dem_ran(samples, of_topic(samples, "dem_result").back());
 }
 
