@@ -35,6 +35,13 @@ canopen:
   boot_retries: 2                  # further NMT resets after a boot timeout
   heartbeat_producer_period_ms: 100   # written to 0x1017 of each drive; 0 turns heartbeats off
   heartbeat_consumer_timeout_ms: 250  # no heartbeat this long: heartbeat lost, safe stop
+  # The master's own heartbeat (0x700 + master_node_id). At boot each drive gets a consumer for it
+  # (0x1016) and the reaction quick stop (0x6007 = 3), both read back: when the daemon dies or hangs,
+  # each drive quick-stops by itself after its timeout and waits, disabled, for the next boot.
+  master_node_id: 127              # 1..127, not a drive's node_id
+  master_heartbeat_period_ms: 100  # 0: none, and the drives do NOT stop by themselves without the master
+  screw_consumer_timeout_ms: 300   # at least twice the period; the screw's not above the traverse's,
+  traverse_consumer_timeout_ms: 400   # so the screw stops no later than the traverse
 
 drives:
   screw:

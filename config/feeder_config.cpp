@@ -61,7 +61,7 @@ void read_drive_profile(YamlMap& drive, DriveConfig& d) {
       optional_integer(drive, "profile_deceleration_drive_units", 1, 0xFFFFFFFFL, d.profile_deceleration_drive_units);
 }
 
-CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz) {
+CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz, long screw_node_id, long traverse_node_id) {
   CanopenConfig c;
   if (!root.has("canopen")) return c;
   YamlMap m = root.map("canopen");
@@ -81,6 +81,33 @@ CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz) {
     throw m.error("heartbeat_consumer_timeout_ms",
                   std::to_string(c.heartbeat_consumer_timeout_ms) + " ms must exceed heartbeat_producer_period_ms " +
                       std::to_string(c.heartbeat_producer_period_ms) + " ms, or every heartbeat would arrive late");
+  }
+  c.master_node_id = optional_integer(m, "master_node_id", 1, 127, c.master_node_id);
+  for (const auto& [drive, id] : {std::pair{"screw", screw_node_id}, std::pair{"traverse", traverse_node_id}}) {
+    if (c.master_node_id == id) {
+      throw m.error("master_node_id", std::to_string(c.master_node_id) + " is already drives." + drive +
+                                          ".node_id; the master needs a node ID of its own");
+    }
+  }
+  c.master_heartbeat_period_ms = optional_integer(m, "master_heartbeat_period_ms", 0, 10000, c.master_heartbeat_period_ms);
+  c.screw_consumer_timeout_ms = optional_integer(m, "screw_consumer_timeout_ms", 1, 65535, c.screw_consumer_timeout_ms);
+  c.traverse_consumer_timeout_ms =
+      optional_integer(m, "traverse_consumer_timeout_ms", 1, 65535, c.traverse_consumer_timeout_ms);
+  if (c.master_heartbeat_period_ms > 0) {
+    for (const auto& [key, timeout_ms] : {std::pair{"screw_consumer_timeout_ms", c.screw_consumer_timeout_ms},
+                                          std::pair{"traverse_consumer_timeout_ms", c.traverse_consumer_timeout_ms}}) {
+      if (timeout_ms < 2 * c.master_heartbeat_period_ms) {
+        throw m.error(key, std::to_string(timeout_ms) + " ms must be at least twice master_heartbeat_period_ms " +
+                               std::to_string(c.master_heartbeat_period_ms) +
+                               " ms, so one late heartbeat does not stop the drives");
+      }
+    }
+    if (c.traverse_consumer_timeout_ms < c.screw_consumer_timeout_ms) {
+      throw m.error("traverse_consumer_timeout_ms",
+                    std::to_string(c.traverse_consumer_timeout_ms) + " ms must not be below screw_consumer_timeout_ms " +
+                        std::to_string(c.screw_consumer_timeout_ms) +
+                        " ms: without the master the screw must stop no later than the traverse");
+    }
   }
   m.finish();
   return c;
@@ -296,7 +323,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   }
   drives.finish();
 
-  c.canopen = read_canopen(root, c.control.loop_rate_hz);
+  c.canopen = read_canopen(root, c.control.loop_rate_hz, c.screw_drive.node_id, c.traverse_drive.node_id);
   c.simulation = read_simulation(root);
   c.jam = read_jam(root);
   c.dem = read_dem(root, path, c);

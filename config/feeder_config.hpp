@@ -76,6 +76,11 @@ struct CanopenConfig {
   long boot_retries = 2;
   long heartbeat_producer_period_ms = 100;   // written to each drive's 0x1017
   long heartbeat_consumer_timeout_ms = 250;  // no heartbeat this long: heartbeat lost
+  // The master's own heartbeat, which each drive consumes (0x1016) and quick-stops without (0x6007).
+  long master_node_id = 127;                 // must differ from both drives' node_id
+  long master_heartbeat_period_ms = 100;     // 0: none, and the drives do not stop by themselves
+  long screw_consumer_timeout_ms = 300;      // at least twice the period; not above the traverse's,
+  long traverse_consumer_timeout_ms = 400;   // so the screw stops no later than the traverse
 };
 
 // The simulated drives (afsd-sim-drive, can.interface: sim). Optional section; these are the defaults.

@@ -81,6 +81,17 @@ std::optional<std::string> restart_only_change(const afsd::config::FeederConfig&
   if (now.control.loop_rate_hz != next.control.loop_rate_hz) return "control.loop_rate_hz";
   if (now.dds.domain_id != next.dds.domain_id) return "dds.domain_id";
   if (now.canopen.sync_period_us != next.canopen.sync_period_us) return "canopen.sync_period_us";
+  // The drives got these at boot (0x1016, the master's heartbeat).
+  if (now.canopen.master_node_id != next.canopen.master_node_id) return "canopen.master_node_id";
+  if (now.canopen.master_heartbeat_period_ms != next.canopen.master_heartbeat_period_ms) {
+    return "canopen.master_heartbeat_period_ms";
+  }
+  if (now.canopen.screw_consumer_timeout_ms != next.canopen.screw_consumer_timeout_ms) {
+    return "canopen.screw_consumer_timeout_ms";
+  }
+  if (now.canopen.traverse_consumer_timeout_ms != next.canopen.traverse_consumer_timeout_ms) {
+    return "canopen.traverse_consumer_timeout_ms";
+  }
   return std::nullopt;
 }
 

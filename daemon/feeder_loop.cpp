@@ -62,7 +62,14 @@ bool bus_usable(can::BusState s) { return s != can::BusState::kBusOff && s != ca
 void LoopDrive::on_boot(const canopen::BootResult& result) {
   boot_done_ = true;
   boot_ok_ = result.ok();
+  operational_ = result.ok();
   loop_.drive_booted(*this, result);
+}
+
+void LoopDrive::on_nmt_state(canopen::NmtState state) {
+  if (!operational_ || state == canopen::NmtState::kOperational) return;
+  operational_ = false;  // the master un-booted it: no PDOs until it is booted again
+  loop_.drive_left_operational(*this, state);
 }
 
 void LoopDrive::on_heartbeat_lost(canopen::TimePoint last_seen, canopen::TimePoint now) {
@@ -185,14 +192,14 @@ void FeederLoop::read(canopen::TimePoint now) {
   dds::AlarmSample alarm;
   while (alarm_input_.try_pop(alarm)) emit_alarm(alarm);
   dds::CommandSample command;
-  while (bridge_.pop_command(command)) handle_command(command);
+  while (bridge_.pop_command(command)) handle_command(command, now);
 }
 
 // update: estimate, decide.
 void FeederLoop::update(double dt_s) {
   lifecycle_time_s_ += dt_s;
-  plant_.u_mm_s = traverse_.heartbeat_ok() ? traverse_.actual_speed_mm_s() : 0.0;
-  plant_.omega_rpm = screw_.heartbeat_ok() ? screw_.actual_output_rpm() : 0.0;
+  plant_.u_mm_s = traverse_.in_contact() ? traverse_.actual_speed_mm_s() : 0.0;
+  plant_.omega_rpm = screw_.in_contact() ? screw_.actual_output_rpm() : 0.0;
   screw_torque_percent_ = screw_.actual_torque_percent();
   advance_lifecycle();
 
@@ -326,9 +333,11 @@ void FeederLoop::advance_lifecycle() {
       }
       break;
     case Lifecycle::kRunning: {
-      if (!fault_present()) break;
+      if (!fault_present() && screw_.operational() && traverse_.operational()) break;
       if (!screw_.heartbeat_ok()) enter_safe_stop("lost heartbeat of the screw drive");
       else if (!traverse_.heartbeat_ok()) enter_safe_stop("lost heartbeat of the traverse drive");
+      else if (!screw_.operational()) enter_safe_stop("the screw drive left NMT operational");
+      else if (!traverse_.operational()) enter_safe_stop("the traverse drive left NMT operational");
       else if (!bus_usable(bus_state_)) enter_safe_stop("CAN bus off or down");
       else if (screw_.state() == ds402::State::kFault) enter_safe_stop("screw drive fault");
       else enter_safe_stop("traverse drive fault");
@@ -342,8 +351,8 @@ void FeederLoop::advance_lifecycle() {
       if (disable_drives_once_stopped(stopped)) {
         lifecycle_time_s_ = 0.0;
       } else if (drives_disabled_) {
-        const bool screw_off = screw_.state() != ds402::State::kOperationEnabled || !screw_.heartbeat_ok();
-        const bool traverse_off = traverse_.state() != ds402::State::kOperationEnabled || !traverse_.heartbeat_ok();
+        const bool screw_off = screw_.state() != ds402::State::kOperationEnabled || !screw_.in_contact();
+        const bool traverse_off = traverse_.state() != ds402::State::kOperationEnabled || !traverse_.in_contact();
         if ((screw_off && traverse_off) || lifecycle_time_s_ > 1.0) lifecycle_ = Lifecycle::kStopped;
       }
       break;
@@ -360,9 +369,16 @@ void FeederLoop::drive_booted(LoopDrive& drive, const canopen::BootResult& resul
   }
   failure_.set(canopen::to_string(result.status));
   raise(dds::AlarmSeverity::kCritical, alarm_code::kBootFailed, role_name(drive.role()), "",
-        "%s drive (node %u) did not boot: %s (object 0x%04X:%u, abort 0x%08X, %d attempts)", role_name(drive.role()),
-        drive.node_id(), canopen::to_string(result.status), result.index, result.sub, result.abort_code,
-        result.attempts);
+        "%s drive (node %u) did not boot: %s (object 0x%04X:%u, abort 0x%08X, wrote 0x%X, read back 0x%X, %d "
+        "attempts)",
+        role_name(drive.role()), drive.node_id(), canopen::to_string(result.status), result.index, result.sub,
+        result.abort_code, result.written, result.read_back, result.attempts);
+}
+
+void FeederLoop::drive_left_operational(LoopDrive& drive, canopen::NmtState state) {
+  raise(dds::AlarmSeverity::kCritical, alarm_code::kDriveNotOperational, role_name(drive.role()), "",
+        "%s drive (node %u) left NMT operational for %s: it takes no targets until booted again (enable boots it)",
+        role_name(drive.role()), drive.node_id(), canopen::to_string(state));
 }
 
 void FeederLoop::drive_heartbeat(LoopDrive& drive, bool lost, double silent_ms) {
@@ -409,7 +425,7 @@ void FeederLoop::bus_state_changed(can::BusState previous, can::BusState current
 
 // ---- commands and parameters ------------------------------------------------------------------
 
-void FeederLoop::handle_command(const dds::CommandSample& command) {
+void FeederLoop::handle_command(const dds::CommandSample& command, canopen::TimePoint now) {
   CommandContext context;
   context.running = lifecycle_ == Lifecycle::kRunning;
   context.safe_stopped = lifecycle_ == Lifecycle::kSafeStop;
@@ -438,12 +454,19 @@ void FeederLoop::handle_command(const dds::CommandSample& command) {
     clear_alarm(alarm_code::kJamLockedOut, "screw");
   }
   if (outcome.restart_drives) {
+    bool reboot = false;
+    for (LoopDrive* drive : {&screw_, &traverse_}) {
+      if (drive->operational()) continue;
+      drive->reboot_started();  // kBooting enables both once it is booted
+      master_.boot_node(drive->node_id(), now);
+      reboot = true;
+    }
     screw_.fault_reset();
     traverse_.fault_reset();
     screw_.enable();
     traverse_.enable();
     drives_disabled_ = false;
-    lifecycle_ = Lifecycle::kEnabling;
+    lifecycle_ = reboot ? Lifecycle::kBooting : Lifecycle::kEnabling;
     lifecycle_time_s_ = 0.0;
   }
   if (outcome.ack_alarm) {

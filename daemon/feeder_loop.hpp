@@ -7,9 +7,10 @@
 //   booting   -> the master boots both drives (NMT, PDO configuration by SDO, NMT start)
 //   enabling  -> CiA 402 walk to Operation Enabled in profile velocity mode
 //   running   -> in control; feeding when the operator has enabled it
-//   safe_stop -> after a lost heartbeat, bus-off or a drive fault: screw to zero first, then the
-//                traverse, then the drives disabled; an operator's enable restarts them once the
-//                cause is gone
+//   safe_stop -> after a lost heartbeat, bus-off, a drive fault or a drive that left NMT operational
+//                (it stopped by itself, e.g. after missing the master's heartbeat): screw to zero
+//                first, then the traverse, then the drives disabled; an operator's enable restarts
+//                them once the cause is gone, booting again a drive that left operational
 //   stopping  -> SIGTERM/SIGINT: omega to zero, then U, then the drives disabled
 //   stopped   -> the loop has returned
 //   failed    -> boot or enable did not succeed; the loop has returned (the daemon exits non-zero)
@@ -49,6 +50,7 @@ inline constexpr std::uint32_t kBusState = 0xA012;
 inline constexpr std::uint32_t kDriveFault = 0xA013;
 inline constexpr std::uint32_t kDriveEmcy = 0xA014;
 inline constexpr std::uint32_t kBootFailed = 0xA015;
+inline constexpr std::uint32_t kDriveNotOperational = 0xA016;
 inline constexpr std::uint32_t kCommandRejected = 0xA020;
 inline constexpr std::uint32_t kConfigReloaded = 0xA030;
 inline constexpr std::uint32_t kConfigRejected = 0xA031;
@@ -114,11 +116,16 @@ class LoopDrive final : public asda_a2::AsdaA2Drive {
   bool boot_done() const { return boot_done_; }
   bool boot_ok() const { return boot_ok_; }
   bool heartbeat_ok() const { return !heartbeat_lost_; }
+  // Booted and reporting NMT operational: its PDOs (feedback, targets) flow.
+  bool operational() const { return operational_; }
+  bool in_contact() const { return heartbeat_ok() && operational(); }
+  void reboot_started() { boot_done_ = boot_ok_ = false; }
   // The jam signature: an overload EMCY since the last fault reset, or AL006/AL023 in 0x603F.
   bool overloaded() const { return overload_emcy_ || (alarm() != nullptr && alarm()->jam_signature); }
   void clear_overload_emcy() { overload_emcy_ = false; }
 
   void on_boot(const canopen::BootResult& result) override;
+  void on_nmt_state(canopen::NmtState state) override;
   void on_heartbeat_lost(canopen::TimePoint last_seen, canopen::TimePoint now) override;
   void on_heartbeat_regained(canopen::TimePoint now) override;
   void on_emcy(const canopen::Emcy& emcy, canopen::TimePoint now) override;
@@ -134,6 +141,7 @@ class LoopDrive final : public asda_a2::AsdaA2Drive {
   bool boot_done_ = false;
   bool boot_ok_ = false;
   bool heartbeat_lost_ = false;
+  bool operational_ = false;
   bool overload_emcy_ = false;
 };
 
@@ -163,6 +171,7 @@ class FeederLoop {
   // Bus events from the drives (loop thread, inside poll()).
   void drive_booted(LoopDrive& drive, const canopen::BootResult& result);
   void drive_heartbeat(LoopDrive& drive, bool lost, double silent_ms);
+  void drive_left_operational(LoopDrive& drive, canopen::NmtState state);
   void drive_emcy(LoopDrive& drive, const canopen::Emcy& emcy);
   void drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current);
   void drive_error_code(LoopDrive& drive, std::uint16_t current);
@@ -174,7 +183,7 @@ class FeederLoop {
   void update(double dt_s);
   void write(canopen::TimePoint now);
 
-  void handle_command(const dds::CommandSample& command);
+  void handle_command(const dds::CommandSample& command, canopen::TimePoint now);
   void take_parameters(const LoopParameters& next);
   void take_calibration(const ModelCalibration& next);
   void apply_calibration();

@@ -3,8 +3,10 @@
 namespace afsd::drivers {
 
 namespace {
-asda_a2::Profile profile(const config::DriveConfig& d) {
+asda_a2::Profile profile(const config::DriveConfig& d, const config::CanopenConfig& canopen, long consumer_timeout_ms) {
   asda_a2::Profile p;
+  p.quick_stop_on_lost_master = canopen.master_heartbeat_period_ms > 0;
+  p.master_consumer_timeout = std::chrono::milliseconds(consumer_timeout_ms);
   p.gear_ratio = d.gear_ratio;
   p.velocity_unit_rpm = d.velocity_unit_rpm;
   p.torque_unit_percent = d.torque_unit_percent;
@@ -41,13 +43,18 @@ canopen::MasterConfig master_config(const config::FeederConfig& c) {
   m.boot_retries = static_cast<int>(c.canopen.boot_retries);
   m.heartbeat_producer_period = std::chrono::milliseconds(c.canopen.heartbeat_producer_period_ms);
   m.heartbeat_consumer_timeout = std::chrono::milliseconds(c.canopen.heartbeat_consumer_timeout_ms);
+  m.master_node_id = static_cast<canopen::NodeId>(c.canopen.master_node_id);
+  m.master_heartbeat_period = std::chrono::milliseconds(c.canopen.master_heartbeat_period_ms);
+  m.drive_consumer_timeout = std::chrono::milliseconds(c.canopen.screw_consumer_timeout_ms);
   return m;
 }
 
-asda_a2::Profile screw_profile(const config::FeederConfig& c) { return profile(c.screw_drive); }
+asda_a2::Profile screw_profile(const config::FeederConfig& c) {
+  return profile(c.screw_drive, c.canopen, c.canopen.screw_consumer_timeout_ms);
+}
 
 asda_a2::Profile traverse_profile(const config::FeederConfig& c) {
-  asda_a2::Profile p = profile(c.traverse_drive);
+  asda_a2::Profile p = profile(c.traverse_drive, c.canopen, c.canopen.traverse_consumer_timeout_ms);
   p.lead_mm_per_rev = c.traverse_drive.lead_mm_per_rev;
   return p;
 }

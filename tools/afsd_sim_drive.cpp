@@ -5,7 +5,9 @@
 //
 // Faults on command, at start (--fault) or at run time through a UNIX datagram control socket
 // (--control PATH): the commands of drivers/sim/sim_control.hpp.
-// Events (boot-up, NMT and CiA 402 state changes, alarms, jam) go to stderr, one line each.
+// Events (boot-up, NMT and CiA 402 state changes, alarms, a lost master heartbeat, standstill and
+// turning again, jam) go to stderr, one line each, after the CLOCK_MONOTONIC time in seconds:
+//   [1234.567890] screw: lost the master's heartbeat (silent 301.0 ms): reaction 0x6007 = 3
 #include <CLI/CLI.hpp>
 #include <signal.h>
 #include <time.h>
@@ -44,15 +46,16 @@ long parse_number(const std::string& text, const std::string& what) {
   throw UsageError(what + " '" + text + "' is not a number");
 }
 
-// Reports what changed since the last call, one line per event.
+// Reports what changed since the last call, one line per event, stamped with `now`.
 class EventLog {
  public:
-  void report(afsd::sim::SimRig& rig) {
+  void report(afsd::sim::SimRig& rig, std::chrono::steady_clock::time_point now) {
+    std::snprintf(stamp_, sizeof(stamp_), "[%.6f] ", std::chrono::duration<double>(now.time_since_epoch()).count());
     check("screw", rig.screw(), screw_);
     check("traverse", rig.traverse(), traverse_);
     if (rig.screw_load().jammed() != jammed_) {
       jammed_ = rig.screw_load().jammed();
-      std::cerr << (jammed_ ? "screw: JAMMED (RF past RF_crit)" : "screw: jam cleared by reversing") << std::endl;
+      std::cerr << stamp_ << (jammed_ ? "screw: JAMMED (RF past RF_crit)" : "screw: jam cleared by reversing") << std::endl;
     }
   }
 
@@ -61,23 +64,35 @@ class EventLog {
     afsd::canopen::NmtState nmt = afsd::canopen::NmtState::kBootUp;
     afsd::ds402::State state = afsd::ds402::State::kNotReadyToSwitchOn;
     std::uint16_t error = 0;
+    std::uint64_t master_losses = 0;
+    bool turning = false;
   };
-  static void check(const char* name, const afsd::sim::SimDrive& d, Seen& seen) {
+  void check(const char* name, const afsd::sim::SimDrive& d, Seen& seen) {
+    if (d.master_heartbeat_losses() != seen.master_losses) {
+      seen.master_losses = d.master_heartbeat_losses();
+      std::cerr << stamp_ << name << ": lost the master's heartbeat (silent " << d.master_silence_ms()
+                << " ms): reaction 0x6007 = " << d.abort_connection_option() << std::endl;
+    }
     if (d.nmt_state() != seen.nmt) {
       seen.nmt = d.nmt_state();
-      std::cerr << name << ": NMT " << afsd::canopen::to_string(seen.nmt) << std::endl;
+      std::cerr << stamp_ << name << ": NMT " << afsd::canopen::to_string(seen.nmt) << std::endl;
     }
     if (d.state() != seen.state) {
       seen.state = d.state();
-      std::cerr << name << ": CiA 402 " << afsd::ds402::to_string(seen.state) << std::endl;
+      std::cerr << stamp_ << name << ": CiA 402 " << afsd::ds402::to_string(seen.state) << std::endl;
     }
     if (d.error_code() != seen.error) {
       seen.error = d.error_code();
       char code[8];
       std::snprintf(code, sizeof(code), "0x%04X", seen.error);
-      std::cerr << name << ": error code " << code << std::endl;
+      std::cerr << stamp_ << name << ": error code " << code << std::endl;
+    }
+    if ((d.motor_rpm() != 0.0) != seen.turning) {
+      seen.turning = d.motor_rpm() != 0.0;
+      std::cerr << stamp_ << name << (seen.turning ? ": turning" : ": standstill") << std::endl;
     }
   }
+  char stamp_[32] = "";
   Seen screw_, traverse_;
   bool jammed_ = false;
 };
@@ -148,8 +163,9 @@ int main(int argc, char** argv) {
     clock_gettime(CLOCK_MONOTONIC, &next);
     bool running = true;
     while (running && !g_stop) {
-      rig.step(std::chrono::steady_clock::now());
-      events.report(rig);
+      const auto now = std::chrono::steady_clock::now();
+      rig.step(now);
+      events.report(rig, now);
       if (control) running = control->serve(rig);
       next.tv_nsec += period_us * 1000;
       while (next.tv_nsec >= 1'000'000'000L) {

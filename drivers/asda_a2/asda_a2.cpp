@@ -73,6 +73,10 @@ ds402::Cia402Layout pdo_layout(const Profile& profile) {
   for (std::uint8_t n = 3; n <= 4; ++n) layout.tpdos.push_back({PdoDirection::kTransmit, n, canopen::kSyncEveryCycle, {}, 0, false});
   layout.extra_boot_writes.push_back({obj::kProfileAcceleration, 0, profile.profile_acceleration, 4});
   layout.extra_boot_writes.push_back({obj::kProfileDeceleration, 0, profile.profile_deceleration, 4});
+  if (profile.quick_stop_on_lost_master) {
+    layout.extra_boot_writes.push_back(
+        {obj::kAbortConnectionOption, 0, static_cast<std::uint32_t>(ds402::abort_connection::kQuickStop), 2, true});
+  }
   return layout;
 }
 

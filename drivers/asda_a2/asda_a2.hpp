@@ -4,6 +4,7 @@
 // unconfirmed is a Profile field with the documented default, set from the config file.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <span>
 
@@ -43,6 +44,10 @@ struct Profile {
   double torque_unit_percent = 0.1;  // 0x6077 unit, % of rated torque
   std::uint32_t profile_acceleration = 200;  // 0x6083, drive units (unconfirmed)
   std::uint32_t profile_deceleration = 200;  // 0x6084, drive units (unconfirmed)
+  // When the master's heartbeat stops: quick stop (0x6007 = 3, written and read back at boot)
+  // after master_consumer_timeout (0x1016; 0: the master's default). Off: 0x6007 is not written.
+  bool quick_stop_on_lost_master = false;
+  std::chrono::milliseconds master_consumer_timeout{0};
 };
 
 // Conversions between output quantities and drive units, through gear ratio (and lead).
@@ -54,7 +59,8 @@ double units_to_torque_percent(const Profile& p, std::int16_t units);
 
 // RPDO1: controlword (16) + target velocity (32); TPDO1: statusword (16) + actual velocity (32);
 // TPDO2: actual torque (16) + error code (16) + mode display (8); all synchronous, every SYNC.
-// RPDO2-4 and TPDO3-4 are configured disabled so nothing stale goes out.
+// RPDO2-4 and TPDO3-4 are configured disabled so nothing stale goes out. Then 0x6083, 0x6084 and,
+// with quick_stop_on_lost_master, 0x6007 = quick stop (verified).
 ds402::Cia402Layout pdo_layout(const Profile& profile);
 
 class AsdaA2Drive : public ds402::Cia402Drive {
@@ -62,6 +68,7 @@ class AsdaA2Drive : public ds402::Cia402Drive {
   AsdaA2Drive(canopen::NodeId node, const Profile& profile);
 
   const Profile& profile() const { return profile_; }
+  std::chrono::milliseconds master_consumer_timeout() const override { return profile_.master_consumer_timeout; }
   // Rotary output (screw): rpm at the gearbox output.
   void set_target_output_rpm(double output_rpm) { set_target_velocity(output_rpm_to_units(profile_, output_rpm)); }
   double actual_output_rpm() const { return units_to_output_rpm(profile_, feedback().velocity_actual); }

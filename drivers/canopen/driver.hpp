@@ -26,6 +26,7 @@ enum class BootStatus : std::uint8_t {
   kNoBootUp,             // no boot-up message within boot timeout, after all retries
   kConfigurationFailed,  // a boot-script SDO write aborted or timed out (see index/sub/abort_code)
   kNotOperational,       // NMT start sent, but no heartbeat said "operational" in time
+  kVerificationFailed,   // a verified boot-script write read back another value (see written/read_back)
 };
 const char* to_string(BootStatus status);
 
@@ -35,6 +36,8 @@ struct BootResult {
   std::uint16_t index = 0;          // failed SDO write (kConfigurationFailed)
   std::uint8_t sub = 0;
   std::uint32_t abort_code = 0;
+  std::uint32_t written = 0;        // kVerificationFailed: the value written and the one read back
+  std::uint32_t read_back = 0;
   bool ok() const { return status == BootStatus::kOk; }
 };
 
@@ -63,6 +66,10 @@ class Driver {
   // The SDO writes the master performs after boot-up, before NMT start (PDO configuration, mode of
   // operation...). Read once by Master::add_driver(); build it in the constructor.
   virtual std::vector<SdoWrite> boot_script() const { return {}; }
+
+  // How long this node may miss the master's heartbeat before it reacts by itself (written to its
+  // 0x1016 at boot when the master produces a heartbeat); 0: the master's drive_consumer_timeout.
+  virtual std::chrono::milliseconds master_consumer_timeout() const { return std::chrono::milliseconds{0}; }
 
   // Fills up to out.size() RPDO frames for this SYNC period; returns how many. Called once per
   // SYNC by Master::sync_and_write() while the node is booted.

@@ -11,6 +11,7 @@ const char* to_string(BootStatus status) {
     case BootStatus::kNoBootUp: return "no boot-up message";
     case BootStatus::kConfigurationFailed: return "configuration by SDO failed";
     case BootStatus::kNotOperational: return "did not report operational after NMT start";
+    case BootStatus::kVerificationFailed: return "a configuration write read back another value";
   }
   return "unknown";
 }
@@ -22,8 +23,26 @@ void Master::add_driver(Driver& driver) {
   if (id < 1 || id > kMaxNodeId) throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " is outside 1..127");
   Node& n = nodes_[id];
   if (n.driver != nullptr) throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " has a driver already");
+  if (id == config_.master_node_id) {
+    throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " is the master's own (master_node_id)");
+  }
+  std::vector<SdoWrite> script;
+  script.push_back({0x1017, 0, static_cast<std::uint32_t>(config_.heartbeat_producer_period.count()), 2});
+  if (config_.produces_heartbeat()) {
+    const std::chrono::milliseconds timeout =
+        driver.master_consumer_timeout().count() > 0 ? driver.master_consumer_timeout() : config_.drive_consumer_timeout;
+    if (timeout <= config_.master_heartbeat_period || timeout.count() > 0xFFFF) {
+      throw std::invalid_argument("consumer timeout " + std::to_string(timeout.count()) + " ms of node " +
+                                  std::to_string(id) + " must exceed the master's heartbeat period " +
+                                  std::to_string(config_.master_heartbeat_period.count()) + " ms and fit 65535 ms");
+    }
+    // CiA 301 0x1016 sub 1: bits 16..23 the producer's node ID, bits 0..15 the time in ms.
+    const std::uint32_t consumer = static_cast<std::uint32_t>(config_.master_node_id) << 16 |
+                                   static_cast<std::uint32_t>(timeout.count());
+    script.push_back({0x1016, 1, consumer, 4, true});
+  }
   n.driver = &driver;
-  n.script.push_back({0x1017, 0, static_cast<std::uint32_t>(config_.heartbeat_producer_period.count()), 2});
+  n.script = std::move(script);
   for (const SdoWrite& w : driver.boot_script()) n.script.push_back(w);
   registered_.push_back(id);
 }
@@ -126,17 +145,39 @@ void Master::send_active_sdo(Node& n, TimePoint now) {
   }
 }
 
+// A boot-script transfer ended: the next step, the read-back of a verified write, or the failure.
+void Master::finish_boot_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, std::uint32_t value,
+                             TimePoint now) {
+  if (n.boot != BootPhase::kConfiguring) return;  // a boot that was restarted meanwhile
+  if (abort_code != 0) {
+    boot_failed(n, BootResult{BootStatus::kConfigurationFailed, 0, done.index, done.sub, abort_code});
+    return;
+  }
+  const SdoWrite& w = n.script[n.script_step];
+  if (w.verify && !done.upload) {
+    enqueue(n, SdoRequest{true, true, w.index, w.sub, 0, 0, 0});
+    start_next_sdo(n, now);
+    return;
+  }
+  if (done.upload) {
+    const std::uint32_t mask = w.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * w.size)) - 1u;
+    if ((value & mask) != (w.value & mask)) {
+      BootResult r{BootStatus::kVerificationFailed, 0, w.index, w.sub, 0};
+      r.written = w.value & mask;
+      r.read_back = value;
+      boot_failed(n, r);
+      return;
+    }
+  }
+  ++n.script_step;
+  boot_step(n, now);
+}
+
 void Master::finish_sdo(Node& n, std::uint32_t abort_code, std::uint32_t value, TimePoint now) {
   n.sdo = SdoPhase::kIdle;
   const SdoRequest done = n.active;
   if (done.boot) {
-    if (n.boot != BootPhase::kConfiguring) return;  // a boot that was restarted meanwhile
-    if (abort_code != 0) {
-      boot_failed(n, BootResult{BootStatus::kConfigurationFailed, 0, done.index, done.sub, abort_code});
-    } else {
-      ++n.script_step;
-      boot_step(n, now);
-    }
+    finish_boot_sdo(n, done, abort_code, value, now);
   } else {
     SdoResult r;
     r.tag = done.tag;
@@ -249,6 +290,12 @@ void Master::handle_heartbeat(Node& n, NmtState state, TimePoint now) {
     }
     return;
   }
+  if (state != NmtState::kOperational && n.boot == BootPhase::kBooted) {
+    // Left operational by itself (e.g. its consumer lost the master's heartbeat): no PDOs flow
+    // until it is booted again.
+    n.boot = BootPhase::kIdle;
+    return;
+  }
   if (state == NmtState::kOperational && n.boot == BootPhase::kWaitOperational) {
     n.boot = BootPhase::kBooted;
     n.driver->on_boot(BootResult{BootStatus::kOk, n.boot_attempts, 0, 0, 0});
@@ -335,6 +382,12 @@ void Master::poll(TimePoint now) {
     for (NodeId id : registered_) nodes_[id].driver->on_bus_state(previous, state);
   }
   for (NodeId id : registered_) timers(nodes_[id], now);
+  if (config_.produces_heartbeat() && now >= next_master_heartbeat_) {
+    send(encode_heartbeat(config_.master_node_id, NmtState::kOperational));
+    ++stats_.heartbeats_sent;
+    // From now, not from the schedule: after a stalled cycle one heartbeat goes out, not a burst.
+    next_master_heartbeat_ = now + config_.master_heartbeat_period;
+  }
 }
 
 bool Master::sync_and_write(TimePoint now) {

@@ -32,11 +32,18 @@
 // sim::SimRigThread(rig, 1ms), and give the third endpoint to the Master as above.
 //
 // Boot of one node: NMT reset communication, wait for its boot-up (boot_timeout, boot_retries more
-// tries), write 0x1017 (heartbeat producer time) and the driver's boot script by SDO, NMT start,
-// wait for a heartbeat saying "operational"; the result goes to Driver::on_boot(). A boot-up
-// message from a booted node (it reset itself) reports on_nmt_state(kBootUp) and un-boots it: the
-// owner calls boot_node() again when it wants it back. (Re)booting a node drops the SDO transfers
-// queued for it without a result.
+// tries), write 0x1017 (heartbeat producer time), 0x1016 sub 1 (the node consumes the master's
+// heartbeat, when the master produces one) and the driver's boot script by SDO, NMT start, wait for
+// a heartbeat saying "operational"; the result goes to Driver::on_boot(). Writes marked `verify`
+// (0x1016 and the drive's reaction to a lost master, 0x6007) are read back: a node that kept another
+// value fails the boot (kVerificationFailed). A booted node whose heartbeat reports a state other
+// than operational (boot-up: it reset itself; pre-operational or stopped: e.g. it lost the master's
+// heartbeat) reports on_nmt_state() and is un-booted: the owner calls boot_node() again when it
+// wants it back. (Re)booting a node drops the SDO transfers queued for it without a result.
+//
+// Master heartbeat (CiA 301 heartbeat producer, COB-ID 0x700 + master_node_id, state operational):
+// sent from poll() every master_heartbeat_period, so it stops when the owner's loop stops (a crashed
+// or hung daemon) and each drive's consumer (0x1016) notices within its timeout.
 //
 // SYNC runs on an absolute schedule: the n-th SYNC is due at first + n * sync_period however late
 // the calls come; periods that pass without a call are counted in statistics().missed_syncs.
@@ -60,6 +67,13 @@ struct MasterConfig {
   int boot_retries = 2;
   std::chrono::milliseconds heartbeat_producer_period{100};  // written to 0x1017; 0 disables
   std::chrono::milliseconds heartbeat_consumer_timeout{250};
+  // The master's own heartbeat; node 0 or period 0: none, and no node gets a consumer configured.
+  NodeId master_node_id = 0;
+  std::chrono::milliseconds master_heartbeat_period{100};
+  // Written to each node's 0x1016 (Driver::master_consumer_timeout() may ask for another); must
+  // exceed master_heartbeat_period.
+  std::chrono::milliseconds drive_consumer_timeout{300};
+  bool produces_heartbeat() const { return master_node_id != 0 && master_heartbeat_period.count() > 0; }
 };
 
 struct MasterStatistics {
@@ -71,6 +85,7 @@ struct MasterStatistics {
   std::uint64_t sdo_timeouts = 0;
   std::uint64_t emcy_received = 0;
   std::uint64_t unhandled_frames = 0;
+  std::uint64_t heartbeats_sent = 0;  // the master's own
 };
 
 class Master {
@@ -82,7 +97,8 @@ class Master {
   Master(can::CanBus& bus, const MasterConfig& config);
 
   // Setup: registers a driver for its node_id() and takes its boot script. Throws
-  // std::invalid_argument for a node ID outside 1..127 or one already taken.
+  // std::invalid_argument for a node ID outside 1..127, one already taken or the master's own, or a
+  // consumer timeout the master's heartbeat period cannot keep (or 0x1016 cannot hold).
   void add_driver(Driver& driver);
 
   // Starts booting every registered node / one node. Non-blocking; the result arrives in
@@ -90,7 +106,8 @@ class Master {
   void boot(TimePoint now);
   void boot_node(NodeId node, TimePoint now);
 
-  // Processes every received frame and every timer (boot, SDO, heartbeat) due at `now`.
+  // Processes every received frame and every timer (boot, SDO, heartbeat) due at `now`, and sends
+  // the master's heartbeat when it is due.
   void poll(TimePoint now);
 
   // When a SYNC is due at `now`: sends the RPDOs of every booted driver, then the SYNC, so the
@@ -163,6 +180,7 @@ class Master {
   void boot_step(Node& n, TimePoint now);
   void start_boot_attempt(Node& n, TimePoint now);
   void boot_failed(Node& n, BootResult result);
+  void finish_boot_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, std::uint32_t value, TimePoint now);
   void timers(Node& n, TimePoint now);
 
   can::CanBus& bus_;
@@ -172,6 +190,7 @@ class Master {
   std::array<can::Frame, 4> rpdo_frames_{};
   TimePoint next_sync_{};
   bool sync_started_ = false;
+  TimePoint next_master_heartbeat_{};
   can::BusState bus_state_ = can::BusState::kErrorActive;
   MasterStatistics stats_;
 };

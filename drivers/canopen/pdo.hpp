@@ -52,6 +52,7 @@ struct SdoWrite {
   std::uint8_t sub = 0;
   std::uint32_t value = 0;
   std::uint8_t size = 4;  // bytes, 1..4
+  bool verify = false;    // read back after the write; boot fails unless the drive kept the value
 };
 
 inline constexpr std::uint32_t kCobIdInvalid = 0x80000000u;  // bit 31: PDO does not exist / disabled

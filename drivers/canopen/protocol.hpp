@@ -92,6 +92,7 @@ inline constexpr std::uint32_t kPdoTooLong = 0x06040042;
 inline constexpr std::uint32_t kParameterIncompatible = 0x06040043;
 inline constexpr std::uint32_t kLengthMismatch = 0x06070010;
 inline constexpr std::uint32_t kNoSubIndex = 0x06090011;
+inline constexpr std::uint32_t kInvalidValue = 0x06090030;
 inline constexpr std::uint32_t kGeneral = 0x08000000;
 inline constexpr std::uint32_t kDeviceState = 0x08000022;
 }  // namespace sdo_abort

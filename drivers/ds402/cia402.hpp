@@ -9,6 +9,7 @@ namespace afsd::ds402 {
 
 // Objects of the profile this stack uses.
 namespace object {
+inline constexpr std::uint16_t kAbortConnectionOption = 0x6007;
 inline constexpr std::uint16_t kErrorCode = 0x603F;
 inline constexpr std::uint16_t kControlword = 0x6040;
 inline constexpr std::uint16_t kStatusword = 0x6041;
@@ -24,6 +25,17 @@ inline constexpr std::uint16_t kTargetVelocity = 0x60FF;
 }  // namespace object
 
 inline constexpr std::int8_t kProfileVelocityMode = 3;
+
+// 0x6007 abort connection option code (INT16): what the drive does by itself when its connection
+// to the master is lost (a consumer heartbeat timeout, CiA 301 0x1016). Values of CiA 402
+// (IEC 61800-7-201); maxon's EPOS4 firmware specification and Elmo's CiA 402 implementation list
+// the same: 0 no action, 1 fault signal (malfunction), 2 disable voltage, 3 quick stop.
+namespace abort_connection {
+inline constexpr std::int16_t kNoAction = 0;
+inline constexpr std::int16_t kFault = 1;
+inline constexpr std::int16_t kDisableVoltage = 2;
+inline constexpr std::int16_t kQuickStop = 3;
+}  // namespace abort_connection
 
 enum class State : std::uint8_t {
   kNotReadyToSwitchOn,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace afsd::sim {
 
@@ -31,6 +32,8 @@ SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load) :
   add(0x1000, 0, 4, false, false, 0x00020192);  // CiA 402 drive, servo
   add(0x1001, 0, 1, false, true, 0);
   add(0x1008, 0, 0, false, false, 0);
+  add(0x1016, 0, 1, false, false, 1);
+  add(0x1016, 1, 4, true, false, 0);
   add(0x1017, 0, 2, true, false, 0);
   add(0x1018, 0, 1, false, false, 4);
   add(0x1018, 1, 4, false, false, kDeltaVendorId);
@@ -56,6 +59,7 @@ SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load) :
   add(asda_a2::parameter::kControlMode, 0, 2, true, false, asda_a2::parameter::kCanopenModeValue);
   add(asda_a2::parameter::kNodeId, 0, 2, false, false, n);  // set on the panel, not over the bus
   add(asda_a2::parameter::kBaudRate, 0, 2, false, false, static_cast<std::uint32_t>(asda_a2::baud_code(1000)));
+  add(obj::kAbortConnectionOption, 0, 2, true, false, static_cast<std::uint16_t>(ds402::abort_connection::kNoAction));
   add(obj::kErrorCode, 0, 2, false, true, 0);
   add(obj::kControlword, 0, 2, true, true, 0);
   add(obj::kStatusword, 0, 2, false, true, 0);
@@ -77,14 +81,18 @@ void SimDrive::add(std::uint16_t index, std::uint8_t sub, std::uint8_t size, boo
   od_.push_back(Entry{index, sub, size, writable, mappable, value, value});
 }
 
-SimDrive::Entry* SimDrive::find(std::uint16_t index, std::uint8_t sub) {
+const SimDrive::Entry* SimDrive::find(std::uint16_t index, std::uint8_t sub) const {
   auto it = std::lower_bound(od_.begin(), od_.end(), std::pair{index, sub}, [](const Entry& e, const auto& key) {
     return e.index != key.first ? e.index < key.first : e.sub < key.second;
   });
   return (it != od_.end() && it->index == index && it->sub == sub) ? &*it : nullptr;
 }
 
-std::uint32_t SimDrive::get(std::uint16_t index, std::uint8_t sub) {
+SimDrive::Entry* SimDrive::find(std::uint16_t index, std::uint8_t sub) {
+  return const_cast<Entry*>(std::as_const(*this).find(index, sub));
+}
+
+std::uint32_t SimDrive::get(std::uint16_t index, std::uint8_t sub) const {
   const Entry* e = find(index, sub);
   return e ? e->value : 0;
 }
@@ -109,6 +117,7 @@ void SimDrive::reset_communication() {
     if (is_communication_parameter(e.index)) e.value = e.default_value;
   }
   tpdo_sync_count_.fill(0);
+  master_monitored_ = false;  // 0x1016 is back to 0: nothing consumed
 }
 
 void SimDrive::step(TimePoint now) {
@@ -129,6 +138,11 @@ void SimDrive::step(TimePoint now) {
   publish_objects();
   can::Frame frame;
   while (bus_.receive(frame)) handle(frame, now);
+  const std::uint32_t consumer = get(0x1016, 1);
+  if (booted_ && master_monitored_ && (consumer & 0xFFFF) != 0 &&
+      now - master_last_seen_ > std::chrono::milliseconds(consumer & 0xFFFF)) {
+    on_master_heartbeat_lost(now);
+  }
   if (booted_) {
     const std::uint32_t period_ms = get(0x1017, 0);
     if (period_ms > 0 && now >= next_heartbeat_) {
@@ -161,7 +175,9 @@ void SimDrive::handle(const can::Frame& frame, TimePoint now) {
     }
     return;
   }
-  if (!booted_ || nmt_ == NmtState::kStopped) return;
+  if (!booted_) return;
+  watch_master_heartbeat(frame, now);  // the consumer works in every NMT state, stopped included
+  if (nmt_ == NmtState::kStopped) return;
   if (canopen::is_sync(frame)) {
     if (nmt_ == NmtState::kOperational) on_sync();
     return;
@@ -185,9 +201,57 @@ void SimDrive::handle(const can::Frame& frame, TimePoint now) {
   }
 }
 
+void SimDrive::watch_master_heartbeat(const can::Frame& frame, TimePoint now) {
+  const std::uint32_t consumer = get(0x1016, 1);
+  if ((consumer & 0xFFFF) == 0 || frame.id != canopen::kHeartbeatBase + ((consumer >> 16) & 0x7F)) return;
+  if (!canopen::decode_heartbeat(frame)) return;
+  master_last_seen_ = now;
+  master_monitored_ = true;
+}
+
+std::int16_t SimDrive::abort_connection_option() const {
+  return static_cast<std::int16_t>(get(obj::kAbortConnectionOption, 0));
+}
+
+void SimDrive::on_master_heartbeat_lost(TimePoint now) {
+  master_monitored_ = false;  // the next heartbeat arms the consumer again
+  ++master_losses_;
+  master_silence_ms_ = std::chrono::duration<double, std::milli>(now - master_last_seen_).count();
+  constexpr std::uint16_t kHeartbeatError = 0x8130;  // CiA 301: life guard or heartbeat error (AL180)
+  const std::int16_t reaction = abort_connection_option();
+  if (reaction == ds402::abort_connection::kFault) {
+    raise(kHeartbeatError);  // EMCY, fault reaction (quick stop ramp), fault
+  } else {
+    error_code_ = kHeartbeatError;
+    canopen::Emcy emcy;
+    emcy.code = kHeartbeatError;
+    emcy.error_register = 0x11;  // generic and communication error
+    if (nmt_ != NmtState::kStopped) send(canopen::encode_emcy(config_.node_id, emcy));
+    const bool enabled = state_ == ds402::State::kOperationEnabled;
+    const bool switched_on = enabled || state_ == ds402::State::kSwitchedOn || state_ == ds402::State::kReadyToSwitchOn;
+    if (reaction == ds402::abort_connection::kDisableVoltage && (switched_on || state_ == ds402::State::kQuickStopActive)) {
+      state_ = ds402::State::kSwitchOnDisabled;  // no torque: the motor runs down
+    } else if (reaction == ds402::abort_connection::kQuickStop && enabled) {
+      state_ = ds402::State::kQuickStopActive;
+      quick_stop_to_disabled_ = true;
+    } else if (reaction == ds402::abort_connection::kQuickStop && switched_on) {
+      state_ = ds402::State::kSwitchOnDisabled;  // CiA 402 transitions 7 and 10: nothing turns
+    }
+  }
+  if (nmt_ == NmtState::kOperational) nmt_ = NmtState::kPreOperational;
+  rpdo_pending_.fill(false);
+}
+
 std::uint32_t SimDrive::check_write(const Entry& e, std::uint32_t value, std::uint8_t size) {
   if (!e.writable) return abort_code::kReadOnly;
   if (size != e.size) return abort_code::kLengthMismatch;
+  if (e.index == obj::kAbortConnectionOption) {
+    const auto option = static_cast<std::int16_t>(value);
+    // The manufacturer-specific (negative) options are not simulated.
+    return option >= ds402::abort_connection::kNoAction && option <= ds402::abort_connection::kQuickStop
+               ? 0
+               : abort_code::kInvalidValue;
+  }
   if (!is_mapping_index(e.index)) return 0;
   const std::uint16_t comm = static_cast<std::uint16_t>(e.index - 0x200);  // 0x16xx -> 0x14xx, 0x1Axx -> 0x18xx
   if (!(get(comm, 1) & canopen::kCobIdInvalid)) return abort_code::kParameterIncompatible;  // disable it first
@@ -298,10 +362,15 @@ void SimDrive::apply_rpdo(int number, const can::Frame& frame) {
 }
 
 void SimDrive::apply_controlword(std::uint16_t cw) {
-  // An alarm is acknowledged by the fault reset edge; the cause (a jam) may raise it again.
+  // An alarm is acknowledged by the fault reset edge; the cause (a jam) may raise it again. The
+  // lost-master error, which leaves the drive in switch on disabled, by the master switching it on.
+  const ds402::State before = state_;
   state_ = ds402::slave_transition(state_, previous_controlword_, cw, true);
-  if (state_ == ds402::State::kSwitchOnDisabled && error_code_ != 0) {
-    // Left Fault by the reset edge: the alarm is acknowledged.
+  const bool fault_reset = (before == ds402::State::kFault || before == ds402::State::kFaultReactionActive) &&
+                           state_ == ds402::State::kSwitchOnDisabled;
+  const bool switched_on_again = before == ds402::State::kSwitchOnDisabled && state_ == ds402::State::kReadyToSwitchOn;
+  if (state_ != ds402::State::kQuickStopActive) quick_stop_to_disabled_ = false;
+  if (error_code_ != 0 && (fault_reset || switched_on_again)) {
     error_code_ = 0;
     overload_s_ = 0.0;
     send(canopen::encode_emcy(config_.node_id, canopen::Emcy{}));
@@ -392,6 +461,10 @@ void SimDrive::physics(double dt_s) {
     overload_s_ = std::max(0.0, overload_s_ - dt_s);
   }
   if (state_ == ds402::State::kFaultReactionActive && motor_rpm_ == 0.0) state_ = ds402::State::kFault;
+  if (state_ == ds402::State::kQuickStopActive && quick_stop_to_disabled_ && motor_rpm_ == 0.0) {
+    state_ = ds402::State::kSwitchOnDisabled;  // 0x605A option 2: quick stop ramp, then switch on disabled
+    quick_stop_to_disabled_ = false;
+  }
 }
 
 void SimDrive::publish_objects() {

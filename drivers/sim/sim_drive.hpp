@@ -6,6 +6,14 @@
 // it), EMCY, the full CiA 402 state machine, a velocity loop with acceleration limit, actual torque
 // from a Load, and an overload alarm (AL006) after the overload time.
 //
+// Heartbeat consumer (CiA 301 0x1016 sub 1: producer node << 16 | time_ms; 0 = off), as the master
+// configures it at boot: monitoring starts with the first heartbeat of that node. When none comes
+// for the time, the drive raises EMCY 0x8130 (AL180, heartbeat error) with 0x603F = 0x8130, runs the
+// reaction 0x6007 says (0 none, 1 fault, 2 disable voltage, 3 quick stop ramp then switch on
+// disabled) and leaves NMT operational for pre-operational (the CiA 301 default of 0x1029), so it
+// takes no PDO, and so no controlword, until the master boots it again. 0x603F keeps 0x8130 until
+// the master leaves switch on disabled again (or resets a fault).
+//
 // Faults on command for tests: mute the heartbeat, stop answering SDO, raise a given alarm, drop a
 // share of the TPDOs. The fault setters may be called from any thread (they are atomics); step()
 // and the state getters belong to the one thread that runs the drive (SimRigThread or a test).
@@ -81,6 +89,10 @@ class SimDrive {
   double torque_percent() const { return torque_percent_; }
   std::uint16_t error_code() const { return error_code_; }
   std::uint64_t tpdos_dropped() const { return tpdos_dropped_; }
+  // Times the master's heartbeat was lost, and how long it had been silent at the last one.
+  std::uint64_t master_heartbeat_losses() const { return master_losses_; }
+  double master_silence_ms() const { return master_silence_ms_; }
+  std::int16_t abort_connection_option() const;  // 0x6007 as the master configured it
 
  private:
   struct Entry {
@@ -99,7 +111,8 @@ class SimDrive {
   };
 
   Entry* find(std::uint16_t index, std::uint8_t sub);
-  std::uint32_t get(std::uint16_t index, std::uint8_t sub);
+  const Entry* find(std::uint16_t index, std::uint8_t sub) const;
+  std::uint32_t get(std::uint16_t index, std::uint8_t sub) const;
   void set(std::uint16_t index, std::uint8_t sub, std::uint32_t value);
   void add(std::uint16_t index, std::uint8_t sub, std::uint8_t size, bool writable, bool mappable, std::uint32_t value);
   void send(const can::Frame& frame);
@@ -115,6 +128,8 @@ class SimDrive {
   canopen::PdoMapping mapping(canopen::PdoDirection direction, int number);
   void physics(double dt_s);
   void raise(std::uint16_t code);
+  void watch_master_heartbeat(const can::Frame& frame, TimePoint now);
+  void on_master_heartbeat_lost(TimePoint now);
   void publish_objects();
 
   can::CanBus& bus_;
@@ -138,6 +153,11 @@ class SimDrive {
   double motor_rpm_ = 0.0;
   double torque_percent_ = 0.0;
   double overload_s_ = 0.0;
+  bool quick_stop_to_disabled_ = false;  // the lost-master quick stop ends in switch on disabled
+  bool master_monitored_ = false;        // a heartbeat of the consumed node came since configuration
+  TimePoint master_last_seen_{};
+  std::uint64_t master_losses_ = 0;
+  double master_silence_ms_ = 0.0;
   std::uint16_t error_code_ = 0;
   std::atomic<std::uint16_t> pending_alarm_{0};
   std::atomic<bool> heartbeat_muted_{false};

@@ -40,7 +40,7 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
                           "profile_acceleration", "profile_deceleration", "boot_delay_ms", "torque_limit_percent",
                           "overload_torque_percent", "idle_torque_percent", "torque_rise_percent",
                           "traverse_friction", "acceleration_limit_rpm_s", "quick_stop_deceleration_rpm_s",
-                          "overload_time_ms", "jam_clear"}) {
+                          "overload_time_ms", "jam_clear", "master_node_id", "consumer_timeout_ms"}) {
     drop_lines(key);
   }
   drop_lines("canopen:");
@@ -52,6 +52,10 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
   EXPECT_EQ(c.canopen.sdo_retries, 2);
   EXPECT_EQ(c.canopen.boot_timeout_ms, 2000);
   EXPECT_EQ(c.canopen.heartbeat_producer_period_ms, 100);
+  EXPECT_EQ(c.canopen.master_node_id, canopen_defaults.master_node_id);
+  EXPECT_EQ(c.canopen.master_heartbeat_period_ms, 100);
+  EXPECT_EQ(c.canopen.screw_consumer_timeout_ms, 300);
+  EXPECT_EQ(c.canopen.traverse_consumer_timeout_ms, 400);
   EXPECT_DOUBLE_EQ(c.screw_drive.velocity_unit_rpm, 0.1);
   EXPECT_EQ(c.traverse_drive.profile_acceleration_drive_units, 200);
   EXPECT_DOUBLE_EQ(c.simulation.torque_limit_percent, sim_defaults.torque_limit_percent);
@@ -79,6 +83,39 @@ TEST_F(CanConfigFiles, HeartbeatTimeoutMustExceedItsPeriod) {
   EXPECT_EQ(e.key(), "canopen.heartbeat_consumer_timeout_ms");
   EXPECT_EQ(e.line(), line_of("heartbeat_consumer_timeout_ms"));
   EXPECT_NE(std::string(e.what()).find("must exceed heartbeat_producer_period_ms"), std::string::npos) << e.what();
+}
+
+TEST_F(CanConfigFiles, MasterNodeIdMustNotBeADrives) {
+  replace("master_node_id: 127", "master_node_id: 2");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.master_node_id");
+  EXPECT_EQ(e.line(), line_of("master_node_id: 2"));
+  EXPECT_NE(std::string(e.what()).find("2 is already drives.traverse.node_id; the master needs a node ID of its own"),
+            std::string::npos)
+      << e.what();
+}
+
+TEST_F(CanConfigFiles, ConsumerTimeoutAtLeastTwiceTheMastersPeriod) {
+  replace("screw_consumer_timeout_ms: 300", "screw_consumer_timeout_ms: 199");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.screw_consumer_timeout_ms");
+  EXPECT_NE(std::string(e.what()).find("199 ms must be at least twice master_heartbeat_period_ms 100 ms"),
+            std::string::npos)
+      << e.what();
+}
+
+TEST_F(CanConfigFiles, TraverseConsumerTimeoutNotBelowTheScrews) {
+  replace("traverse_consumer_timeout_ms: 400", "traverse_consumer_timeout_ms: 250");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.traverse_consumer_timeout_ms");
+  EXPECT_NE(std::string(e.what()).find("must not be below screw_consumer_timeout_ms 300 ms"), std::string::npos)
+      << e.what();
+}
+
+TEST_F(CanConfigFiles, NoMasterHeartbeatLeavesTheConsumerTimesUnchecked) {
+  replace("master_heartbeat_period_ms: 100", "master_heartbeat_period_ms: 0");
+  replace("screw_consumer_timeout_ms: 300", "screw_consumer_timeout_ms: 1");
+  EXPECT_EQ(load_feeder_config(config()).canopen.master_heartbeat_period_ms, 0);
 }
 
 TEST_F(CanConfigFiles, SyncPeriodNotShorterThanTheLoop) {

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -314,6 +315,151 @@ TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
 
 #ifdef AFSD_DAEMON_HIL
 using afsd::test::inject_error_frame;
+
+// One line of afsd-sim-drive's event log: "[T] screw: standstill", T in CLOCK_MONOTONIC seconds.
+struct SimEvent {
+  double t_s;
+  std::string text;
+};
+
+std::vector<SimEvent> sim_events(const fs::path& log) {
+  std::vector<SimEvent> events;
+  std::istringstream in(read_text(log));
+  for (std::string line; std::getline(in, line);) {
+    const auto close = line.find("] ");
+    if (line.empty() || line[0] != '[' || close == std::string::npos) continue;
+    events.push_back({std::stod(line.substr(1, close - 1)), line.substr(close + 2)});
+  }
+  return events;
+}
+
+// The first event at or after `from_s` whose text starts with `prefix`.
+std::optional<SimEvent> first_event(const std::vector<SimEvent>& events, double from_s, const std::string& prefix) {
+  for (const auto& e : events) {
+    if (e.t_s >= from_s && e.text.rfind(prefix, 0) == 0) return e;
+  }
+  return std::nullopt;
+}
+
+double monotonic_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// What each drive did by itself once the daemon's heartbeat stopped at `from_s`.
+struct SelfStop {
+  SimEvent lost, standstill, disabled;
+  double silent_ms;  // as the drive measured it
+};
+
+class DaemonGone : public Daemon {
+ protected:
+  void run_at_speed() {
+    start();
+    start_monitor();
+    ok({"enable"});
+    ok({"set", "--omega-rpm", "50", "--u-mm-s", "10"});
+    ASSERT_TRUE(wait_for_sample(
+        "setpoint",
+        [](const json& s) {
+          return omega_measured_near(50.0)(s) && std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.05;
+        },
+        20.0))
+        << "the drives never reached 50 rpm and 10 mm/s";
+  }
+
+  // Waits (up to `timeout_s`, only to bound a hang) until both drives stand disabled after losing
+  // the daemon's heartbeat, and returns what they logged.
+  std::optional<std::pair<SelfStop, SelfStop>> wait_for_self_stop(double from_s, double timeout_s) {
+    const double until = monotonic_s() + timeout_s;
+    while (monotonic_s() < until) {
+      const auto events = sim_events(dir_ / "sim.err");
+      auto stop_of = [&](const std::string& drive) -> std::optional<SelfStop> {
+        const auto lost = first_event(events, from_s, drive + ": lost the master's heartbeat");
+        if (!lost) return std::nullopt;
+        const auto standstill = first_event(events, lost->t_s, drive + ": standstill");
+        const auto disabled = first_event(events, lost->t_s, drive + ": CiA 402 switch on disabled");
+        if (!standstill || !disabled) return std::nullopt;
+        const auto at = lost->text.find("silent ");
+        return SelfStop{*lost, *standstill, *disabled, std::stod(lost->text.substr(at + 7))};
+      };
+      const auto screw = stop_of("screw");
+      const auto traverse = stop_of("traverse");
+      if (screw && traverse) return std::pair{*screw, *traverse};
+      sleep_s(0.2);
+    }
+    std::cerr << read_text(dir_ / "sim.err");
+    return std::nullopt;
+  }
+
+  void expect_self_stop(const SelfStop& screw, const SelfStop& traverse, double gone_s, const char* how) {
+    // Each drive's consumer waited its own timeout (canopen.*_consumer_timeout_ms of the HIL config).
+    EXPECT_GE(screw.silent_ms, 1000.0);
+    EXPECT_GE(traverse.silent_ms, 1200.0);
+    EXPECT_LE(screw.standstill.t_s, traverse.standstill.t_s) << "the traverse stopped before the screw";
+    EXPECT_TRUE(read_text(dir_ / "sim.err").find("screw: error code 0x8130") != std::string::npos);
+    std::printf("daemon %s: screw at standstill %.3f s later (consumer fired after %.1f ms of silence, ramp %.1f ms), "
+                "traverse %.3f s later (%.1f ms, ramp %.1f ms)\n",
+                how, screw.standstill.t_s - gone_s, screw.silent_ms, 1e3 * (screw.standstill.t_s - screw.lost.t_s),
+                traverse.standstill.t_s - gone_s, traverse.silent_ms,
+                1e3 * (traverse.standstill.t_s - traverse.lost.t_s));
+  }
+
+  // Neither drive turned again since `from_s`.
+  void expect_nothing_moved_since(double from_s) {
+    const auto events = sim_events(dir_ / "sim.err");
+    EXPECT_FALSE(first_event(events, from_s, "screw: turning")) << read_text(dir_ / "sim.err");
+    EXPECT_FALSE(first_event(events, from_s, "traverse: turning")) << read_text(dir_ / "sim.err");
+  }
+};
+
+TEST_F(DaemonGone, KilledDaemonTheDrivesStopByThemselvesAndARestartMovesNothingUntilEnabled) {
+  run_at_speed();
+  const double killed_s = monotonic_s();
+  daemon_->signal(SIGKILL);
+  daemon_->wait();
+  const auto stops = wait_for_self_stop(killed_s, 30.0);
+  ASSERT_TRUE(stops) << "the drives did not stop by themselves";
+  expect_self_stop(stops->first, stops->second, killed_s, "SIGKILL");
+
+  const double restarted_s = monotonic_s();
+  const std::size_t before_restart = monitor_samples().size();
+  start_daemon();
+  // Two seconds of the new daemon's cycles (100 Hz in the guest), then the drives are still.
+  ASSERT_TRUE(wait_for_sample("setpoint", [](const json& s) { return s["cycle"].get<int>() >= 200; }, 30.0));
+  const auto& samples = monitor_samples();
+  for (auto s = samples.begin() + static_cast<std::ptrdiff_t>(before_restart); s != samples.end(); ++s) {
+    if ((*s)["topic"] != "setpoint") continue;
+    EXPECT_EQ((*s)["omega_measured_rpm"].get<double>(), 0.0) << s->dump();
+    EXPECT_EQ((*s)["u_measured_mm_s"].get<double>(), 0.0) << s->dump();
+  }
+  expect_nothing_moved_since(restarted_s);
+  // The drives told the new daemon why they had stopped.
+  EXPECT_NE(read_text(dir_ / "daemon.err").find("error code 0x8130"), std::string::npos) << read_text(dir_ / "daemon.err");
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
+  EXPECT_TRUE(wait_for_sample("setpoint", omega_measured_near(30.0, 0.5), 20.0)) << "the screw never ran again";
+}
+
+TEST_F(DaemonGone, HungDaemonTheDrivesStopByThemselvesAndStayStoppedWhenItResumes) {
+  run_at_speed();
+  const double hung_s = monotonic_s();
+  daemon_->signal(SIGSTOP);
+  const auto stops = wait_for_self_stop(hung_s, 30.0);
+  daemon_->signal(SIGCONT);
+  ASSERT_TRUE(stops) << "the drives did not stop by themselves";
+  expect_self_stop(stops->first, stops->second, hung_s, "SIGSTOP");
+  const double resumed_s = monotonic_s();
+  // The resumed daemon finds the drives out of NMT operational and safe-stops instead of driving on.
+  EXPECT_TRUE(wait_for_sample(
+      "alarm", [](const json& a) { return a["code"].get<int>() == 0xA016 && a["active"].get<bool>(); }, 20.0))
+      << "the daemon did not notice the drives left operational";
+  EXPECT_TRUE(wait_for_sample(
+      "setpoint", [](const json& s) { return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>(); }, 20.0))
+      << "no safe stop";
+  expect_nothing_moved_since(resumed_s);
+  // The operator's enable boots them again, and they run.
+  enable_once_the_fault_is_gone(30.0);
+  ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
+  EXPECT_TRUE(wait_for_sample("setpoint", omega_measured_near(30.0, 0.5), 30.0)) << "the screw never ran again";
+}
 
 TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {
   start();

@@ -346,6 +346,19 @@ TEST(AsdaA2, PdoLayoutBootScript) {
   EXPECT_EQ(script[27].size, 1);
 }
 
+TEST(AsdaA2, QuickStopOnLostMasterIsAVerifiedBootWrite) {
+  asda_a2::Profile p;
+  p.quick_stop_on_lost_master = true;
+  asda_a2::AsdaA2Drive drive(1, p);
+  const auto script = drive.boot_script();
+  ASSERT_EQ(script.size(), 7u + 3u + 7u + 8u + 2u + 3u + 1u);
+  EXPECT_EQ(script.back().index, 0x6007);
+  EXPECT_EQ(script.back().value, 3u);  // CiA 402 abort connection option: quick stop
+  EXPECT_EQ(script.back().size, 2);
+  EXPECT_TRUE(script.back().verify);
+  EXPECT_FALSE(script[27].verify);
+}
+
 // On a kernel without AF_CAN (this project's CI host) the error says so and points to the UML
 // recipe; on one with it, a missing interface is named. Either way the message says what to do.
 TEST(SocketCan, OpeningFailsWithAnActionableMessage) {

@@ -41,6 +41,10 @@ class Hil : public ::testing::Test {
  protected:
   void SetUp() override {
     config_ = config::load_feeder_config(kConfig);
+    // The drives consume this master's heartbeat, sent from cycle(): a stalled guest must not make
+    // them quick-stop in the middle of a test about something else.
+    config_.canopen.screw_consumer_timeout_ms = 1000;
+    config_.canopen.traverse_consumer_timeout_ms = 1200;
     control_path_ = "/tmp/afsd-sim-drive-" + std::to_string(::getpid()) + ".sock";
     const std::string sim = std::string(AFSD_BIN_DIR) + "/afsd-sim-drive";
     std::vector<std::string> args = {sim, "--interface", "vcan0", "--node", "1:screw", "--node", "2:traverse",

@@ -3,8 +3,11 @@
 // protocol behaviour and none about the speed of this machine.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <thread>
 
 #include "drivers/can/in_process_bus.hpp"
@@ -37,23 +40,41 @@ canopen::MasterConfig master_config() {
   return c;
 }
 
+// The master produces its heartbeat; each drive consumes it and quick-stops without it (the
+// traverse waits longer, as the shipped config has it).
+canopen::MasterConfig failsafe_master_config() {
+  canopen::MasterConfig c = master_config();
+  c.master_node_id = 127;
+  c.master_heartbeat_period = 100ms;
+  c.drive_consumer_timeout = 300ms;
+  return c;
+}
+asda_a2::Profile failsafe(asda_a2::Profile p, std::chrono::milliseconds consumer_timeout) {
+  p.quick_stop_on_lost_master = true;
+  p.master_consumer_timeout = consumer_timeout;
+  return p;
+}
+
 struct Bench {
-  explicit Bench(canopen::MasterConfig config = master_config(), sim::RigConfig rig_config = {})
+  explicit Bench(canopen::MasterConfig config = master_config(), sim::RigConfig rig_config = {},
+                 const asda_a2::Profile& screw_p = screw_profile(), const asda_a2::Profile& traverse_p = traverse_profile())
       : master_bus(bus.open()),
         screw_bus(bus.open()),
         traverse_bus(bus.open()),
         model(powder_a_model()),
         rig(*screw_bus, *traverse_bus, rig_config, model),
         master(*master_bus, config),
-        screw(1, screw_profile()),
-        traverse(2, traverse_profile()) {
+        screw(1, screw_p),
+        traverse(2, traverse_p) {
     master.add_driver(screw);
     master.add_driver(traverse);
   }
 
   void cycle() {
-    master.poll(now);
-    master.sync_and_write(now);
+    if (master_running) {
+      master.poll(now);
+      master.sync_and_write(now);
+    }
     rig.step(now);
     now += kCycle;
   }
@@ -98,6 +119,7 @@ struct Bench {
   canopen::Master master;
   RecordingDrive screw, traverse;
   canopen::TimePoint now{std::chrono::seconds(1000)};
+  bool master_running = true;  // false: the master is gone (no poll, no SYNC, no heartbeat)
 };
 
 }  // namespace
@@ -342,6 +364,130 @@ TEST(MasterVsSim, NodeThatResetsItselfIsUnbootedAndRebootable) {
   b.master.boot_node(2, b.now);
   ASSERT_TRUE(b.run_until([&] { return b.traverse.boot.has_value(); }, 5s));
   EXPECT_TRUE(b.traverse.boot->ok());
+}
+
+TEST(MasterVsSim, MasterHeartbeatIsProducedAndEachDrivesConsumerConfigured) {
+  Bench b(failsafe_master_config(), {}, failsafe(screw_profile(), 0ms), failsafe(traverse_profile(), 400ms));
+  b.boot();
+  // 0x1016 sub 1: master node 127 << 16 | time; the screw has the master's default, the traverse its own.
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x1016, 1); }, b.screw).value, (127u << 16) | 300u);
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(2, 0x1016, 1); }, b.traverse).value, (127u << 16) | 400u);
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x6007, 0); }, b.screw).value, 3u);
+  const auto sent = b.master.statistics().heartbeats_sent;
+  b.run_for(1000ms);
+  EXPECT_EQ(b.master.statistics().heartbeats_sent - sent, 10u);
+  EXPECT_EQ(b.rig.screw().master_heartbeat_losses(), 0u);
+}
+
+TEST(MasterVsSim, DrivesQuickStopByThemselvesWhenTheMasterIsGoneAndStayStoppedUntilBooted) {
+  sim::RigConfig rig;
+  rig.screw.quick_stop_deceleration_rpm_s = 1000.0;  // ramps that span many cycles
+  rig.traverse.quick_stop_deceleration_rpm_s = 1000.0;
+  Bench b(failsafe_master_config(), rig, failsafe(screw_profile(), 300ms), failsafe(traverse_profile(), 400ms));
+  b.enable_both();
+  b.traverse.set_target_speed_mm_s(10.0);  // U before omega, or the screw jams
+  ASSERT_TRUE(b.run_until([&] { return std::abs(b.rig.traverse().motor_rpm() - 120.0) < 0.1; }, 1s));
+  b.screw.set_target_output_rpm(50.0);
+  ASSERT_TRUE(b.run_until([&] { return std::abs(b.rig.screw().motor_rpm() - 50.0) < 0.1; }, 1s));
+  b.master_running = false;
+  const auto gone = b.now;
+  std::optional<canopen::TimePoint> screw_lost, traverse_lost, screw_zero, traverse_zero;
+  ASSERT_TRUE(b.run_until(
+      [&] {
+        const auto t = b.now - kCycle;  // the step that just ran
+        if (!screw_lost && b.rig.screw().master_heartbeat_losses() > 0) screw_lost = t;
+        if (!traverse_lost && b.rig.traverse().master_heartbeat_losses() > 0) traverse_lost = t;
+        if (!screw_zero && screw_lost && b.rig.screw().motor_rpm() == 0.0) screw_zero = t;
+        if (!traverse_zero && traverse_lost && b.rig.traverse().motor_rpm() == 0.0) traverse_zero = t;
+        return screw_zero && traverse_zero;
+      },
+      2s));
+  // The last heartbeat went out at most one period before the master stopped; the consumer fires
+  // in the first step after its timeout.
+  EXPECT_GE(*screw_lost - gone, 300ms - 100ms);
+  EXPECT_LE(*screw_lost - gone, 300ms + kCycle);
+  EXPECT_GE(*traverse_lost - gone, 400ms - 100ms);
+  EXPECT_LE(*traverse_lost - gone, 400ms + kCycle);
+  // Quick stop ramps: 50 rpm and 120 rpm (10 mm/s at 5 mm/rev) at 1000 rpm/s.
+  EXPECT_NEAR(std::chrono::duration<double>(*screw_zero - *screw_lost).count(), 0.050, 0.0021);
+  EXPECT_NEAR(std::chrono::duration<double>(*traverse_zero - *traverse_lost).count(), 0.120, 0.0021);
+  EXPECT_LT(*screw_zero, *traverse_zero);
+  for (sim::SimDrive* d : {&b.rig.screw(), &b.rig.traverse()}) {
+    EXPECT_EQ(d->state(), ds402::State::kSwitchOnDisabled);
+    EXPECT_EQ(d->nmt_state(), canopen::NmtState::kPreOperational);
+    EXPECT_EQ(d->error_code(), 0x8130);
+  }
+  // The master comes back without booting them: they leave its booted set and take no targets.
+  b.master_running = true;
+  ASSERT_TRUE(b.run_until([&] { return !b.master.booted(1) && !b.master.booted(2); }, 1s));
+  EXPECT_EQ(b.screw.nmt_states.back(), canopen::NmtState::kPreOperational);
+  ASSERT_FALSE(b.screw.emcys.empty());
+  EXPECT_EQ(b.screw.emcys.back().emcy.code, 0x8130);
+  b.run_for(500ms);
+  EXPECT_EQ(b.rig.screw().state(), ds402::State::kSwitchOnDisabled);
+  EXPECT_EQ(b.rig.screw().motor_rpm(), 0.0);
+  EXPECT_EQ(b.rig.traverse().motor_rpm(), 0.0);
+  // Booted again, they come up disabled, still reporting why, and run only when enabled.
+  b.screw.boot.reset();
+  b.traverse.boot.reset();
+  b.screw.disable();
+  b.traverse.disable();
+  b.boot();
+  b.run_for(20ms);
+  EXPECT_EQ(b.screw.state(), ds402::State::kSwitchOnDisabled);
+  EXPECT_EQ(b.screw.feedback().error_code, 0x8130);
+  b.screw.set_target_output_rpm(0.0);
+  b.screw.enable();
+  b.traverse.enable();
+  ASSERT_TRUE(b.run_until([&] { return b.screw.state() == ds402::State::kOperationEnabled; }, 1s));
+  ASSERT_TRUE(b.run_until([&] { return b.screw.feedback().error_code == 0; }, 100ms));
+  ASSERT_TRUE(b.run_until([&] { return std::abs(b.rig.traverse().motor_rpm() - 120.0) < 0.1; }, 1s));
+  b.screw.set_target_output_rpm(20.0);
+  ASSERT_TRUE(b.run_until([&] { return std::abs(b.rig.screw().motor_rpm() - 20.0) < 0.1; }, 1s));
+}
+
+// A node that acknowledges every write but keeps its own value (as a drive that clamps or ignores
+// an object would): the master's read-back fails the boot and names the object.
+TEST(MasterVsSim, VerifiedWriteThatDoesNotStickFailsTheBoot) {
+  can::InProcessBus bus;
+  auto master_bus = bus.open(), node_bus = bus.open();
+  canopen::Master master(*master_bus, failsafe_master_config());
+  RecordingDrive drive(5, screw_profile());
+  master.add_driver(drive);
+  canopen::TimePoint now{std::chrono::seconds(1000)};
+  master.boot(now);
+  for (int i = 0; i < 1000 && !drive.boot; ++i) {
+    master.poll(now);
+    can::Frame f;
+    while (node_bus->receive(f)) {
+      if (const auto nmt = canopen::decode_nmt(f); nmt && nmt->command == canopen::NmtCommand::kResetCommunication) {
+        node_bus->send(canopen::encode_heartbeat(5, canopen::NmtState::kBootUp));
+      } else if (const auto sdo = canopen::decode_sdo(f, 5, false)) {
+        if (sdo->command == canopen::SdoCommand::kDownloadRequest) {
+          node_bus->send(canopen::encode_sdo_download_response(5, sdo->index, sdo->sub));
+        } else if (sdo->command == canopen::SdoCommand::kUploadRequest) {
+          node_bus->send(canopen::encode_sdo_upload_expedited(5, sdo->index, sdo->sub, 0, 4));
+        }
+      }
+    }
+    now += kCycle;
+  }
+  ASSERT_TRUE(drive.boot.has_value());
+  EXPECT_EQ(drive.boot->status, canopen::BootStatus::kVerificationFailed);
+  EXPECT_EQ(drive.boot->index, 0x1016);
+  EXPECT_EQ(drive.boot->sub, 1);
+  EXPECT_EQ(drive.boot->written, (127u << 16) | 300u);
+  EXPECT_EQ(drive.boot->read_back, 0u);
+}
+
+TEST(Master, RefusesADriverOnItsOwnNodeIdOrAConsumerTimeoutItsHeartbeatCannotKeep) {
+  can::InProcessBus bus;
+  auto master_bus = bus.open();
+  canopen::Master master(*master_bus, failsafe_master_config());
+  RecordingDrive own(127, screw_profile());
+  EXPECT_THROW(master.add_driver(own), std::invalid_argument);
+  RecordingDrive too_short(1, failsafe(screw_profile(), 100ms));
+  EXPECT_THROW(master.add_driver(too_short), std::invalid_argument);
 }
 
 // The daemon's simulation mode: the rig on its own thread, the master in real time on another.

@@ -89,6 +89,9 @@ class Daemon : public ::testing::Test {
       replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
       replace("  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0");
       replace("  sync_period_us: 2000 ", "  sync_period_us: 10000 ");
+      // The drives' consumers of the daemon's heartbeat get the same allowance for guest stalls.
+      replace("  screw_consumer_timeout_ms: 300 ", "  screw_consumer_timeout_ms: 1000 ");
+      replace("  traverse_consumer_timeout_ms: 400 ", "  traverse_consumer_timeout_ms: 1200 ");
     } else {
       replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
     }
@@ -126,6 +129,11 @@ class Daemon : public ::testing::Test {
           (dir_ / "sim.out").string(), (dir_ / "sim.err").string());
       sleep_s(0.2);
     }
+    start_daemon(env);
+  }
+
+  // The daemon alone (again, after it was killed): its log starts afresh.
+  void start_daemon(const std::vector<std::string>& env = {}) {
     daemon_ = std::make_unique<BackgroundProcess>(
         std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()}, (dir_ / "daemon.out").string(),
         (dir_ / "daemon.err").string(), env);
