@@ -35,16 +35,19 @@ bool apply_fault_command(SimRig& rig, const std::string& line) {
   if (verb == "quit") return false;
   in >> node_text >> arg;
   if (node_text.empty() || arg.empty()) {
-    throw FaultCommandError("usage: heartbeat|sdo NODE on|off, alarm NODE CODE, pdo-drop NODE SHARE, quit");
+    throw FaultCommandError(
+        "usage: heartbeat|sdo|master-heartbeat NODE on|off, alarm NODE CODE, pdo-drop NODE SHARE, quit");
   }
   SimDrive* d = drive_of(rig, parse_number(node_text, "node"));
   if (d == nullptr) throw FaultCommandError("no simulated drive with node ID " + node_text);
-  if (verb == "heartbeat" || verb == "sdo") {
+  if (verb == "heartbeat" || verb == "sdo" || verb == "master-heartbeat") {
     if (arg != "on" && arg != "off") throw FaultCommandError(verb + " takes on or off, not '" + arg + "'");
     if (verb == "heartbeat") {
       d->set_heartbeat_muted(arg == "off");
-    } else {
+    } else if (verb == "sdo") {
       d->set_sdo_muted(arg == "off");
+    } else {
+      d->set_master_heartbeat_deaf(arg == "off");
     }
   } else if (verb == "alarm") {
     const long code = parse_number(arg, "alarm code");

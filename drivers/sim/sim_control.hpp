@@ -2,6 +2,7 @@
 // datagram; a sender with a bound address gets "ok" or "error: ..." back:
 //   heartbeat NODE on|off     stop / resume the heartbeat
 //   sdo NODE on|off           stop / resume answering SDO requests
+//   master-heartbeat NODE on|off   stop / resume hearing the master's heartbeat (its consumer fires)
 //   alarm NODE CODE           raise an alarm (EMCY + fault), CODE like 0x3230 (AL006)
 //   pdo-drop NODE SHARE       drop this share (0..1) of the node's TPDOs
 //   quit                      ask the owner to exit

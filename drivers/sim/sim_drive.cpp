@@ -204,7 +204,7 @@ void SimDrive::handle(const can::Frame& frame, TimePoint now) {
 void SimDrive::watch_master_heartbeat(const can::Frame& frame, TimePoint now) {
   const std::uint32_t consumer = get(0x1016, 1);
   if ((consumer & 0xFFFF) == 0 || frame.id != canopen::kHeartbeatBase + ((consumer >> 16) & 0x7F)) return;
-  if (!canopen::decode_heartbeat(frame)) return;
+  if (!canopen::decode_heartbeat(frame) || master_heartbeat_deaf_.load(std::memory_order_relaxed)) return;
   master_last_seen_ = now;
   master_monitored_ = true;
 }

@@ -15,7 +15,7 @@
 // the master leaves switch on disabled again (or resets a fault).
 //
 // Faults on command for tests: mute the heartbeat, stop answering SDO, raise a given alarm, drop a
-// share of the TPDOs. The fault setters may be called from any thread (they are atomics); step()
+// share of the TPDOs, stop hearing the master's heartbeat. The fault setters may be called from any thread (they are atomics); step()
 // and the state getters belong to the one thread that runs the drive (SimRigThread or a test).
 #pragma once
 
@@ -81,6 +81,8 @@ class SimDrive {
   void set_sdo_muted(bool muted) { sdo_muted_.store(muted, std::memory_order_relaxed); }
   void set_pdo_drop_share(double share) { pdo_drop_share_.store(share, std::memory_order_relaxed); }
   void raise_alarm(std::uint16_t code) { pending_alarm_.store(code, std::memory_order_relaxed); }
+  // The drive stops hearing the master's heartbeat (a broken receive path): its consumer fires.
+  void set_master_heartbeat_deaf(bool deaf) { master_heartbeat_deaf_.store(deaf, std::memory_order_relaxed); }
 
   const SimDriveConfig& config() const { return config_; }
   canopen::NmtState nmt_state() const { return nmt_; }
@@ -162,6 +164,7 @@ class SimDrive {
   std::atomic<std::uint16_t> pending_alarm_{0};
   std::atomic<bool> heartbeat_muted_{false};
   std::atomic<bool> sdo_muted_{false};
+  std::atomic<bool> master_heartbeat_deaf_{false};
   std::atomic<double> pdo_drop_share_{0.0};
   std::uint64_t drop_rng_ = 0x9E3779B97F4A7C15ull;
   std::uint64_t tpdos_dropped_ = 0;

@@ -183,6 +183,41 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   EXPECT_NE(refused.err.find("safe stop"), std::string::npos) << refused.err;
 }
 
+// The screw drive stops hearing the daemon's heartbeat (as when the daemon hangs, seen from one
+// drive): it quick-stops by itself and leaves NMT operational; the daemon notices, safe-stops instead
+// of driving on, and the operator's enable boots the drive again.
+TEST_F(Daemon, DriveThatMissesTheDaemonsHeartbeatStopsByItselfAndIsBootedAgainOnEnable) {
+  start();
+  start_monitor();
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "50", "--u-mm-s", "10"});
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(50.0), 20.0)) << "the screw never reached 50 rpm";
+  sim("master-heartbeat 1 off");
+  EXPECT_TRUE(wait_for_sample(
+      "alarm",
+      [](const json& a) { return a["code"].get<int>() == 0xA016 && a["active"].get<bool>() && a["source"] == "screw"; },
+      20.0))
+      << "the daemon did not notice the screw drive left operational";
+  EXPECT_TRUE(wait_for_sample(
+      "setpoint",
+      [](const json& s) {
+        return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>() && s["u_measured_mm_s"].get<double>() == 0.0;
+      },
+      20.0))
+      << "no safe stop";
+  sim("master-heartbeat 1 on");
+  enable_once_the_fault_is_gone(30.0);
+  ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
+  EXPECT_TRUE(wait_for_sample("setpoint", omega_measured_near(30.0, 0.5), 30.0)) << "the screw never ran again";
+  const auto samples = samples_after(0.5);
+  bool heartbeat_error = false;
+  for (const auto& a : of_topic(samples, "alarm")) heartbeat_error |= a["code"].get<int>() == 0x8130 && a["source"] == "screw";
+  EXPECT_TRUE(heartbeat_error) << "no EMCY 0x8130 (AL180) from the screw drive";
+  // The enable booted the screw drive a second time.
+  const std::string log = read_text(dir_ / "daemon.err");
+  EXPECT_NE(log.find("screw drive (node 1) booted after"), log.rfind("screw drive (node 1) booted after")) << log;
+}
+
 #ifndef AFSD_DAEMON_HIL
 TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   start();
