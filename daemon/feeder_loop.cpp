@@ -141,7 +141,6 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
   rt::CycleTimer timer(period_ns_);
   timer.start(rt::monotonic_ns());
   master_.boot(canopen::Clock::now());
-  const double dt_s = static_cast<double>(period_ns_) / 1e9;
   bool stop_seen = false;
 
   while (lifecycle_ != Lifecycle::kStopped && lifecycle_ != Lifecycle::kFailed) {
@@ -156,7 +155,7 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
       settings_.request.enabled = false;
       log(LogEvent::Level::kInfo, "stop requested: omega to zero, then U, then the drives disabled");
     }
-    cycle(rt::monotonic_ns(), canopen::Clock::now(), dt_s);
+    step(rt::monotonic_ns());
     timer.end_of_cycle(rt::monotonic_ns());
     if (timer.overruns() != overruns_) {
       overruns_ = timer.overruns();
@@ -166,6 +165,13 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
   }
   publish_health();
   publish_status();
+}
+
+void FeederLoop::step(std::int64_t now_ns) {
+  const std::int64_t dt_ns = last_cycle_ns_ == 0 ? period_ns_ : now_ns - last_cycle_ns_;
+  last_cycle_ns_ = now_ns;
+  const auto now = canopen::TimePoint(std::chrono::duration_cast<canopen::Clock::duration>(std::chrono::nanoseconds(now_ns)));
+  cycle(now_ns, now, static_cast<double>(dt_ns) / 1e9);
 }
 
 void FeederLoop::cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) {
@@ -616,6 +622,7 @@ void FeederLoop::publish_status() {
   st.jams = jams_;
   st.cycles = cycles_;
   st.overruns = overruns_;
+  st.deposited_g = deposited_g_;
   st.bus_state = bus_state_;
   st.parameters_version = parameters_.version;
   st.model_version = model_version_;

@@ -83,6 +83,7 @@ struct LoopStatus {
   std::uint64_t overruns = 0;
   double wake_latency_p99_us = 0.0;
   double wake_latency_max_us = 0.0;
+  double deposited_g = 0.0;  // the twin's powder deposited over the run
   can::BusState bus_state = can::BusState::kErrorActive;
   std::uint32_t parameters_version = 0;
   std::uint32_t model_version = 0;  // as on the prediction topic
@@ -155,6 +156,12 @@ class FeederLoop {
   // The thread body: real-time set-up, then cycles until stopped or failed. `stop_requested` is set
   // by the main thread on SIGTERM/SIGINT.
   void run(const std::atomic<bool>& stop_requested);
+
+  // One cycle at `now_ns` (CLOCK_MONOTONIC, the clock of canopen::Clock too). Its dt is the time
+  // measured since the previous cycle, so the jam timers, the ramp limit and the deposited mass count
+  // the periods the cycle timer skipped after an overrun. run() calls it after every wake-up; a test
+  // may call it on a clock of its own (after booting the master itself).
+  void step(std::int64_t now_ns);
 
   // Other threads: new parameters in (one writer: the main thread), status and log lines out.
   rt::TripleBuffer<LoopParameters>& parameters_input() { return parameters_input_; }
@@ -233,6 +240,7 @@ class FeederLoop {
 
   // Timing.
   std::int64_t period_ns_;
+  std::int64_t last_cycle_ns_ = 0;  // 0: no cycle yet (the first counts one period)
   rt::LatencyHistogram wake_latency_;
   rt::LatencyHistogram read_time_;
   rt::LatencyHistogram update_time_;
