@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -412,6 +413,9 @@ TEST(MasterVsSim, DrivesQuickStopByThemselvesWhenTheMasterIsGoneAndStayStoppedUn
   EXPECT_NEAR(std::chrono::duration<double>(*screw_zero - *screw_lost).count(), 0.050, 0.0021);
   EXPECT_NEAR(std::chrono::duration<double>(*traverse_zero - *traverse_lost).count(), 0.120, 0.0021);
   EXPECT_LT(*screw_zero, *traverse_zero);
+  auto ms = [&](canopen::TimePoint t) { return std::chrono::duration<double, std::milli>(t - gone).count(); };
+  std::printf("master gone -> consumer fired / standstill: screw %.0f / %.0f ms, traverse %.0f / %.0f ms\n",
+              ms(*screw_lost), ms(*screw_zero), ms(*traverse_lost), ms(*traverse_zero));
   for (sim::SimDrive* d : {&b.rig.screw(), &b.rig.traverse()}) {
     EXPECT_EQ(d->state(), ds402::State::kSwitchOnDisabled);
     EXPECT_EQ(d->nmt_state(), canopen::NmtState::kPreOperational);
