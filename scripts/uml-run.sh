@@ -8,7 +8,7 @@
 #   scripts/uml-run.sh COMMAND [ARGS...]
 #
 # For machines and CI runners whose kernel has no AF_CAN (DESIGN.md section 5, README "CAN without
-# kernel CAN"). Needs the Debian packages user-mode-linux, kmod, iproute2, can-utils
+# kernel CAN"). Needs the Debian packages user-mode-linux, kmod, iproute2, can-utils and a C compiler
 # (scripts/install-deps.sh). CTest uses it as the emulator of the HIL test binaries; listing a
 # GoogleTest binary's tests (--gtest_list_tests) needs no CAN and runs directly.
 # Environment: AFSD_UML_MEM (default 256M); AFSD_CANDUMP_LINES, trace lines shown (default 400);
@@ -81,7 +81,19 @@ poweroff -f
 INIT
 chmod +x "$work/init" "$work/command.sh"
 
-"$uml" mem="${AFSD_UML_MEM:-256M}" rootfstype=hostfs rootflags=/ rw init="$work/init" con=null con0=fd:0,fd:1 \
+# Debian 12's UML sets its guest processes' FP registers with a fixed 2696-byte XSAVE buffer, which a
+# host whose XSAVE area is larger (AMX in XCR0: 11008 bytes) refuses with EFAULT, and the guest's init
+# dies of SIGSEGV at its first exec. The shim passes those calls on at the host's size; see its header.
+xstate_shim="$work/uml-ptrace-xstate.so"
+if ! cc -std=c11 -O2 -Wall -Wextra -Werror -shared -fPIC -o "$xstate_shim" \
+    "$(dirname "$0")/uml-ptrace-xstate.c" -ldl > "$work/shim-build.log" 2>&1; then
+  echo "uml-run: could not build scripts/uml-ptrace-xstate.c (needs a C compiler):" >&2
+  cat "$work/shim-build.log" >&2
+  exit 1
+fi
+
+LD_PRELOAD="$xstate_shim" \
+  "$uml" mem="${AFSD_UML_MEM:-256M}" rootfstype=hostfs rootflags=/ rw init="$work/init" con=null con0=fd:0,fd:1 \
   < /dev/null > "$work/boot.log" 2>&1 || true
 
 [ -f "$work/output.log" ] && cat "$work/output.log"
