@@ -531,66 +531,78 @@ void Engine::compute_forces(int thread) {
 
 void Engine::rebuild() {
   ++rebuilds_;
-  // Keep the old lists (indexed by the old order) to carry the contact history over.
-  std::vector<std::uint32_t> old_offset, old_j, old_wc_offset;
-  std::vector<ContactHistory> old_hist, old_wc_hist;
-  std::vector<std::uint8_t> old_active, old_wc_active;
-  std::vector<WallEntry> old_wc_entry;
-  old_offset.swap(nb_offset_);
-  old_j.swap(nb_j_);
-  old_hist.swap(nb_hist_);
-  old_active.swap(nb_active_);
-  old_wc_offset.swap(wc_offset_);
-  old_wc_entry.swap(wc_entry_);
-  old_wc_hist.swap(wc_hist_);
-  old_wc_active.swap(wc_active_);
+  const PreviousLists previous = take_previous_lists();
+  std::vector<std::uint32_t> old_of_new;
+  const CellGrid grid = sort_by_cell(old_of_new);
+  build_pair_list(grid, old_of_new, previous);
+  build_wall_candidates(grid, bin_mesh_triangles(grid), old_of_new, previous);
+  finish_rebuild();
+}
 
-  // Live particles in cell order (removed ones dropped).
+Engine::PreviousLists Engine::take_previous_lists() {
+  PreviousLists previous;
+  previous.nb_offset.swap(nb_offset_);
+  previous.nb_j.swap(nb_j_);
+  previous.nb_hist.swap(nb_hist_);
+  previous.nb_active.swap(nb_active_);
+  previous.wc_offset.swap(wc_offset_);
+  previous.wc_entry.swap(wc_entry_);
+  previous.wc_hist.swap(wc_hist_);
+  previous.wc_active.swap(wc_active_);
+  return previous;
+}
+
+std::size_t Engine::CellGrid::cell_of(double x_m, double y_m, double z_m) const {
+  const int cx = std::clamp(static_cast<int>((x_m - lo.x) * inv_cell), 0, nx - 1);
+  const int cy = std::clamp(static_cast<int>((y_m - lo.y) * inv_cell), 0, ny - 1);
+  const int cz = std::clamp(static_cast<int>((z_m - lo.z) * inv_cell), 0, nz - 1);
+  return (static_cast<std::size_t>(cz) * ny + cy) * nx + cx;
+}
+
+Engine::CellGrid Engine::sort_by_cell(std::vector<std::uint32_t>& old_of_new) {
   std::vector<std::uint32_t> live;
   live.reserve(size());
   for (std::size_t i = 0; i < size(); ++i) {
     if (removed_[i] == 0) live.push_back(static_cast<std::uint32_t>(i));
   }
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  double r_max = 0.0;
+  CellGrid grid;
+  Vec3 hi{-1e300, -1e300, -1e300};
+  grid.lo = {1e300, 1e300, 1e300};
   for (auto i : live) {
-    lo = {std::min(lo.x, x_[i]), std::min(lo.y, y_[i]), std::min(lo.z, z_[i])};
+    grid.lo = {std::min(grid.lo.x, x_[i]), std::min(grid.lo.y, y_[i]), std::min(grid.lo.z, z_[i])};
     hi = {std::max(hi.x, x_[i]), std::max(hi.y, y_[i]), std::max(hi.z, z_[i])};
-    r_max = std::max(r_max, r_[i]);
+    grid.r_max_m = std::max(grid.r_max_m, r_[i]);
   }
-  if (live.empty()) lo = hi = {};
-  cell_m_ = 2.0 * r_max + config_.skin_m;
+  if (live.empty()) grid.lo = hi = {};
+  cell_m_ = 2.0 * grid.r_max_m + config_.skin_m;
   auto dims = [&](double cell, int& nx, int& ny, int& nz) {
-    nx = static_cast<int>(std::min(1e6, std::floor((hi.x - lo.x) / cell))) + 1;
-    ny = static_cast<int>(std::min(1e6, std::floor((hi.y - lo.y) / cell))) + 1;
-    nz = static_cast<int>(std::min(1e6, std::floor((hi.z - lo.z) / cell))) + 1;
+    nx = static_cast<int>(std::min(1e6, std::floor((hi.x - grid.lo.x) / cell))) + 1;
+    ny = static_cast<int>(std::min(1e6, std::floor((hi.y - grid.lo.y) / cell))) + 1;
+    nz = static_cast<int>(std::min(1e6, std::floor((hi.z - grid.lo.z) / cell))) + 1;
   };
-  dims(cell_m_, nx_, ny_, nz_);
+  dims(cell_m_, grid.nx, grid.ny, grid.nz);
   // A few escaped particles must not blow the grid up: coarsen until it is at most ~4 cells a particle.
   const double max_cells = std::max(64.0, 4.0 * static_cast<double>(live.size()));
-  while (static_cast<double>(nx_) * ny_ * nz_ > max_cells) {
+  while (static_cast<double>(grid.nx) * grid.ny * grid.nz > max_cells) {
     cell_m_ *= 1.25;
-    dims(cell_m_, nx_, ny_, nz_);
+    dims(cell_m_, grid.nx, grid.ny, grid.nz);
   }
-  const std::size_t ncells = static_cast<std::size_t>(nx_) * ny_ * nz_;
-  const double inv_cell = 1.0 / cell_m_;
-  auto cell_of = [&](double x, double y, double z) {
-    const int cx = std::clamp(static_cast<int>((x - lo.x) * inv_cell), 0, nx_ - 1);
-    const int cy = std::clamp(static_cast<int>((y - lo.y) * inv_cell), 0, ny_ - 1);
-    const int cz = std::clamp(static_cast<int>((z - lo.z) * inv_cell), 0, nz_ - 1);
-    return (static_cast<std::size_t>(cz) * ny_ + cy) * nx_ + cx;
-  };
-  std::vector<std::uint32_t> cell_start(ncells + 1, 0);
+  nx_ = grid.nx;
+  ny_ = grid.ny;
+  nz_ = grid.nz;
+  grid.inv_cell = 1.0 / cell_m_;
+  const std::size_t ncells = grid.cells();
+  grid.cell_start.assign(ncells + 1, 0);
   std::vector<std::size_t> cell_id(live.size());
   for (std::size_t a = 0; a < live.size(); ++a) {
     const auto i = live[a];
-    cell_id[a] = cell_of(x_[i], y_[i], z_[i]);
-    ++cell_start[cell_id[a] + 1];
+    cell_id[a] = grid.cell_of(x_[i], y_[i], z_[i]);
+    ++grid.cell_start[cell_id[a] + 1];
   }
-  for (std::size_t c = 0; c < ncells; ++c) cell_start[c + 1] += cell_start[c];
-  std::vector<std::uint32_t> old_of_new(live.size());
+  for (std::size_t c = 0; c < ncells; ++c) grid.cell_start[c + 1] += grid.cell_start[c];
+  old_of_new.resize(live.size());
   {
-    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    std::vector<std::uint32_t> fill(grid.cell_start.begin(), grid.cell_start.end() - 1);
     for (std::size_t a = 0; a < live.size(); ++a) old_of_new[fill[cell_id[a]]++] = live[a];
   }
   for (auto* v : {&x_, &y_, &z_, &vx_, &vy_, &vz_, &wx_, &wy_, &wz_, &fx_, &fy_, &fz_, &tx_, &ty_, &tz_, &r_, &m_,
@@ -603,46 +615,56 @@ void Engine::rebuild() {
   x_build_ = x_;
   y_build_ = y_;
   z_build_ = z_;
+  return grid;
+}
 
-  // Pair list: own cell (j > i) and the 13 cells after it in linear order, whose particles all come
-  // later in the sorted arrays, so each pair is found once.
+// Own cell (j > i) and the 13 cells after it in linear order, whose particles all come later in the
+// sorted arrays, so each pair is found once.
+void Engine::build_pair_list(const CellGrid& grid, const std::vector<std::uint32_t>& old_of_new,
+                             const PreviousLists& previous) {
   const std::size_t n = size();
+  const std::vector<std::uint32_t>& old_offset = previous.nb_offset;
   const std::size_t old_rows = old_offset.empty() ? 0 : old_offset.size() - 1;
   nb_offset_.assign(n + 1, 0);
   nb_j_.clear();
   nb_hist_.clear();
   nb_active_.clear();
   nb_const_.clear();
+  // The history of the pair of old indices (oa, ob) as seen from oa, whichever row held it.
   auto find_history = [&](std::uint32_t oa, std::uint32_t ob, ContactHistory& h) -> std::uint8_t {
     if (oa < old_rows) {
       for (std::uint32_t k = old_offset[oa]; k < old_offset[oa + 1]; ++k) {
-        if (old_j[k] == ob) {
-          h = old_hist[k];
-          return old_active[k];
+        if (previous.nb_j[k] == ob) {
+          h = previous.nb_hist[k];
+          return previous.nb_active[k];
         }
       }
     }
     if (ob < old_rows) {
       for (std::uint32_t k = old_offset[ob]; k < old_offset[ob + 1]; ++k) {
-        if (old_j[k] == oa) {
-          h = negated(old_hist[k]);
-          return old_active[k];
+        if (previous.nb_j[k] == oa) {
+          h = negated(previous.nb_hist[k]);
+          return previous.nb_active[k];
         }
       }
     }
     h = ContactHistory{};
     return 0;
   };
+  const Vec3 lo = grid.lo;
+  const double inv_cell = grid.inv_cell;
+  const int nx = grid.nx, ny = grid.ny, nz = grid.nz;
+  const std::vector<std::uint32_t>& cell_start = grid.cell_start;
   for (std::size_t a = 0; a < n; ++a) {
-    const int cx = std::clamp(static_cast<int>((x_[a] - lo.x) * inv_cell), 0, nx_ - 1);
-    const int cy = std::clamp(static_cast<int>((y_[a] - lo.y) * inv_cell), 0, ny_ - 1);
-    const int cz = std::clamp(static_cast<int>((z_[a] - lo.z) * inv_cell), 0, nz_ - 1);
+    const int cx = std::clamp(static_cast<int>((x_[a] - lo.x) * inv_cell), 0, nx - 1);
+    const int cy = std::clamp(static_cast<int>((y_[a] - lo.y) * inv_cell), 0, ny - 1);
+    const int cz = std::clamp(static_cast<int>((z_[a] - lo.z) * inv_cell), 0, nz - 1);
     for (int dz = 0; dz <= 1; ++dz) {
       for (int dy = (dz == 0 ? 0 : -1); dy <= 1; ++dy) {
         for (int dx = (dz == 0 && dy == 0 ? 0 : -1); dx <= 1; ++dx) {
           const int qx = cx + dx, qy = cy + dy, qz = cz + dz;
-          if (qx < 0 || qy < 0 || qx >= nx_ || qy >= ny_ || qz >= nz_) continue;
-          const std::size_t c = (static_cast<std::size_t>(qz) * ny_ + qy) * nx_ + qx;
+          if (qx < 0 || qy < 0 || qx >= nx || qy >= ny || qz >= nz) continue;
+          const std::size_t c = (static_cast<std::size_t>(qz) * ny + qy) * nx + qx;
           const std::size_t first = (dx == 0 && dy == 0 && dz == 0) ? a + 1 : cell_start[c];
           for (std::size_t b = first; b < cell_start[c + 1]; ++b) {
             const double ddx = x_[b] - x_[a], ddy = y_[b] - y_[a], ddz = z_[b] - z_[a];
@@ -663,73 +685,83 @@ void Engine::rebuild() {
     }
     nb_offset_[a + 1] = static_cast<std::uint32_t>(nb_j_.size());
   }
+}
 
-  // Mesh triangles binned into the same cells (world pose now, grown by the reach of a particle).
-  std::vector<std::uint32_t> tri_start(ncells + 1, 0);
-  std::vector<WallEntry> tri_bin;
-  {
-    struct Box { WallEntry e; int lo[3], hi[3]; };
-    std::vector<Box> boxes;
-    const double grow = r_max + config_.skin_m;
-    for (std::uint32_t w = 0; w < walls_.size(); ++w) {
-      const auto* mesh = std::get_if<TriangleMesh>(&walls_[w].geometry());
-      if (mesh == nullptr) continue;
-      for (std::uint32_t t = 0; t < mesh->triangles.size(); ++t) {
-        Vec3 blo{1e300, 1e300, 1e300}, bhi{-1e300, -1e300, -1e300};
-        for (auto vi : mesh->triangles[t]) {
-          const Vec3 v = walls_[w].to_world(mesh->vertices_m[vi]);
-          blo = {std::min(blo.x, v.x), std::min(blo.y, v.y), std::min(blo.z, v.z)};
-          bhi = {std::max(bhi.x, v.x), std::max(bhi.y, v.y), std::max(bhi.z, v.z)};
-        }
-        const double l[3] = {blo.x - grow - lo.x, blo.y - grow - lo.y, blo.z - grow - lo.z};
-        const double h[3] = {bhi.x + grow - lo.x, bhi.y + grow - lo.y, bhi.z + grow - lo.z};
-        const int dimv[3] = {nx_, ny_, nz_};
-        Box box{{w, t}, {0, 0, 0}, {0, 0, 0}};
-        bool outside = false;
-        for (int k = 0; k < 3; ++k) {
-          if (h[k] < 0.0 || l[k] * inv_cell >= dimv[k]) outside = true;
-          box.lo[k] = std::clamp(static_cast<int>(std::floor(l[k] * inv_cell)), 0, dimv[k] - 1);
-          box.hi[k] = std::clamp(static_cast<int>(std::floor(h[k] * inv_cell)), 0, dimv[k] - 1);
-        }
-        if (!outside) boxes.push_back(box);
+// World pose now, each triangle's box grown by the reach of a particle (largest radius plus skin);
+// counted per cell in a first pass, placed in a second.
+Engine::TriangleBins Engine::bin_mesh_triangles(const CellGrid& grid) const {
+  const std::size_t ncells = grid.cells();
+  TriangleBins bins;
+  bins.start.assign(ncells + 1, 0);
+  struct Box { WallEntry e; int lo[3], hi[3]; };
+  std::vector<Box> boxes;
+  const Vec3 lo = grid.lo;
+  const double inv_cell = grid.inv_cell;
+  const double grow = grid.r_max_m + config_.skin_m;
+  for (std::uint32_t w = 0; w < walls_.size(); ++w) {
+    const auto* mesh = std::get_if<TriangleMesh>(&walls_[w].geometry());
+    if (mesh == nullptr) continue;
+    for (std::uint32_t t = 0; t < mesh->triangles.size(); ++t) {
+      Vec3 blo{1e300, 1e300, 1e300}, bhi{-1e300, -1e300, -1e300};
+      for (auto vi : mesh->triangles[t]) {
+        const Vec3 v = walls_[w].to_world(mesh->vertices_m[vi]);
+        blo = {std::min(blo.x, v.x), std::min(blo.y, v.y), std::min(blo.z, v.z)};
+        bhi = {std::max(bhi.x, v.x), std::max(bhi.y, v.y), std::max(bhi.z, v.z)};
       }
+      const double l[3] = {blo.x - grow - lo.x, blo.y - grow - lo.y, blo.z - grow - lo.z};
+      const double h[3] = {bhi.x + grow - lo.x, bhi.y + grow - lo.y, bhi.z + grow - lo.z};
+      const int dimv[3] = {grid.nx, grid.ny, grid.nz};
+      Box box{{w, t}, {0, 0, 0}, {0, 0, 0}};
+      bool outside = false;
+      for (int k = 0; k < 3; ++k) {
+        if (h[k] < 0.0 || l[k] * inv_cell >= dimv[k]) outside = true;
+        box.lo[k] = std::clamp(static_cast<int>(std::floor(l[k] * inv_cell)), 0, dimv[k] - 1);
+        box.hi[k] = std::clamp(static_cast<int>(std::floor(h[k] * inv_cell)), 0, dimv[k] - 1);
+      }
+      if (!outside) boxes.push_back(box);
     }
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<std::uint32_t> fill;
-      if (pass == 1) {
-        for (std::size_t c = 0; c < ncells; ++c) tri_start[c + 1] += tri_start[c];
-        tri_bin.resize(tri_start[ncells]);
-        fill.assign(tri_start.begin(), tri_start.end() - 1);
-      }
-      for (const auto& box : boxes) {
-        for (int qz = box.lo[2]; qz <= box.hi[2]; ++qz) {
-          for (int qy = box.lo[1]; qy <= box.hi[1]; ++qy) {
-            for (int qx = box.lo[0]; qx <= box.hi[0]; ++qx) {
-              const std::size_t c = (static_cast<std::size_t>(qz) * ny_ + qy) * nx_ + qx;
-              if (pass == 0) {
-                ++tri_start[c + 1];
-              } else {
-                tri_bin[fill[c]++] = box.e;
-              }
+  }
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::uint32_t> fill;
+    if (pass == 1) {
+      for (std::size_t c = 0; c < ncells; ++c) bins.start[c + 1] += bins.start[c];
+      bins.entry.resize(bins.start[ncells]);
+      fill.assign(bins.start.begin(), bins.start.end() - 1);
+    }
+    for (const auto& box : boxes) {
+      for (int qz = box.lo[2]; qz <= box.hi[2]; ++qz) {
+        for (int qy = box.lo[1]; qy <= box.hi[1]; ++qy) {
+          for (int qx = box.lo[0]; qx <= box.hi[0]; ++qx) {
+            const std::size_t c = (static_cast<std::size_t>(qz) * grid.ny + qy) * grid.nx + qx;
+            if (pass == 0) {
+              ++bins.start[c + 1];
+            } else {
+              bins.entry[fill[c]++] = box.e;
             }
           }
         }
       }
     }
   }
+  return bins;
+}
 
-  // Wall candidates per particle, history carried over by (wall, primitive).
-  const std::size_t old_wc_rows = old_wc_offset.empty() ? 0 : old_wc_offset.size() - 1;
+// Planes and cylinders tested against every particle, mesh triangles only those binned in its cell;
+// history carried over by (wall, primitive).
+void Engine::build_wall_candidates(const CellGrid& grid, const TriangleBins& bins,
+                                   const std::vector<std::uint32_t>& old_of_new, const PreviousLists& previous) {
+  const std::size_t n = size();
+  const std::size_t old_wc_rows = previous.wc_offset.empty() ? 0 : previous.wc_offset.size() - 1;
   wc_offset_.assign(n + 1, 0);
   auto add_wall_entry = [&](std::size_t a, WallEntry e) {
     const std::uint32_t oa = old_of_new[a];
     ContactHistory h;
     std::uint8_t act = 0;
     if (oa < old_wc_rows) {
-      for (std::uint32_t k = old_wc_offset[oa]; k < old_wc_offset[oa + 1]; ++k) {
-        if (old_wc_entry[k].wall == e.wall && old_wc_entry[k].primitive == e.primitive) {
-          h = old_wc_hist[k];
-          act = old_wc_active[k];
+      for (std::uint32_t k = previous.wc_offset[oa]; k < previous.wc_offset[oa + 1]; ++k) {
+        if (previous.wc_entry[k].wall == e.wall && previous.wc_entry[k].primitive == e.primitive) {
+          h = previous.wc_hist[k];
+          act = previous.wc_active[k];
           break;
         }
       }
@@ -756,9 +788,9 @@ void Engine::rebuild() {
         if (ds * ds + dr * dr < reach * reach) add_wall_entry(a, {w, 0});
       }
     }
-    const std::size_t c = cell_of(p.x, p.y, p.z);
-    for (std::uint32_t k = tri_start[c]; k < tri_start[c + 1]; ++k) {
-      const WallEntry e = tri_bin[k];
+    const std::size_t c = grid.cell_of(p.x, p.y, p.z);
+    for (std::uint32_t k = bins.start[c]; k < bins.start[c + 1]; ++k) {
+      const WallEntry e = bins.entry[k];
       const Wall& wall = walls_[e.wall];
       const auto& mesh = std::get<TriangleMesh>(wall.geometry());
       const auto& t = mesh.triangles[e.primitive];
@@ -770,7 +802,10 @@ void Engine::rebuild() {
     }
     wc_offset_[a + 1] = static_cast<std::uint32_t>(wc_entry_.size());
   }
+}
 
+void Engine::finish_rebuild() {
+  const std::size_t n = size();
   index_lists();
   for (std::size_t t = 1; t < scratch_.size(); ++t) {
     for (auto* v : {&scratch_[t].fx, &scratch_[t].fy, &scratch_[t].fz, &scratch_[t].tx, &scratch_[t].ty,

@@ -122,7 +122,50 @@ class Engine {
     std::size_t pair_contacts = 0, wall_contacts = 0;
   };
 
+  // The lists of the last rebuild, by the particle order before the re-sort: where the new lists
+  // find the contact history of the pairs and wall contacts they keep.
+  struct PreviousLists {
+    std::vector<std::uint32_t> nb_offset, nb_j, wc_offset;
+    std::vector<ContactHistory> nb_hist, wc_hist;
+    std::vector<std::uint8_t> nb_active, wc_active;
+    std::vector<WallEntry> wc_entry;
+  };
+  // The linked cells of a rebuild over the live particles' bounding box; cell c holds the sorted
+  // particles [cell_start[c], cell_start[c + 1]).
+  struct CellGrid {
+    Vec3 lo;                // corner of cell 0
+    double inv_cell = 0.0;  // 1 / cell edge, 1/m
+    double r_max_m = 0.0;   // largest live radius
+    int nx = 0, ny = 0, nz = 0;
+    std::vector<std::uint32_t> cell_start;
+    std::size_t cells() const { return static_cast<std::size_t>(nx) * ny * nz; }
+    std::size_t cell_of(double x_m, double y_m, double z_m) const;  // positions outside go to the edge cells
+  };
+  // Mesh triangles per cell, CSR like the cells: cell c holds entry[start[c], start[c + 1]).
+  struct TriangleBins {
+    std::vector<std::uint32_t> start;
+    std::vector<WallEntry> entry;
+  };
+
+  // New neighbour and wall lists when something moved half the skin or particles came or went, in
+  // the steps below (in this order).
   void rebuild();
+  // Moves the current lists out, so that the new ones can carry their contact history over.
+  PreviousLists take_previous_lists();
+  // Drops removed particles and sorts the rest by cell, so that neighbours are near in memory;
+  // old_of_new[new index] = old index.
+  CellGrid sort_by_cell(std::vector<std::uint32_t>& old_of_new);
+  // The half pair list within radii plus skin, with per-pair constants and the carried-over history.
+  void build_pair_list(const CellGrid& grid, const std::vector<std::uint32_t>& old_of_new,
+                       const PreviousLists& previous);
+  // Mesh triangles into the cells, so that a particle tests only the triangles near its own cell.
+  TriangleBins bin_mesh_triangles(const CellGrid& grid) const;
+  // Each particle's walls and triangles within radius plus skin, with the carried-over history.
+  void build_wall_candidates(const CellGrid& grid, const TriangleBins& bins,
+                             const std::vector<std::uint32_t>& old_of_new, const PreviousLists& previous);
+  // Row and thread indices (index_lists), thread force buffers for the new size, the skin check reset.
+  void finish_rebuild();
+
   [[noreturn]] void throw_non_finite_particle() const;
   // What follows from the lists alone (the row of each pair, the rows of each thread, whether all
   // particles share a material), after a rebuild or a restart.
@@ -178,7 +221,7 @@ class Engine {
   std::uint64_t rebuilds_ = 0;
   std::size_t pair_contacts_ = 0, wall_contacts_ = 0;
 
-  // Cell grid of the last rebuild (also used to bin mesh triangles).
+  // Cell edge and dimensions of the last rebuild's grid, as checkpoints record them.
   double cell_m_ = 0.0;
   int nx_ = 0, ny_ = 0, nz_ = 0;
 };
