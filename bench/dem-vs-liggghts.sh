@@ -1,13 +1,16 @@
 #!/bin/bash
 # Settled-bed DEM benchmark, side by side on this machine in one run: LIGGGHTS 3.8 on
-# shared/bench/liggghts/in.settled-bed and `afsd-dem bench settled-bed` on the same case.
+# bench/liggghts/in.settled-bed, LAMMPS on bench/lammps/in.settled-bed (when `lmp` is installed:
+# Debian package lammps) and `afsd-dem bench settled-bed` on the same case.
 #
 #   bench/dem-vs-liggghts.sh [BUILD_DIR]        (default build-dem; needs bin/afsd-dem built Release)
 #   env: REPEAT=3 (timed runs of ours per thread count), PARTICLES=10000, SETTLE=150000, STEPS=20000,
-#        DECK=../shared/bench/liggghts/in.settled-bed, LIGGGHTS=/usr/bin/liggghts, WORK=(temp dir),
+#        DECK=bench/liggghts/in.settled-bed, LIGGGHTS=/usr/bin/liggghts,
+#        LAMMPS_DECK=bench/lammps/in.settled-bed, LAMMPS=lmp (skipped with a message when absent),
+#        WORK=(temp dir),
 #        SETTLED=(a settled-bed checkpoint of an earlier run: skips our pour, saving minutes)
 #
-# LIGGGHTS pours, settles and times the bed once (its "Loop time" of the last run). Ours pours and
+# LIGGGHTS (and LAMMPS) pour, settle and time the bed once (the "Loop time" of the last run). Ours pours and
 # settles once (that run is timed too, exactly as the deck), checkpoints the settled bed, then times
 # REPEAT runs each at 1 and 2 threads from it, interleaved so both see the same machine load.
 # Reports medians. On a machine shared with other work the figures move; repeat and compare medians.
@@ -18,13 +21,22 @@ REPEAT=${REPEAT:-3}
 PARTICLES=${PARTICLES:-10000}
 SETTLE=${SETTLE:-150000}
 STEPS=${STEPS:-20000}
-DECK=${DECK:-$ROOT/../shared/bench/liggghts/in.settled-bed}
+DECK=${DECK:-$ROOT/bench/liggghts/in.settled-bed}
 LIGGGHTS=${LIGGGHTS:-/usr/bin/liggghts}
+LAMMPS_DECK=${LAMMPS_DECK:-$ROOT/bench/lammps/in.settled-bed}
+LAMMPS=${LAMMPS:-lmp}
 DEM="$BUILD/bin/afsd-dem"
 WORK=${WORK:-$(mktemp -d /tmp/dem-vs-liggghts.XXXXXX)}
 mkdir -p "$WORK"
 [ -x "$DEM" ] || { echo "no $DEM: build the afsd-dem target first" >&2; exit 1; }
 [ -f "$DECK" ] || { echo "no LIGGGHTS deck at $DECK" >&2; exit 1; }
+[ -f "$LAMMPS_DECK" ] || { echo "no LAMMPS deck at $LAMMPS_DECK" >&2; exit 1; }
+if command -v "$LAMMPS" > /dev/null; then
+  have_lammps=1
+else
+  have_lammps=0
+  echo "# LAMMPS: no '$LAMMPS' on PATH (Debian package lammps): skipping its run"
+fi
 
 field() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]])' "$1" "$2"; }
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2)}'; }
@@ -59,13 +71,20 @@ for r in $(seq 1 "$REPEAT"); do
     (cd "$WORK" && /usr/bin/time -v "$LIGGGHTS" -var nsettle "$SETTLE" -var nbench "$STEPS" -in "$DECK" \
       -log "$WORK/liggghts.log" > "$WORK/liggghts.out" 2> "$WORK/liggghts.time")
   fi
+  if [ "$r" = 1 ] && [ "$have_lammps" = 1 ]; then
+    echo "# LAMMPS: fall + settle $SETTLE steps, then $STEPS timed steps"
+    (cd "$WORK" && /usr/bin/time -v "$LAMMPS" -var nsettle "$SETTLE" -var nbench "$STEPS" -in "$LAMMPS_DECK" \
+      -log "$WORK/lammps.log" > "$WORK/lammps.out" 2> "$WORK/lammps.time")
+  fi
 done
 
-loop=$(grep 'Loop time of' "$WORK/liggghts.log" | tail -1)
-lig_time=$(echo "$loop" | awk '{print $4}')
-lig_steps=$(echo "$loop" | awk '{print $9}')
-lig_atoms=$(echo "$loop" | awk '{print $12}')
-lig=$(python3 -c "print($lig_atoms * $lig_steps / $lig_time)")
+# particle-steps/s of the last "Loop time of T on P procs for N steps with A atoms" line of a log.
+loop_rate() {
+  local loop
+  loop=$(grep 'Loop time of' "$1" | tail -1)
+  python3 -c "import sys; f = sys.argv[1].split(); print(float(f[11]) * float(f[8]) / float(f[3]))" "$loop"
+}
+lig=$(loop_rate "$WORK/liggghts.log")
 o1=$(median "${ours1[@]}")
 o2=$(median "${ours2[@]}")
 mem_ours=$(field "$WORK/ours-full.json" memory_bytes_per_particle)
@@ -75,6 +94,9 @@ rss_lig=$(max_rss_kb "$WORK/liggghts.time")
 echo
 echo "settled bed, $PARTICLES particles, $STEPS timed steps (particle-steps/s)"
 printf '  %-36s %12.4g\n' "LIGGGHTS 3.8, 1 thread" "$lig"
+if [ "$have_lammps" = 1 ]; then
+  printf '  %-36s %12.4g\n' "LAMMPS, 1 process" "$(loop_rate "$WORK/lammps.log")"
+fi
 printf '  %-36s %12.4g\n' "afsd-dem, 1 thread (first run)" "$ours_full"
 printf '  %-36s %12.4g   (median of %s)\n' "afsd-dem, 1 thread" "$o1" "$REPEAT"
 printf '  %-36s %12.4g   (median of %s)\n' "afsd-dem, 2 threads" "$o2" "$REPEAT"
@@ -82,3 +104,4 @@ printf '  %-36s %12.2f   (target >= 3)\n' "ratio afsd-dem 1 thread / LIGGGHTS" "
 printf '  %-36s %12.2f   (target >= 1.7)\n' "speed-up afsd-dem 2 / 1 threads" "$(python3 -c "print($o2 / $o1)")"
 echo "bed: packing fraction $(field "$WORK/ours-full.json" packing_fraction), mean coordination $(field "$WORK/ours-full.json" mean_coordination)"
 echo "memory: afsd-dem $mem_ours B/particle in engine storage, max RSS $rss_ours kB; LIGGGHTS max RSS $rss_lig kB"
+if [ "$have_lammps" = 1 ]; then echo "memory: LAMMPS max RSS $(max_rss_kb "$WORK/lammps.time") kB"; fi

@@ -1,4 +1,4 @@
-// Ready-made cases: the settled-bed benchmark (the same case as shared/bench/liggghts/in.settled-bed)
+// Ready-made cases: the settled-bed benchmark (the same case as bench/liggghts/in.settled-bed)
 // and the rotating drum of section 2.2.3 used to calibrate mu_r.
 #pragma once
 

@@ -1,6 +1,6 @@
 // afsd-dem: the DEM engine at the command line.
 //   afsd-dem run CASE.yaml              run a case file
-//   afsd-dem bench settled-bed ...      the settled-bed benchmark (shared/bench/liggghts/in.settled-bed)
+//   afsd-dem bench settled-bed ...      the settled-bed benchmark (bench/liggghts/in.settled-bed)
 //   afsd-dem drum --rpm 10 --mu-r 0.4   rotating-drum dynamic repose angle (paper section 2.2.3)
 //   afsd-dem feeder --gap-mm 3 ...      one operating point of the screw feeder (paper section 3)
 //   afsd-dem export-stl --part screw    the feeder's geometry for LIGGGHTS or ParaView
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
   BenchOptions bench;
   auto* bench_cmd = app.add_subcommand("bench", "benchmarks");
   bench_cmd->require_subcommand(1);
-  auto* bed = bench_cmd->add_subcommand("settled-bed", "the settled-bed case of shared/bench/liggghts/in.settled-bed");
+  auto* bed = bench_cmd->add_subcommand("settled-bed", "the settled-bed case of bench/liggghts/in.settled-bed");
   bed->add_option("--particles", bench.particles, "spheres of 0.91 mm")->check(CLI::Range(1, 100000));
   bed->add_option("--settle-steps", bench.settle_steps, "untimed pour-and-settle steps");
   bed->add_option("--steps", bench.steps, "timed steps of the settled bed")->check(CLI::PositiveNumber);
