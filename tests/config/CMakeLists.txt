@@ -10,3 +10,5 @@ afsd_add_gtest(test_measured_points LABEL unit
 afsd_add_gtest(test_csv_table LABEL unit
   SOURCES test_csv_table.cpp
   LIBS afsd_config)
+# docs/configuration.md's key table against the shipped config/afsd-feeder.yaml.
+afsd_add_gtest(test_config_docs LABEL unit SOURCES test_config_docs.cpp)
