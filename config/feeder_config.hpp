@@ -51,7 +51,7 @@ struct JamConfig {
 struct DriveConfig {
   long node_id = 0;
   double gear_ratio = 1.0;   // motor revolutions per output revolution
-  // ASD-A2 profile values DESIGN.md section 5 marks unconfirmed (optional keys, these defaults).
+  // ASD-A2 profile values docs/architecture.md section 6 marks unconfirmed (optional keys, these defaults).
   double velocity_unit_rpm = 0.1;                 // 0x606C / 0x60FF unit (seen for the A2-E)
   double torque_unit_percent = 0.1;               // 0x6077 unit, % of rated torque
   long profile_acceleration_drive_units = 200;    // 0x6083, written at boot

@@ -1,5 +1,6 @@
-// Validation of operator commands (DESIGN.md section 7: "every command is validated (range, units,
-// state) and a rejected one gets an alarm with the reason"). A rejected command changes nothing.
+// Validation of operator commands (docs/architecture.md section 7: every command is validated (range,
+// units, state) and a rejected one gets a reply and an alarm with the reason). A rejected command
+// changes nothing.
 // Runs on the loop thread: no allocation, reasons are formatted into fixed buffers.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The real-time loop of afsd-feederd (DESIGN.md section 4): every period, read (CAN frames, operator
+// The real-time loop of afsd-feederd (docs/architecture.md section 3): every period, read (CAN frames, operator
 // commands, new parameters), update (estimate U and omega, the model's prediction, faults, the jam
 // supervisor, the control policy), write (drive targets on the next SYNC, telemetry to DDS). Each
 // phase is timed; wake-up latency and overruns are measured against the absolute schedule.

@@ -1,4 +1,4 @@
-// Topic names, their QoS (DESIGN.md section 7) and participant creation, shared by the daemon's
+// Topic names, their QoS (docs/architecture.md section 7) and participant creation, shared by the daemon's
 // bridge and the tools (afsd-monitor, afsd-cmd) so that both ends always agree.
 #pragma once
 

@@ -6,12 +6,12 @@ set -euo pipefail
 packages=(
   # toolchain
   cmake ninja-build g++ pkg-config git
-  # libraries (DESIGN.md section 2)
+  # libraries (docs/architecture.md section 9)
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libspdlog-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsystemd-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
-  # CAN and hardware-in-the-loop on machines without kernel CAN (DESIGN.md section 5)
+  # CAN and hardware-in-the-loop on machines without kernel CAN (docs/hil.md)
   can-utils iproute2 user-mode-linux kmod
   # measurement peers: cyclictest (rt-tests) and LIGGGHTS; systemd-analyze for the unit check
   rt-tests liggghts systemd

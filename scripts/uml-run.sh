@@ -7,8 +7,8 @@
 #
 #   scripts/uml-run.sh COMMAND [ARGS...]
 #
-# For machines and CI runners whose kernel has no AF_CAN (DESIGN.md section 5, README "CAN without
-# kernel CAN"). Needs the Debian packages user-mode-linux, kmod, iproute2, can-utils
+# For machines and CI runners whose kernel has no AF_CAN (docs/hil.md, "CAN without kernel
+# CAN"). Needs the Debian packages user-mode-linux, kmod, iproute2, can-utils
 # (scripts/install-deps.sh). CTest uses it as the emulator of the HIL test binaries; listing a
 # GoogleTest binary's tests (--gtest_list_tests) needs no CAN and runs directly.
 # Environment: AFSD_UML_MEM (default 256M); AFSD_CANDUMP_LINES, trace lines shown (default 400);

@@ -1,4 +1,4 @@
-// The feeder control policy (DESIGN.md section 4, "decide"): from the operator's request and the
+// The feeder control policy (docs/architecture.md section 3, "update"): from the operator's request and the
 // measured plant, the screw and traverse setpoints, each clamp with its reason.
 //
 //   omega_cmd = min(omega_asked, (1 - margin) * omega_jam(U_lim, delta), omega_max), rate-limited up,

@@ -1,7 +1,7 @@
 // The daemon's DDS side: one DomainParticipant, every afsd topic, a publisher thread and a command
 // subscriber.
 //
-// Threading contract (DESIGN.md section 4: the loop never waits on DDS):
+// Threading contract (docs/architecture.md sections 2 and 4: the loop never waits on DDS):
 //   - push_*() are wait-free and allocation-free; each queue has ONE producer thread. The real-time
 //     loop owns drive state, setpoint, prediction, alarm, health and reply; the DEM thread owns
 //     push_dem_result(). A full queue drops the sample and counts it (reported in LoopHealth).

@@ -1,9 +1,10 @@
-// The daemon's DEM twin (DESIGN.md section 6; README "The DEM thread"): a background thread at the
-// lowest priority that follows the loop's operating point, runs the feeder DEM case there, publishes
-// each result on afsd/dem_result, keeps a table of results and refits the model's MFR coefficients
-// from it (and from the measured points of dem.measured_points_file) with models/feeder/calibration.hpp,
-// which refits a coefficient only from dem.calibration_min_points_per_branch points on its branch and
-// a change larger than its standard error; the log says what was fitted, from how many points, or why not.
+// The daemon's DEM twin (docs/dem-twin.md, "The daemon's DEM thread"; docs/architecture.md
+// section 2): a background thread at the lowest priority that follows the loop's operating point,
+// runs the feeder DEM case there, publishes each result on afsd/dem_result, keeps a table of results
+// and refits the model's MFR coefficients from it (and from the measured points of
+// dem.measured_points_file) with models/feeder/calibration.hpp, which refits a coefficient only from
+// dem.calibration_min_points_per_branch points on its branch and a change larger than its standard
+// error; the log says what was fitted, from how many points, or why not.
 //
 // Hand-offs with the real-time loop, all wait-free for the loop:
 //   in:  the loop's status seqlock (measured U, omega, gap in use, powder, RF / RF_crit there);

@@ -1,4 +1,4 @@
-// Absolute-time periodic wake-ups for the real-time loop (DESIGN.md section 4):
+// Absolute-time periodic wake-ups for the real-time loop (docs/architecture.md section 3):
 // clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) on a schedule fixed at start, so the period does
 // not drift with the work done in each cycle. A cycle that ends after the next deadline is an
 // overrun: the missed deadlines are counted and the schedule skips ahead instead of bursting.

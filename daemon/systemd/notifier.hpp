@@ -1,4 +1,4 @@
-// systemd integration (DESIGN.md section 8): READY=1 once the drives are enabled and the loop runs,
+// systemd integration (docs/architecture.md section 8): READY=1 once the drives are enabled and the loop runs,
 // WATCHDOG=1 only while the loop's heartbeat advances (a supervisor thread checks it; no blind
 // timer), STATUS= with a one-line health summary, STOPPING=1 and RELOADING=1 around SIGTERM/SIGHUP.
 // Outside systemd (no NOTIFY_SOCKET) every call is a no-op.

@@ -1,7 +1,7 @@
 // The Delta ASD-A2 servo drive as a CANopen slave (ASD-A2-M in CANopen mode, P1-01 = 0x0C):
 // parameter-to-object mapping, unit conversions, the PDO layout this master configures, and the
-// alarm table (0x603F / EMCY codes). DESIGN.md section 5 lists the sources; whatever it marks
-// unconfirmed is a Profile field with the documented default, set from the config file.
+// alarm table (0x603F / EMCY codes). docs/architecture.md section 6 says what is known; whatever it
+// marks unconfirmed is a Profile field with the documented default, set from the config file.
 #pragma once
 
 #include <chrono>
@@ -32,7 +32,7 @@ struct Alarm {
   const char* name;
   bool jam_signature;    // the overload pair: what a jammed screw trips
 };
-// Codes seen for the ASD-A2-E (DESIGN.md section 5).
+// Codes seen for the ASD-A2-E (docs/architecture.md section 6).
 std::span<const Alarm> alarm_table();
 const Alarm* find_alarm(std::uint16_t code);  // nullptr when the code is not in the table
 inline constexpr std::uint16_t kOverloadCode = 0x3230;  // AL006

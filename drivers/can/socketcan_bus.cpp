@@ -19,7 +19,7 @@ namespace {
 
 constexpr const char* kNoKernelCan =
     "this kernel has no SocketCAN (socket(PF_CAN) failed: address family not supported). Load the "
-    "can, can-raw and vcan modules, or run on User-Mode Linux as README.md describes "
+    "can, can-raw and vcan modules, or run on User-Mode Linux as docs/hil.md describes "
     "(section \"CAN without kernel CAN\": scripts/uml-run.sh)";
 
 std::string errno_text(int err) { return std::strerror(err); }

@@ -1,8 +1,8 @@
 // Reduced-order model of the AFSD powder screw feeder.
 //
 // Equations from Nan et al., "Analysis of the screw feeding process in powder-based additive friction
-// stir deposition" (shared/paper/screw-feeding-afsd.txt), sections 3.1.3 and 3.2, and DESIGN.md
-// section 3. This file is the jamming boundary: RF (Eqs. 11-13), RF_crit (Table 4) and the closed-form
+// stir deposition", sections 3.1.3 and 3.2; docs/architecture.md section 5 says where each
+// equation lives. This file is the jamming boundary: RF (Eqs. 11-13), RF_crit (Table 4) and the closed-form
 // jam speed. Units are in the names; lengths are mm, speeds mm/s and rpm, flows mm^3/s, masses g.
 //
 // Everything here is pure and allocation-free so the real-time loop can call evaluate() every cycle.
@@ -60,7 +60,7 @@ inline double flow_ratio(double q_screw, double q_gap) {
   return q_screw / q_gap;
 }
 
-// Calibration coefficients of the two-regime MFR model (DESIGN.md section 3). The DEM thread and
+// Calibration coefficients of the two-regime MFR model (docs/architecture.md section 5). The DEM thread and
 // measured data refine them; the powder files carry the defaults.
 struct MfrCoefficients {
   double phi_gap = 0.55;          // phi_g: packing of the layer dragged out through the gap

@@ -1,5 +1,5 @@
 // The DDS bridge against real Fast DDS participants in this process: every topic carries its
-// sample's content, QoS is what DESIGN.md section 7 asks, a late joiner gets the transient-local
+// sample's content, QoS is what docs/architecture.md section 7 asks, a late joiner gets the transient-local
 // state, commands go round trip with their reply, and telemetry is decimated newest-first.
 #include <gtest/gtest.h>
 

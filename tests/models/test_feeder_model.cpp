@@ -1,4 +1,4 @@
-// The reduced-order feeder model against hand-computed values (Eqs. 11-14, DESIGN.md section 3) and
+// The reduced-order feeder model against hand-computed values (Eqs. 11-14, docs/architecture.md section 5) and
 // the paper's statements (sections 3.1.1, 3.1.3, 3.2.1).
 #include <gtest/gtest.h>
 
