@@ -15,7 +15,7 @@ afsd_add_gtest(test_systemd LABEL unit
   LIBS afsd_systemd)
 afsd_add_gtest(test_feeder_loop_time LABEL integration
   SOURCES test_feeder_loop_time.cpp
-  LIBS afsd_daemon)
+  LIBS afsd_daemon afsd_sim_drives)
 afsd_add_gtest(test_daemon_closed_loop LABEL integration
   SOURCES test_daemon_closed_loop.cpp
   LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
