@@ -39,7 +39,8 @@ struct Rig {
     screw.enable();
     traverse.enable();
     for (int i = 0; i < 2000 && !(screw.state() == ds402::State::kOperationEnabled &&
-                                  traverse.state() == ds402::State::kOperationEnabled); ++i) {
+                                  traverse.state() == ds402::State::kOperationEnabled);
+         ++i) {
       cycle_with_sim();
     }
     if (screw.state() != ds402::State::kOperationEnabled) throw std::runtime_error("bench rig did not enable");
@@ -94,7 +95,10 @@ void BM_MasterCycleTwoDrives(benchmark::State& state) {
   benchmark::DoNotOptimize(rpm);
   if (syncs != state.iterations()) state.SkipWithError("a cycle sent no SYNC");
   const std::uint64_t decoded = rig.screw.feedback().updates + rig.traverse.feedback().updates - updates_before;
-  if (decoded != 4u * static_cast<std::uint64_t>(state.iterations())) state.SkipWithError(("not every TPDO was decoded: " + std::to_string(decoded) + " of 4 x " + std::to_string(state.iterations())).c_str());
+  if (decoded != 4u * static_cast<std::uint64_t>(state.iterations()))
+    state.SkipWithError(
+        ("not every TPDO was decoded: " + std::to_string(decoded) + " of 4 x " + std::to_string(state.iterations()))
+            .c_str());
 }
 BENCHMARK(BM_MasterCycleTwoDrives);
 

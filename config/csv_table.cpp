@@ -34,7 +34,8 @@ void strip_cr(std::string& line) {
 
 }  // namespace
 
-CsvTable CsvTable::read(const std::filesystem::path& path, const std::string& what, const std::string& expected_header) {
+CsvTable CsvTable::read(const std::filesystem::path& path, const std::string& what,
+                        const std::string& expected_header) {
   CsvTable t;
   t.file_ = path.string();
   std::ifstream in(path);
@@ -53,8 +54,9 @@ CsvTable CsvTable::read(const std::filesystem::path& path, const std::string& wh
     if (trim(line).empty()) continue;
     CsvRow row{number, split_fields(line)};
     if (row.fields.size() != t.header_.size()) {
-      throw ConfigError(t.file_, number, "", "expected " + std::to_string(t.header_.size()) + " fields " +
-                                                 joined(t.header_) + ", got " + std::to_string(row.fields.size()));
+      throw ConfigError(t.file_, number, "",
+                        "expected " + std::to_string(t.header_.size()) + " fields " + joined(t.header_) + ", got " +
+                            std::to_string(row.fields.size()));
     }
     t.rows_.push_back(std::move(row));
   }
@@ -93,8 +95,12 @@ bool CsvTable::boolean(const CsvRow& row, std::size_t column) const {
     const CsvBooleanPair& pair = kCsvBooleanWords[i];
     if (text == pair.true_word) return true;
     if (text == pair.false_word) return false;
-    words.append(i == 0 ? "" : i + 1 == kCsvBooleanWords.size() ? " or " : ", ")
-        .append(pair.true_word).append("/").append(pair.false_word);
+    words.append(i == 0                             ? ""
+                 : i + 1 == kCsvBooleanWords.size() ? " or "
+                                                    : ", ")
+        .append(pair.true_word)
+        .append("/")
+        .append(pair.false_word);
   }
   throw error(row, column, "'" + text + "' must be " + words);
 }

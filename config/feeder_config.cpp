@@ -68,15 +68,18 @@ CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz, long screw_node_i
   c.sync_period_us = optional_integer(m, "sync_period_us", 250, 100000, c.sync_period_us);
   // One SYNC per loop cycle at most: a shorter period would miss SYNCs every cycle.
   if (static_cast<double>(c.sync_period_us) < 1e6 / loop_rate_hz - 1.0) {
-    throw m.error("sync_period_us", std::to_string(c.sync_period_us) + " us is shorter than one loop period (control.loop_rate_hz " +
+    throw m.error("sync_period_us", std::to_string(c.sync_period_us) +
+                                        " us is shorter than one loop period (control.loop_rate_hz " +
                                         number_text(loop_rate_hz) + " Hz): the loop sends at most one SYNC per cycle");
   }
   c.sdo_timeout_ms = optional_integer(m, "sdo_timeout_ms", 1, 60000, c.sdo_timeout_ms);
   c.sdo_retries = optional_integer(m, "sdo_retries", 0, 100, c.sdo_retries);
   c.boot_timeout_ms = optional_integer(m, "boot_timeout_ms", 10, 600000, c.boot_timeout_ms);
   c.boot_retries = optional_integer(m, "boot_retries", 0, 100, c.boot_retries);
-  c.heartbeat_producer_period_ms = optional_integer(m, "heartbeat_producer_period_ms", 0, 65535, c.heartbeat_producer_period_ms);
-  c.heartbeat_consumer_timeout_ms = optional_integer(m, "heartbeat_consumer_timeout_ms", 1, 600000, c.heartbeat_consumer_timeout_ms);
+  c.heartbeat_producer_period_ms =
+      optional_integer(m, "heartbeat_producer_period_ms", 0, 65535, c.heartbeat_producer_period_ms);
+  c.heartbeat_consumer_timeout_ms =
+      optional_integer(m, "heartbeat_consumer_timeout_ms", 1, 600000, c.heartbeat_consumer_timeout_ms);
   if (c.heartbeat_producer_period_ms > 0 && c.heartbeat_consumer_timeout_ms <= c.heartbeat_producer_period_ms) {
     throw m.error("heartbeat_consumer_timeout_ms",
                   std::to_string(c.heartbeat_consumer_timeout_ms) + " ms must exceed heartbeat_producer_period_ms " +
@@ -89,7 +92,8 @@ CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz, long screw_node_i
                                           ".node_id; the master needs a node ID of its own");
     }
   }
-  c.master_heartbeat_period_ms = optional_integer(m, "master_heartbeat_period_ms", 0, 10000, c.master_heartbeat_period_ms);
+  c.master_heartbeat_period_ms =
+      optional_integer(m, "master_heartbeat_period_ms", 0, 10000, c.master_heartbeat_period_ms);
   c.screw_consumer_timeout_ms = optional_integer(m, "screw_consumer_timeout_ms", 1, 65535, c.screw_consumer_timeout_ms);
   c.traverse_consumer_timeout_ms =
       optional_integer(m, "traverse_consumer_timeout_ms", 1, 65535, c.traverse_consumer_timeout_ms);
@@ -104,7 +108,8 @@ CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz, long screw_node_i
     }
     if (c.traverse_consumer_timeout_ms < c.screw_consumer_timeout_ms) {
       throw m.error("traverse_consumer_timeout_ms",
-                    std::to_string(c.traverse_consumer_timeout_ms) + " ms must not be below screw_consumer_timeout_ms " +
+                    std::to_string(c.traverse_consumer_timeout_ms) +
+                        " ms must not be below screw_consumer_timeout_ms " +
                         std::to_string(c.screw_consumer_timeout_ms) +
                         " ms: without the master the screw must stop no later than the traverse");
     }
@@ -119,7 +124,8 @@ JamConfig read_jam(YamlMap& root) {
   YamlMap m = root.map("jam");
   c.torque_limit_percent = optional_number(m, "torque_limit_percent", {0.0, 1000.0, "%", true}, c.torque_limit_percent);
   c.torque_hold_ms = optional_number(m, "torque_hold_ms", {0.0, 10000.0, "ms"}, c.torque_hold_ms);
-  c.torque_slope_percent_s = optional_number(m, "torque_slope_percent_s", {0.0, 1e6, "%/s", true}, c.torque_slope_percent_s);
+  c.torque_slope_percent_s =
+      optional_number(m, "torque_slope_percent_s", {0.0, 1e6, "%/s", true}, c.torque_slope_percent_s);
   // The supervisor keeps 1024 torque samples: one second at the fastest loop rate.
   c.slope_window_ms = optional_number(m, "slope_window_ms", {1.0, 1000.0, "ms"}, c.slope_window_ms);
   c.stopped_omega_rpm = optional_number(m, "stopped_omega_rpm", {0.0, 100.0, "rpm", true}, c.stopped_omega_rpm);
@@ -141,14 +147,17 @@ SimulationConfig read_simulation(YamlMap& root) {
   YamlMap m = root.map("simulation");
   constexpr Range kTorquePercent{0.0, 1000.0, "%"};
   c.boot_delay_ms = optional_integer(m, "boot_delay_ms", 0, 60000, c.boot_delay_ms);
-  c.acceleration_limit_rpm_s = optional_number(m, "acceleration_limit_rpm_s", {0.0, 1e6, "rpm/s", true}, c.acceleration_limit_rpm_s);
+  c.acceleration_limit_rpm_s =
+      optional_number(m, "acceleration_limit_rpm_s", {0.0, 1e6, "rpm/s", true}, c.acceleration_limit_rpm_s);
   c.quick_stop_deceleration_rpm_s =
       optional_number(m, "quick_stop_deceleration_rpm_s", {0.0, 1e6, "rpm/s", true}, c.quick_stop_deceleration_rpm_s);
   c.torque_limit_percent = optional_number(m, "torque_limit_percent", {0.0, 1000.0, "%", true}, c.torque_limit_percent);
-  c.overload_torque_percent = optional_number(m, "overload_torque_percent", {0.0, 1000.0, "%", true}, c.overload_torque_percent);
+  c.overload_torque_percent =
+      optional_number(m, "overload_torque_percent", {0.0, 1000.0, "%", true}, c.overload_torque_percent);
   if (c.overload_torque_percent > c.torque_limit_percent) {
     throw m.error("overload_torque_percent", number_text(c.overload_torque_percent) +
-                                                 " % exceeds torque_limit_percent " + number_text(c.torque_limit_percent) +
+                                                 " % exceeds torque_limit_percent " +
+                                                 number_text(c.torque_limit_percent) +
                                                  " %: the drive could never reach it, so a jam would never trip AL006");
   }
   c.overload_time_ms = optional_integer(m, "overload_time_ms", 1, 600000, c.overload_time_ms);
@@ -165,9 +174,7 @@ SimulationConfig read_simulation(YamlMap& root) {
 
 }  // namespace
 
-std::filesystem::path default_config_path() {
-  return std::filesystem::path(AFSD_CONFIG_DIR) / "afsd-feeder.yaml";
-}
+std::filesystem::path default_config_path() { return std::filesystem::path(AFSD_CONFIG_DIR) / "afsd-feeder.yaml"; }
 
 PowderConfig load_powder(const std::filesystem::path& path) {
   YamlMap root = YamlMap::load_file(path.string());
@@ -180,9 +187,8 @@ PowderConfig load_powder(const std::filesystem::path& path) {
   p.physics.particle_size_mm = root.number("d50_mm", {0.0, 20.0, "mm", true});
   p.d90_mm = root.number("d90_mm", {0.0, 20.0, "mm", true});
   if (!(p.d10_mm <= p.physics.particle_size_mm && p.physics.particle_size_mm <= p.d90_mm)) {
-    throw root.error("d50_mm", "sizes must satisfy d10_mm <= d50_mm <= d90_mm (got " + number_text(p.d10_mm) +
-                                   ", " + number_text(p.physics.particle_size_mm) + ", " + number_text(p.d90_mm) +
-                                   ")");
+    throw root.error("d50_mm", "sizes must satisfy d10_mm <= d50_mm <= d90_mm (got " + number_text(p.d10_mm) + ", " +
+                                   number_text(p.physics.particle_size_mm) + ", " + number_text(p.d90_mm) + ")");
   }
   p.physics.rf_crit = root.number("rf_crit", {0.0, 1000.0, "", true});
   p.rf_crit_confidence_percent = root.number("rf_crit_confidence_percent", {0.0, 100.0, "%"});
@@ -230,17 +236,17 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
     throw m.error("fill_height_mm", number_text(d.fill_height_mm) + " mm must exceed screw_bottom_above_outlet_mm " +
                                         number_text(d.screw_bottom_above_outlet_mm) + " mm: the screw would run empty");
   }
-  d.contracting_outlet_diameter_mm = optional_number(m, "contracting_outlet_diameter_mm", kDiameterMm,
-                                                     d.contracting_outlet_diameter_mm);
+  d.contracting_outlet_diameter_mm =
+      optional_number(m, "contracting_outlet_diameter_mm", kDiameterMm, d.contracting_outlet_diameter_mm);
   if (d.contracting_outlet_diameter_mm > c.geometry.funnel_inner_diameter_mm) {
-    throw m.error("contracting_outlet_diameter_mm",
-                  number_text(d.contracting_outlet_diameter_mm) + " mm must not exceed rig.funnel_inner_diameter_mm " +
-                      number_text(c.geometry.funnel_inner_diameter_mm) + " mm");
+    throw m.error("contracting_outlet_diameter_mm", number_text(d.contracting_outlet_diameter_mm) +
+                                                        " mm must not exceed rig.funnel_inner_diameter_mm " +
+                                                        number_text(c.geometry.funnel_inner_diameter_mm) + " mm");
   }
   if (d.outlet == "contracting" && d.contracting_outlet_diameter_mm <= c.powder.d90_mm * 2.0) {
     throw m.error("contracting_outlet_diameter_mm", number_text(d.contracting_outlet_diameter_mm) +
-                                                         " mm must exceed twice the powder's d90_mm " +
-                                                         number_text(c.powder.d90_mm) + " mm");
+                                                        " mm must exceed twice the powder's d90_mm " +
+                                                        number_text(c.powder.d90_mm) + " mm");
   }
   d.removal_downstream_mm =
       optional_number(m, "removal_downstream_mm", {0.0, 100.0, "mm", true}, d.removal_downstream_mm);
@@ -253,7 +259,8 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
   if (m.has("until_steady")) d.until_steady = m.boolean("until_steady");
   d.steady_window_s = optional_number(m, "steady_window_s", {0.0, 50.0, "s", true}, d.steady_window_s);
   if (d.until_steady && 2.0 * d.steady_window_s > d.duration_s - d.transient_s) {
-    throw m.error("steady_window_s", number_text(d.steady_window_s) + " s must be at most (duration_s - transient_s) / 2 = " +
+    throw m.error("steady_window_s", number_text(d.steady_window_s) +
+                                         " s must be at most (duration_s - transient_s) / 2 = " +
                                          number_text(0.5 * (d.duration_s - d.transient_s)) +
                                          " s: the plateau rule compares two windows after the transient");
   }
@@ -301,7 +308,8 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   try {
     c.powder = load_powder(powder_path);
   } catch (const ConfigError& e) {
-    throw root.error("powder", "powder '" + powder_name + "' (" + powder_path.string() + ") does not load: " + e.what());
+    throw root.error("powder",
+                     "powder '" + powder_name + "' (" + powder_path.string() + ") does not load: " + e.what());
   }
   const ConfigError gap_location = rig.error("gap_mm", "");
   check_gap_passes_particles(c.gap_mm, c.powder, gap_location.file(), gap_location.line(), gap_location.key());

@@ -26,36 +26,36 @@ struct ControlConfig {
   double jam_margin_fraction = 0.2;  // omega_cmd <= (1 - margin) * omega_jam
   double omega_max_rpm = 120.0;
   double u_max_mm_s = 30.0;
-  double omega_ramp_rpm_s = 60.0;    // rate limit on increases; decreases are immediate
+  double omega_ramp_rpm_s = 60.0;  // rate limit on increases; decreases are immediate
   double loop_rate_hz = 500.0;
-  long rt_priority = 80;             // SCHED_FIFO priority of the loop thread, when permitted
+  long rt_priority = 80;  // SCHED_FIFO priority of the loop thread, when permitted
 };
 
 // Jam detection and the clearing manoeuvre (daemon/control/jam_supervisor.hpp). Optional section.
 struct JamConfig {
-  double torque_limit_percent = 80.0;      // of rated torque
-  double torque_hold_ms = 100.0;           // level above the limit this long means a jam
-  double torque_slope_percent_s = 800.0;   // or rising faster than this ...
-  double slope_window_ms = 50.0;           // ... over this window
-  double stopped_omega_rpm = 0.5;          // |omega| below this: the screw has stopped
-  double stop_timeout_ms = 2000.0;         // the screw must stop within this after a jam
+  double torque_limit_percent = 80.0;     // of rated torque
+  double torque_hold_ms = 100.0;          // level above the limit this long means a jam
+  double torque_slope_percent_s = 800.0;  // or rising faster than this ...
+  double slope_window_ms = 50.0;          // ... over this window
+  double stopped_omega_rpm = 0.5;         // |omega| below this: the screw has stopped
+  double stop_timeout_ms = 2000.0;        // the screw must stop within this after a jam
   double reverse_rpm = 30.0;
-  double reverse_angle_deg = 360.0;        // backwards by this angle (the sim's jam releases at 180)
+  double reverse_angle_deg = 360.0;  // backwards by this angle (the sim's jam releases at 180)
   double forward_rpm = 30.0;
   double forward_angle_deg = 360.0;
-  double resume_factor = 0.7;              // resume at this share of the speed at the jam
-  double clean_interval_s = 10.0;          // feeding this long without a jam resets the try count
+  double resume_factor = 0.7;      // resume at this share of the speed at the jam
+  double clean_interval_s = 10.0;  // feeding this long without a jam resets the try count
   long max_tries = 3;
 };
 
 struct DriveConfig {
   long node_id = 0;
-  double gear_ratio = 1.0;   // motor revolutions per output revolution
+  double gear_ratio = 1.0;  // motor revolutions per output revolution
   // ASD-A2 profile values docs/architecture.md section 6 marks unconfirmed (optional keys, these defaults).
-  double velocity_unit_rpm = 0.1;                 // 0x606C / 0x60FF unit (seen for the A2-E)
-  double torque_unit_percent = 0.1;               // 0x6077 unit, % of rated torque
-  long profile_acceleration_drive_units = 200;    // 0x6083, written at boot
-  long profile_deceleration_drive_units = 200;    // 0x6084, written at boot
+  double velocity_unit_rpm = 0.1;               // 0x606C / 0x60FF unit (seen for the A2-E)
+  double torque_unit_percent = 0.1;             // 0x6077 unit, % of rated torque
+  long profile_acceleration_drive_units = 200;  // 0x6083, written at boot
+  long profile_deceleration_drive_units = 200;  // 0x6084, written at boot
 };
 
 struct TraverseDriveConfig : DriveConfig {
@@ -70,42 +70,42 @@ struct CanConfig {
 
 // CANopen master timing (drivers/canopen/master.hpp). Optional section; these are the defaults.
 struct CanopenConfig {
-  long sync_period_us = 2000;                // SYNC on an absolute schedule; targets of both drives per period
+  long sync_period_us = 2000;  // SYNC on an absolute schedule; targets of both drives per period
   long sdo_timeout_ms = 100;
-  long sdo_retries = 2;                      // re-sends after a timeout
-  long boot_timeout_ms = 2000;               // per boot-up wait: a slow drive needs far more than 20 ms
+  long sdo_retries = 2;         // re-sends after a timeout
+  long boot_timeout_ms = 2000;  // per boot-up wait: a slow drive needs far more than 20 ms
   long boot_retries = 2;
   long heartbeat_producer_period_ms = 100;   // written to each drive's 0x1017
   long heartbeat_consumer_timeout_ms = 250;  // no heartbeat this long: heartbeat lost
   // The master's own heartbeat, which each drive consumes (0x1016) and quick-stops without (0x6007).
-  long master_node_id = 127;                 // must differ from both drives' node_id
-  long master_heartbeat_period_ms = 100;     // 0: none, and the drives do not stop by themselves
-  long screw_consumer_timeout_ms = 300;      // at least twice the period; not above the traverse's,
-  long traverse_consumer_timeout_ms = 400;   // so the screw stops no later than the traverse
+  long master_node_id = 127;                // must differ from both drives' node_id
+  long master_heartbeat_period_ms = 100;    // 0: none, and the drives do not stop by themselves
+  long screw_consumer_timeout_ms = 300;     // at least twice the period; not above the traverse's,
+  long traverse_consumer_timeout_ms = 400;  // so the screw stops no later than the traverse
 };
 
 // The simulated drives (afsd-sim-drive, can.interface: sim). Optional section; these are the defaults.
 struct SimulationConfig {
-  long boot_delay_ms = 300;                     // power-on / NMT reset to boot-up message
-  double acceleration_limit_rpm_s = 6000.0;     // motor side
+  long boot_delay_ms = 300;                  // power-on / NMT reset to boot-up message
+  double acceleration_limit_rpm_s = 6000.0;  // motor side
   double quick_stop_deceleration_rpm_s = 20000.0;
-  double torque_limit_percent = 300.0;          // drive torque saturation, % of rated
-  double overload_torque_percent = 200.0;       // above this for overload_time_ms: AL006
+  double torque_limit_percent = 300.0;     // drive torque saturation, % of rated
+  double overload_torque_percent = 200.0;  // above this for overload_time_ms: AL006
   long overload_time_ms = 500;
-  double idle_torque_percent = 5.0;             // screw running empty
-  double torque_rise_percent = 10.0;            // screw torque above idle at RF = RF_crit / 2
-  double jam_clear_reverse_angle_deg = 180.0;   // backwards turn that clears a jam
+  double idle_torque_percent = 5.0;            // screw running empty
+  double torque_rise_percent = 10.0;           // screw torque above idle at RF = RF_crit / 2
+  double jam_clear_reverse_angle_deg = 180.0;  // backwards turn that clears a jam
   double traverse_friction_torque_percent = 10.0;
-  std::string control_socket;                   // UNIX datagram socket for fault commands (sim mode); empty: none
+  std::string control_socket;  // UNIX datagram socket for fault commands (sim mode); empty: none
 };
 
 // DDS bridge (daemon/dds) and the tools that talk to it.
 struct DdsConfig {
   long domain_id = 0;
-  std::string profile_file;           // Fast DDS XML profile, absolute; empty = Fast DDS defaults
-  double telemetry_rate_hz = 50.0;    // drive state, setpoint, prediction: decimated to this rate
-  double health_rate_hz = 2.0;        // loop health
-  bool clean_shm_on_start = true;     // remove shared-memory files left by crashed participants
+  std::string profile_file;         // Fast DDS XML profile, absolute; empty = Fast DDS defaults
+  double telemetry_rate_hz = 50.0;  // drive state, setpoint, prediction: decimated to this rate
+  double health_rate_hz = 2.0;      // loop health
+  bool clean_shm_on_start = true;   // remove shared-memory files left by crashed participants
 };
 
 // The DEM twin (models/dem/feeder_case.hpp, the daemon's DEM thread). Optional section; these are the
@@ -113,12 +113,12 @@ struct DdsConfig {
 enum class DemMode { kThread, kOff, kRemote };
 
 struct DemConfig {
-  DemMode mode = DemMode::kThread;          // thread: in the daemon; off; remote: afsd-dem worker processes over DDS
-  std::string outlet = "straight";          // straight | contracting (section 4)
-  double funnel_wall_thickness_mm = 2.0;         // ASSUMED: width of the funnel's bottom face the gap is measured from
-  double screw_bottom_above_outlet_mm = 4.0;     // ASSUMED: cell I (4 mm high) lies between it and the outlet
-  double blade_turns = 3.0;                      // blade length in pitches (3: up to the fill level)
-  double fill_height_mm = 28.0;                  // ASSUMED: bed level above the outlet kept by the top feed
+  DemMode mode = DemMode::kThread;            // thread: in the daemon; off; remote: afsd-dem worker processes over DDS
+  std::string outlet = "straight";            // straight | contracting (section 4)
+  double funnel_wall_thickness_mm = 2.0;      // ASSUMED: width of the funnel's bottom face the gap is measured from
+  double screw_bottom_above_outlet_mm = 4.0;  // ASSUMED: cell I (4 mm high) lies between it and the outlet
+  double blade_turns = 3.0;                   // blade length in pitches (3: up to the fill level)
+  double fill_height_mm = 28.0;               // ASSUMED: bed level above the outlet kept by the top feed
   double contracting_outlet_diameter_mm = 12.0;  // ASSUMED: outlet of the contracting funnel
   double removal_downstream_mm = 2.0;            // delivered powder removed this far downstream of the funnel
   double duration_s = 1.5;                       // simulated time per operating point (the most, with until_steady)
@@ -133,11 +133,11 @@ struct DemConfig {
   double rerun_u_mm_s = 2.0;                     // the point is run again when U moves this much,
   double rerun_omega_rpm = 10.0;                 // or omega this much,
   double rerun_gap_mm = 0.25;                    // or the gap this much
-  std::string cache_dir;                         // settled beds; empty: $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
-  std::string measured_points_file;              // CSV of measured points for the calibration; empty: none
+  std::string cache_dir;  // settled beds; empty: $CACHE_DIRECTORY, $XDG_CACHE_HOME/afsd-feeder, ~/.cache/afsd-feeder
+  std::string measured_points_file;  // CSV of measured points for the calibration; empty: none
   // The calibration refits a coefficient only from at least this many points on its branch.
   std::size_t calibration_min_points_per_branch = feeder::kDefaultMinPointsPerBranch;
-  double remote_timeout_s = 1800.0;              // remote: a request without result this long goes to another worker
+  double remote_timeout_s = 1800.0;  // remote: a request without result this long goes to another worker
 };
 
 struct FeederConfig {

@@ -3,9 +3,9 @@
 // (daemon/feeder_loop.cpp) and systemd. The main thread owns signals (SIGTERM/SIGINT stop in
 // sequence, SIGHUP reloads), logging and the systemd notifications; it never touches the loop's
 // state except through the loop's wait-free hand-offs.
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <signal.h>
 
@@ -150,8 +150,7 @@ int run(const std::string& config_path, double duration_s) {
   afsd::daemon::FeederLoop loop(master, bridge, afsd::drivers::screw_profile(config),
                                 static_cast<afsd::canopen::NodeId>(config.screw_drive.node_id),
                                 afsd::drivers::traverse_profile(config),
-                                static_cast<afsd::canopen::NodeId>(config.traverse_drive.node_id), parameters,
-                                options);
+                                static_cast<afsd::canopen::NodeId>(config.traverse_drive.node_id), parameters, options);
 
   std::atomic<bool> stop_requested{false};
   std::thread loop_thread([&] { loop.run(stop_requested); });

@@ -41,9 +41,7 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       settings.request.enabled = true;
       return out;
     }
-    case dds::CommandKind::kDisable:
-      settings.request.enabled = false;
-      return accept();
+    case dds::CommandKind::kDisable: settings.request.enabled = false; return accept();
 
     case dds::CommandKind::kSet: {
       if (!dds::is_known(command.target_mode)) return reject("target_mode", "unknown target mode");
@@ -52,7 +50,8 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       }
       const double omega_max = parameters.limits.omega_max_rpm;
       if (command.target_mode == dds::TargetMode::kOmega && !in_range(command.omega_target_rpm, 0.0, omega_max)) {
-        return reject("omega_target_rpm", "%g rpm is out of range; allowed 0 <= value <= %g rpm (control.omega_max_rpm)",
+        return reject("omega_target_rpm",
+                      "%g rpm is out of range; allowed 0 <= value <= %g rpm (control.omega_max_rpm)",
                       command.omega_target_rpm, omega_max);
       }
       if (command.target_mode == dds::TargetMode::kMfr &&
@@ -96,7 +95,8 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       if (settings.request.enabled) return reject("powder_name", "disable feeding before changing the powder");
       const double d_p = parameters.powders[index].physics.particle_size_mm;
       if (settings.gap_mm <= d_p) {
-        return reject("powder_name", "the present gap %g mm does not pass this powder's d50 %g mm", settings.gap_mm, d_p);
+        return reject("powder_name", "the present gap %g mm does not pass this powder's d50 %g mm", settings.gap_mm,
+                      d_p);
       }
       settings.powder_index = index;
       return accept();

@@ -26,12 +26,12 @@ struct CommandContext {
 
 struct CommandOutcome {
   bool accepted = false;
-  dds::FixedText<48> field;       // the offending field when rejected
-  dds::FixedText<192> reason;     // why, with the allowed range
-  bool clear_jam = false;         // accepted clear-jam
-  bool restart_drives = false;    // accepted enable after a safe stop
+  dds::FixedText<48> field;     // the offending field when rejected
+  dds::FixedText<192> reason;   // why, with the allowed range
+  bool clear_jam = false;       // accepted clear-jam
+  bool restart_drives = false;  // accepted enable after a safe stop
   bool ack_alarm = false;
-  std::uint32_t ack_code = 0;     // 0 = all
+  std::uint32_t ack_code = 0;  // 0 = all
 };
 
 // Checks `command` and, when it is valid, applies it to `settings`.

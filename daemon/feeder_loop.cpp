@@ -147,8 +147,8 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
     wake_latency_.record(latency_ns);
     if (stop_requested.load(std::memory_order_relaxed) && !stop_seen) {
       stop_seen = true;
-      const bool in_control = lifecycle_ == Lifecycle::kRunning || lifecycle_ == Lifecycle::kSafeStop ||
-                              lifecycle_ == Lifecycle::kEnabling;
+      const bool in_control =
+          lifecycle_ == Lifecycle::kRunning || lifecycle_ == Lifecycle::kSafeStop || lifecycle_ == Lifecycle::kEnabling;
       lifecycle_ = in_control ? Lifecycle::kStopping : Lifecycle::kStopped;
       lifecycle_time_s_ = 0.0;
       settings_.request.enabled = false;
@@ -169,7 +169,8 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
 void FeederLoop::step(std::int64_t now_ns) {
   const std::int64_t dt_ns = last_cycle_ns_ == 0 ? period_ns_ : now_ns - last_cycle_ns_;
   last_cycle_ns_ = now_ns;
-  const auto now = canopen::TimePoint(std::chrono::duration_cast<canopen::Clock::duration>(std::chrono::nanoseconds(now_ns)));
+  const auto now =
+      canopen::TimePoint(std::chrono::duration_cast<canopen::Clock::duration>(std::chrono::nanoseconds(now_ns)));
   cycle(now_ns, now, static_cast<double>(dt_ns) / 1e9);
 }
 
@@ -215,8 +216,8 @@ void FeederLoop::update(double dt_s) {
   travel_mm_ += std::max(0.0, plant_.u_mm_s) * dt_s;
 
   control::Override override_;
-  const bool in_control = lifecycle_ == Lifecycle::kRunning || lifecycle_ == Lifecycle::kStopping ||
-                          lifecycle_ == Lifecycle::kSafeStop;
+  const bool in_control =
+      lifecycle_ == Lifecycle::kRunning || lifecycle_ == Lifecycle::kStopping || lifecycle_ == Lifecycle::kSafeStop;
   if (lifecycle_ == Lifecycle::kRunning) {
     control::JamInputs jam_in;
     jam_in.screw_torque_percent = screw_torque_percent_;
@@ -404,10 +405,9 @@ void FeederLoop::drive_emcy(LoopDrive& drive, const canopen::Emcy& emcy) {
     return;
   }
   const asda_a2::Alarm* alarm = asda_a2::find_alarm(emcy.code);
-  raise(alarm != nullptr && alarm->jam_signature ? dds::AlarmSeverity::kWarning : dds::AlarmSeverity::kError,
-        emcy.code, role_name(drive.role()), "", "EMCY 0x%04X from the %s drive: %s %s", emcy.code,
-        role_name(drive.role()), alarm != nullptr ? alarm->id : "", alarm != nullptr ? alarm->name
-                                                                                     : canopen::emcy_class_text(emcy.code));
+  raise(alarm != nullptr && alarm->jam_signature ? dds::AlarmSeverity::kWarning : dds::AlarmSeverity::kError, emcy.code,
+        role_name(drive.role()), "", "EMCY 0x%04X from the %s drive: %s %s", emcy.code, role_name(drive.role()),
+        alarm != nullptr ? alarm->id : "", alarm != nullptr ? alarm->name : canopen::emcy_class_text(emcy.code));
 }
 
 void FeederLoop::drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current) {
@@ -445,8 +445,8 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
         static_cast<unsigned long long>(command.command_id));
   }
   if (outcome.accepted) {
-    log(LogEvent::Level::kInfo, "command %llu from '%s' (%s) accepted", static_cast<unsigned long long>(command.command_id),
-        command.sender.data, dds::to_string(command.kind));
+    log(LogEvent::Level::kInfo, "command %llu from '%s' (%s) accepted",
+        static_cast<unsigned long long>(command.command_id), command.sender.data, dds::to_string(command.kind));
   } else {
     raise(dds::AlarmSeverity::kWarning, alarm_code::kCommandRejected, "command", outcome.field.data,
           "command %llu from '%s' (%s) rejected: %s: %s", static_cast<unsigned long long>(command.command_id),
@@ -661,7 +661,7 @@ void FeederLoop::emit_alarm(dds::AlarmSample& a) {
     slot->code = a.code;
     slot->source = a.source;
   }
-  log(a.severity >= dds::AlarmSeverity::kError ? LogEvent::Level::kError
+  log(a.severity >= dds::AlarmSeverity::kError     ? LogEvent::Level::kError
       : a.severity == dds::AlarmSeverity::kWarning ? LogEvent::Level::kWarning
                                                    : LogEvent::Level::kInfo,
       "alarm 0x%04X [%s] %s", a.code, a.source.data, a.message.data);

@@ -56,10 +56,10 @@ inline constexpr std::uint32_t kConfigReloaded = 0xA030;
 inline constexpr std::uint32_t kConfigRejected = 0xA031;
 inline constexpr std::uint32_t kOverrun = 0xA040;
 // The DEM twin (daemon/dem): raised by the DEM thread, published through the loop.
-inline constexpr std::uint32_t kDemFailed = 0xA050;         // error: the DEM thread stopped; the model runs alone
-inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;   // warning: DEM jam verdict contradicts the model's
-inline constexpr std::uint32_t kDemCalibrated = 0xA052;     // info: new model coefficients in use
-inline constexpr std::uint32_t kDemWorkerLost = 0xA053;     // warning: a remote worker vanished or timed out
+inline constexpr std::uint32_t kDemFailed = 0xA050;        // error: the DEM thread stopped; the model runs alone
+inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;  // warning: DEM jam verdict contradicts the model's
+inline constexpr std::uint32_t kDemCalibrated = 0xA052;    // info: new model coefficients in use
+inline constexpr std::uint32_t kDemWorkerLost = 0xA053;    // warning: a remote worker vanished or timed out
 }  // namespace alarm_code
 
 // What the main thread sees of the loop (systemd STATUS=, stop sequencing, tests).
@@ -87,7 +87,7 @@ struct LoopStatus {
   can::BusState bus_state = can::BusState::kErrorActive;
   std::uint32_t parameters_version = 0;
   std::uint32_t model_version = 0;  // as on the prediction topic
-  dds::FixedText<160> failure;  // why the loop failed or safe-stopped
+  dds::FixedText<160> failure;      // why the loop failed or safe-stopped
 };
 
 // A line for the daemon's log, written by the main thread (the loop never logs itself).
@@ -99,9 +99,9 @@ struct LogEvent {
 struct LoopOptions {
   double loop_rate_hz = 500.0;
   int rt_priority = 80;
-  bool simulated_bus = false;       // reported as bus state "simulated"
-  double enable_timeout_s = 10.0;   // boot done to Operation Enabled
-  double stop_timeout_s = 10.0;     // SIGTERM to drives disabled, at most
+  bool simulated_bus = false;      // reported as bus state "simulated"
+  double enable_timeout_s = 10.0;  // boot done to Operation Enabled
+  double stop_timeout_s = 10.0;    // SIGTERM to drives disabled, at most
 };
 
 class FeederLoop;
@@ -202,8 +202,8 @@ class FeederLoop {
   void publish_telemetry();
   void publish_health();
   void publish_status();
-  void raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field,
-             const char* format, ...) __attribute__((format(printf, 6, 7)));
+  void raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field, const char* format,
+             ...) __attribute__((format(printf, 6, 7)));
   void emit_alarm(dds::AlarmSample& alarm);  // numbers, publishes, tracks and logs one alarm
   void clear_alarm(std::uint32_t code, const char* source);
   void log(LogEvent::Level level, const char* format, ...) __attribute__((format(printf, 3, 4)));

@@ -41,8 +41,9 @@ LoopParameters make_loop_parameters(const config::FeederConfig& config, std::uin
     const config::PowderConfig powder = config::load_powder(f);
     if (p.find_powder(powder.name) < p.powder_count) continue;
     if (p.powder_count == LoopParameters::kMaxPowders) {
-      throw config::ConfigError(f.string(), 0, "", "more than " + std::to_string(LoopParameters::kMaxPowders) +
-                                                       " powder files in " + dir.string());
+      throw config::ConfigError(
+          f.string(), 0, "",
+          "more than " + std::to_string(LoopParameters::kMaxPowders) + " powder files in " + dir.string());
     }
     p.powders[p.powder_count++] = entry_of(powder);
   }

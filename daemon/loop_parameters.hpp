@@ -25,17 +25,17 @@ struct PowderEntry {
 struct LoopParameters {
   static constexpr std::size_t kMaxPowders = 16;
 
-  std::uint32_t version = 0;             // increases with every new set of parameters
+  std::uint32_t version = 0;  // increases with every new set of parameters
   feeder::ScrewGeometry geometry;
   std::array<PowderEntry, kMaxPowders> powders{};
   std::size_t powder_count = 0;
-  std::size_t powder_index = 0;          // the powder in use
-  double gap_mm = 3.0;                   // delta in use
+  std::size_t powder_index = 0;  // the powder in use
+  double gap_mm = 3.0;           // delta in use
   control::ControlLimits limits;
   control::JamParameters jam;
   double telemetry_rate_hz = 50.0;
   double health_rate_hz = 2.0;
-  double mfr_max_g_s = 1000.0;           // commands above this are typos, not targets
+  double mfr_max_g_s = 1000.0;  // commands above this are typos, not targets
 
   const PowderEntry& powder() const { return powders[powder_index]; }
   feeder::FeederModel model() const { return {geometry, powder().physics, powder().mfr}; }
@@ -51,9 +51,9 @@ struct LoopParameters {
 
 // Where a coefficient in use comes from, as afsd/prediction reports it.
 struct CoefficientSource {
-  bool fitted = false;                          // by a calibration; false: the powder file's value
-  std::uint32_t branch_points = 0;              // points on its branch in that fit
-  double std_error = feeder::kNotAvailable;     // that fit's standard error; NaN when not fitted
+  bool fitted = false;                       // by a calibration; false: the powder file's value
+  std::uint32_t branch_points = 0;           // points on its branch in that fit
+  double std_error = feeder::kNotAvailable;  // that fit's standard error; NaN when not fitted
 };
 
 // Model coefficients refitted by the DEM thread's calibration (daemon/dem), for one powder. The loop

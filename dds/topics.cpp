@@ -21,16 +21,14 @@ struct QosParts {
 
 QosParts parts(TopicQos qos) {
   switch (qos) {
-    case TopicQos::kTelemetry:
-      return {fdds::BEST_EFFORT_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1};
+    case TopicQos::kTelemetry: return {fdds::BEST_EFFORT_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1};
     case TopicQos::kCommand:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, kCommandHistoryDepth};
     case TopicQos::kReply:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, kCommandHistoryDepth};
     case TopicQos::kAlarm:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, kAlarmHistoryDepth};
-    case TopicQos::kState:
-      return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1};
+    case TopicQos::kState: return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1};
     case TopicQos::kPresence:
       return {fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, kPresenceLeaseS};
   }

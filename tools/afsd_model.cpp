@@ -16,8 +16,8 @@
 
 #include "config/feeder_config.hpp"
 #include "config/measured_points.hpp"
-#include "models/feeder/feeder_model.hpp"
 #include "models/feeder/calibration.hpp"
+#include "models/feeder/feeder_model.hpp"
 #include "models/feeder/rf_fit.hpp"
 #include "models/yaml/yaml_reader.hpp"
 
@@ -124,11 +124,16 @@ int run_window(const Options& opt) {
   const double mfr_low = model.mfr_g_s({opt.u_mm_s, omega_knee, s.gap_mm});
   const double mfr_high = model.mfr_g_s({opt.u_mm_s, omega_high, s.gap_mm});
   if (opt.json) {
-    nlohmann::json j{{"powder", s.powder.name},         {"gap_mm", s.gap_mm},
-                     {"u_mm_s", opt.u_mm_s},             {"jam_margin_fraction", margin},
-                     {"omega_jam_rpm", omega_jam},       {"omega_knee_rpm", omega_knee},
-                     {"omega_min_rpm", omega_knee},      {"omega_max_rpm", omega_high},
-                     {"mfr_min_g_s", mfr_low},           {"mfr_max_g_s", mfr_high},
+    nlohmann::json j{{"powder", s.powder.name},
+                     {"gap_mm", s.gap_mm},
+                     {"u_mm_s", opt.u_mm_s},
+                     {"jam_margin_fraction", margin},
+                     {"omega_jam_rpm", omega_jam},
+                     {"omega_knee_rpm", omega_knee},
+                     {"omega_min_rpm", omega_knee},
+                     {"omega_max_rpm", omega_high},
+                     {"mfr_min_g_s", mfr_low},
+                     {"mfr_max_g_s", mfr_high},
                      {"open", open}};
     std::cout << j.dump() << "\n";
     return 0;
@@ -141,8 +146,7 @@ int run_window(const Options& opt) {
     std::cout << "  usable omega         " << fmt(omega_knee) << " .. " << fmt(omega_high) << " rpm\n"
               << "  MFR over that range  " << fmt(mfr_low) << " .. " << fmt(mfr_high) << " g/s\n";
   } else {
-    std::cout << "  no linear window: the limit " << fmt(omega_high)
-              << " rpm is below the knee; raise U or the gap\n";
+    std::cout << "  no linear window: the limit " << fmt(omega_high) << " rpm is below the knee; raise U or the gap\n";
   }
   return 0;
 }
@@ -188,22 +192,28 @@ auto named_by_option(const char* option, Load load) {
 int run_fit(const Options& opt) {
   Options with_gap = opt;
   const Setup s = load(with_gap);
-  const auto rows = named_by_option("--csv", [&] {
-    return afsd::config::load_jam_observations(opt.csv_path, s.powder.physics.particle_size_mm);
-  });
+  const auto rows = named_by_option(
+      "--csv", [&] { return afsd::config::load_jam_observations(opt.csv_path, s.powder.physics.particle_size_mm); });
   if (rows.empty()) throw UsageError("--csv: " + opt.csv_path + ": no observations after the header");
   const auto fit = afsd::feeder::fit_rf_crit(s.model(), rows);
   if (opt.json) {
     nlohmann::json miss = nlohmann::json::array();
     for (const auto& m : fit.misclassified) {
       const auto& p = rows[m.index].point;
-      miss.push_back({{"row", m.index + 2}, {"u_mm_s", p.u_mm_s}, {"omega_rpm", p.omega_rpm},
-                      {"gap_mm", p.gap_mm}, {"jammed", m.jammed}, {"rf", number(m.rf)}});
+      miss.push_back({{"row", m.index + 2},
+                      {"u_mm_s", p.u_mm_s},
+                      {"omega_rpm", p.omega_rpm},
+                      {"gap_mm", p.gap_mm},
+                      {"jammed", m.jammed},
+                      {"rf", number(m.rf)}});
     }
-    nlohmann::json j{{"powder", s.powder.name},         {"rf_crit", fit.rf_crit},
-                     {"rf_crit_lower", fit.rf_lower},   {"rf_crit_upper", number(fit.rf_upper)},
+    nlohmann::json j{{"powder", s.powder.name},
+                     {"rf_crit", fit.rf_crit},
+                     {"rf_crit_lower", fit.rf_lower},
+                     {"rf_crit_upper", number(fit.rf_upper)},
                      {"confidence_percent", 100.0 * fit.confidence},
-                     {"points", fit.total},             {"misclassified", miss}};
+                     {"points", fit.total},
+                     {"misclassified", miss}};
     std::cout << j.dump() << "\n";
     return 0;
   }
@@ -225,9 +235,8 @@ int run_fit(const Options& opt) {
 // jam boundary move for each (U, gap) of the file.
 int run_calibrate(const Options& opt) {
   const Setup s = load(opt);
-  const auto points = named_by_option("--points", [&] {
-    return afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm);
-  });
+  const auto points = named_by_option(
+      "--points", [&] { return afsd::config::load_measured_points(opt.csv_path, s.powder.physics.particle_size_mm); });
   if (points.empty()) throw UsageError("--points: " + opt.csv_path + ": no points after the header");
   const FeederModel shipped = s.model();
   const std::size_t min_points = s.config.dem.calibration_min_points_per_branch;
@@ -286,12 +295,12 @@ int run_calibrate(const Options& opt) {
   std::cout << "  phi_gap       " << afsd::feeder::describe(fit.phi_gap, min_points) << "\n";
   std::cout << "  phi_screw_eta " << afsd::feeder::describe(fit.phi_screw_eta, min_points) << "\n";
   std::cout << "  RF_crit       " << fmt(s.powder.physics.rf_crit)
-            << (rf_crit ? " -> " : " kept, from the powder file; fitted: ") << afsd::feeder::describe_rf_crit(calibration)
-            << "\n";
+            << (rf_crit ? " -> " : " kept, from the powder file; fitted: ")
+            << afsd::feeder::describe_rf_crit(calibration) << "\n";
   for (const auto& [u, gap] : u_gaps) {
     std::cout << "  U " << fmt(u) << " mm/s, gap " << fmt(gap) << " mm: knee " << fmt(shipped.omega_knee_rpm(u, gap))
-              << " -> " << fmt(fitted.omega_knee_rpm(u, gap)) << " rpm, jam boundary " << fmt(fitted.omega_jam_rpm(u, gap))
-              << " rpm\n";
+              << " -> " << fmt(fitted.omega_knee_rpm(u, gap)) << " rpm, jam boundary "
+              << fmt(fitted.omega_jam_rpm(u, gap)) << " rpm\n";
   }
   return 0;
 }
@@ -310,7 +319,8 @@ int main(int argc, char** argv) {
 
   auto add_common = [&](CLI::App* sub, bool with_gap = true) {
     sub->add_option("--powder", opt.powder, "powder name (A, B, C) or path to a powder YAML; default: the config's");
-    if (with_gap) sub->add_option("--gap-mm", opt.gap_mm, "gap between funnel outlet and base, mm; default: the config's");
+    if (with_gap)
+      sub->add_option("--gap-mm", opt.gap_mm, "gap between funnel outlet and base, mm; default: the config's");
   };
   CLI::App* jam = app.add_subcommand("jam", "RF, RF_crit, jam speed, knee, MFR and verdict at one operating point");
   add_common(jam);
@@ -323,7 +333,8 @@ int main(int argc, char** argv) {
   add_common(invert);
   invert->add_option("--u-mm-s", opt.u_mm_s, "traverse speed U, mm/s")->required();
   invert->add_option("--mfr-g-s", opt.mfr_g_s, "target mass flow rate, g/s")->required();
-  CLI::App* fit = app.add_subcommand("fit", "fit RF_crit to labelled observations (CSV u_mm_s,omega_rpm,gap_mm,jammed)");
+  CLI::App* fit =
+      app.add_subcommand("fit", "fit RF_crit to labelled observations (CSV u_mm_s,omega_rpm,gap_mm,jammed)");
   add_common(fit);
   fit->add_option("--csv", opt.csv_path, "observations CSV")->required();
   CLI::App* calibrate = app.add_subcommand(

@@ -309,8 +309,7 @@ int run(int argc, char** argv) {
       participant.make_reader<msg::FeederCommandPubSubType>(dds::kCommandTopic, TopicQos::kCommand, &command_listener);
     });
     subscribe([&] {
-      participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kReply,
-                                                           &reply_listener);
+      participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kReply, &reply_listener);
     });
     if (readers == 0) {
       std::cerr << "afsd-monitor: no topic could be subscribed\n";

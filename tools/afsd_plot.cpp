@@ -1,8 +1,8 @@
 // afsd-plot: CSV columns to a PNG chart (axes with 1-2-5 ticks, grid, legend, markers and/or
 // lines, optional log y axis and reference lines), for the validation plots in docs/.
-#include <CLI/CLI.hpp>
 #include <cairo.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <array>
@@ -68,7 +68,7 @@ struct Point {
 };
 
 struct Series {
-  std::string name;  // legend entry
+  std::string name;           // legend entry
   std::vector<Point> points;  // file order: lines join them as the rows come
 };
 

@@ -8,10 +8,10 @@
 // Events (boot-up, NMT and CiA 402 state changes, alarms, a lost master heartbeat, standstill and
 // turning again, jam) go to stderr, one line each, after the CLOCK_MONOTONIC time in seconds:
 //   [1234.567890] screw: lost the master's heartbeat (silent 301.0 ms): reaction 0x6007 = 3
-#include <CLI/CLI.hpp>
 #include <signal.h>
 #include <time.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -41,8 +41,7 @@ long parse_number(const std::string& text, const std::string& what) {
     std::size_t used = 0;
     const long v = std::stol(text, &used, 0);
     if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
+  } catch (const std::exception&) {}
   throw UsageError(what + " '" + text + "' is not a number");
 }
 
@@ -55,7 +54,8 @@ class EventLog {
     check("traverse", rig.traverse(), traverse_);
     if (rig.screw_load().jammed() != jammed_) {
       jammed_ = rig.screw_load().jammed();
-      std::cerr << stamp_ << (jammed_ ? "screw: JAMMED (RF past RF_crit)" : "screw: jam cleared by reversing") << std::endl;
+      std::cerr << stamp_ << (jammed_ ? "screw: JAMMED (RF past RF_crit)" : "screw: jam cleared by reversing")
+                << std::endl;
     }
   }
 
@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
   app.add_option("--interface", interface, "SocketCAN interface (vcan0, can0)")->capture_default_str();
   app.add_option("--node", nodes, "ID:ROLE, ROLE screw or traverse (once each); IDs default to the config's")
       ->expected(0, 2);
-  app.add_option("--config", config_path, "afsd-feeder.yaml: rig, powder, gap, drives, simulation")->capture_default_str();
+  app.add_option("--config", config_path, "afsd-feeder.yaml: rig, powder, gap, drives, simulation")
+      ->capture_default_str();
   app.add_option("--control", control_path, "UNIX datagram socket for fault commands (see the source header)");
   app.add_option("--period-us", period_us, "simulation step")->capture_default_str()->check(CLI::Range(100, 100000));
   app.add_option("--fault", startup_commands, "a fault command applied at start, e.g. \"pdo-drop 1 0.2\"");
@@ -135,7 +136,8 @@ int main(int argc, char** argv) {
     if (config.screw_drive.node_id == config.traverse_drive.node_id) {
       throw UsageError("screw and traverse need distinct node IDs");
     }
-    if (interface == "sim") throw UsageError("--interface sim is the daemon's in-process mode; give a SocketCAN interface");
+    if (interface == "sim")
+      throw UsageError("--interface sim is the daemon's in-process mode; give a SocketCAN interface");
 
     const afsd::feeder::FeederModel model = config.model();
     afsd::can::SocketCanOptions options = afsd::drivers::socketcan_options(config);

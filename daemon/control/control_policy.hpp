@@ -41,7 +41,7 @@ struct ControlLimits {
 
 struct OperatorRequest {
   bool enabled = false;
-  bool mfr_mode = false;    // true: follow mfr_g_s through the model; false: follow omega_rpm
+  bool mfr_mode = false;  // true: follow mfr_g_s through the model; false: follow omega_rpm
   double omega_rpm = 0.0;
   double mfr_g_s = 0.0;
   double u_mm_s = 0.0;
@@ -53,21 +53,21 @@ struct PlantState {
 };
 
 struct Setpoint {
-  double omega_asked_rpm = 0.0;   // the operator's omega, or the omega inverted from the MFR target
+  double omega_asked_rpm = 0.0;  // the operator's omega, or the omega inverted from the MFR target
   double omega_cmd_rpm = 0.0;
   double u_asked_mm_s = 0.0;
   double u_cmd_mm_s = 0.0;
-  double u_limit_mm_s = 0.0;      // the U the jam limit was computed for
-  double omega_limit_rpm = 0.0;   // (1 - margin) * omega_jam(u_limit_mm_s)
+  double u_limit_mm_s = 0.0;     // the U the jam limit was computed for
+  double omega_limit_rpm = 0.0;  // (1 - margin) * omega_jam(u_limit_mm_s)
   ClampReason clamp_reason = ClampReason::kDisabled;
 };
 
 // Overrides from outside the policy for this cycle (the jam supervisor, the fault handling).
 struct Override {
-  bool safe_stop = false;              // fault: omega to zero at once, U held until the screw stopped
-  bool screw_owned = false;            // jam clearing: omega_cmd = screw_omega_rpm, U held
+  bool safe_stop = false;    // fault: omega to zero at once, U held until the screw stopped
+  bool screw_owned = false;  // jam clearing: omega_cmd = screw_omega_rpm, U held
   double screw_omega_rpm = 0.0;
-  double omega_cap_rpm = 1e300;        // resume after a jam at a reduced speed
+  double omega_cap_rpm = 1e300;  // resume after a jam at a reduced speed
 };
 
 class ControlPolicy {

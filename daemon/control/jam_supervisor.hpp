@@ -17,27 +17,27 @@ namespace afsd::control {
 // The state machine's settings; the daemon fills them from the config's jam section
 // (daemon/loop_parameters.cpp), as it fills ControlLimits.
 struct JamParameters {
-  double torque_limit_percent = 80.0;      // of rated torque
-  double torque_hold_ms = 100.0;           // level above the limit this long means a jam
-  double torque_slope_percent_s = 800.0;   // or rising faster than this ...
-  double slope_window_ms = 50.0;           // ... over this window
-  double stopped_omega_rpm = 0.5;          // |omega| below this: the screw has stopped
-  double stop_timeout_ms = 2000.0;         // the screw must stop within this after a jam
+  double torque_limit_percent = 80.0;     // of rated torque
+  double torque_hold_ms = 100.0;          // level above the limit this long means a jam
+  double torque_slope_percent_s = 800.0;  // or rising faster than this ...
+  double slope_window_ms = 50.0;          // ... over this window
+  double stopped_omega_rpm = 0.5;         // |omega| below this: the screw has stopped
+  double stop_timeout_ms = 2000.0;        // the screw must stop within this after a jam
   double reverse_rpm = 30.0;
-  double reverse_angle_deg = 360.0;        // backwards by this angle
+  double reverse_angle_deg = 360.0;  // backwards by this angle
   double forward_rpm = 30.0;
   double forward_angle_deg = 360.0;
-  double resume_factor = 0.7;              // resume at this share of the speed at the jam
-  double clean_interval_s = 10.0;          // feeding this long without a jam resets the try count
+  double resume_factor = 0.7;      // resume at this share of the speed at the jam
+  double clean_interval_s = 10.0;  // feeding this long without a jam resets the try count
   long max_tries = 3;
 };
 
 enum class JamPhase : std::uint8_t {
-  kMonitoring,   // feeding; watching torque and alarms
-  kStopping,     // screw to zero, drive fault reset when tripped
-  kReversing,    // turning backwards by reverse_angle_deg
-  kForwarding,   // turning forwards by forward_angle_deg
-  kLockedOut,    // too many tries: safe stop until the operator clears the jam
+  kMonitoring,  // feeding; watching torque and alarms
+  kStopping,    // screw to zero, drive fault reset when tripped
+  kReversing,   // turning backwards by reverse_angle_deg
+  kForwarding,  // turning forwards by forward_angle_deg
+  kLockedOut,   // too many tries: safe stop until the operator clears the jam
 };
 
 const char* to_string(JamPhase phase);

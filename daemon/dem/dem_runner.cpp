@@ -1,5 +1,5 @@
-#include "config/dem_case.hpp"
 #include "daemon/dem/dem_runner.hpp"
+#include "config/dem_case.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -7,17 +7,20 @@
 
 namespace afsd::daemon {
 
-LocalDemRunner::LocalDemRunner(std::filesystem::path cache_dir, std::string worker_name, const std::atomic<bool>& cancel)
+LocalDemRunner::LocalDemRunner(std::filesystem::path cache_dir, std::string worker_name,
+                               const std::atomic<bool>& cancel)
     : cache_dir_(std::move(cache_dir)), worker_name_(std::move(worker_name)), cancel_(cancel) {}
 
 DemRun LocalDemRunner::run(const config::FeederConfig& case_config, const dem::FeederPoint& point) {
   dem::FeederCase built = afsd::config::feeder_case_from_config(case_config);
-  auto [it, inserted] = cases_.try_emplace(built.settled_bed_key() + " duration " + std::to_string(built.settings().duration_s),
-                                           std::move(built));
+  auto [it, inserted] = cases_.try_emplace(
+      built.settled_bed_key() + " duration " + std::to_string(built.settings().duration_s), std::move(built));
   const dem::FeederCase& feeder_case = it->second;
   const std::filesystem::path bed = dem::io::settled_bed_path(feeder_case, cache_dir_);
-  if (!std::filesystem::exists(bed)) spdlog::info("dem: no settled bed {} yet: settling it first (minutes, once per rig and powder)", bed.string());
-  const dem::io::SettledEngine settled = dem::io::settled_feeder_engine(feeder_case, point.gap_mm, cache_dir_, &cancel_);
+  if (!std::filesystem::exists(bed))
+    spdlog::info("dem: no settled bed {} yet: settling it first (minutes, once per rig and powder)", bed.string());
+  const dem::io::SettledEngine settled =
+      dem::io::settled_feeder_engine(feeder_case, point.gap_mm, cache_dir_, &cancel_);
   if (settled.settled_now) spdlog::info("dem: bed settled in {:.1f} s: {}", settled.settle_s, settled.file.string());
   dem::FeederHooks hooks;
   hooks.cancel = &cancel_;

@@ -17,9 +17,9 @@ namespace afsd::daemon {
 
 struct DemRun {
   dem::FeederResult result;
-  std::uint64_t request_id = 0;    // remote: the DemRequest answered
-  std::string worker_name;         // who ran it
-  bool published = false;          // already on afsd/dem_result (a worker publishes its own results)
+  std::uint64_t request_id = 0;  // remote: the DemRequest answered
+  std::string worker_name;       // who ran it
+  bool published = false;        // already on afsd/dem_result (a worker publishes its own results)
 };
 
 class DemRunner {

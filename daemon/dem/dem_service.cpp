@@ -1,5 +1,5 @@
-#include "config/dem_case.hpp"
 #include "daemon/dem/dem_service.hpp"
+#include "config/dem_case.hpp"
 
 #include <cxxabi.h>
 #include <pthread.h>
@@ -158,7 +158,8 @@ bool DemService::point_due(const LoopStatus& status, std::chrono::steady_clock::
   return !have_last_run_ || powder != last_run_powder_ || moved(candidate_, last_run_, config_.dem, 1.0);
 }
 
-void DemService::handle(const std::string& powder, const DemRun& run, bool model_jam_predicted, const LoopStatus& status) {
+void DemService::handle(const std::string& powder, const DemRun& run, bool model_jam_predicted,
+                        const LoopStatus& status) {
   const dem::FeederResult& r = run.result;
   const std::uint64_t case_id = next_case_id_++;
   spdlog::info("dem: case {} by {}: {}: MFR {:.4f} g/s, phi_I {:.3f}, {} ({} particles, {} steps, {:.1f} s wall)",
@@ -235,8 +236,8 @@ void DemService::calibrate(const std::string& powder) {
   rf_crit_text.set("none");
   if (calibration.rf_crit) rf_crit_text.format("%.3g", *calibration.rf_crit);
   dds::FixedText<192> text;
-  text.format("calibration %u for powder %s: phi_gap %.4g (%s), phi_screw_eta %.4g (%s), RF_crit(DEM) %s", state.version,
-              powder.c_str(), state.mfr.phi_gap, brief(fit.phi_gap).c_str(), state.mfr.phi_screw_eta,
+  text.format("calibration %u for powder %s: phi_gap %.4g (%s), phi_screw_eta %.4g (%s), RF_crit(DEM) %s",
+              state.version, powder.c_str(), state.mfr.phi_gap, brief(fit.phi_gap).c_str(), state.mfr.phi_screw_eta,
               brief(fit.phi_screw_eta).c_str(), rf_crit_text.data);
   raise(dds::AlarmSeverity::kInfo, alarm_code::kDemCalibrated, "", text.data);
 }

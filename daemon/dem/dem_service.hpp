@@ -76,7 +76,7 @@ class DemService {
   FeederLoop& loop_;
   dds::DdsBridge& bridge_;
   std::unique_ptr<DemRunner> runner_;
-  LoopParameters powders_;  // every powder's physics and (refitted) coefficients
+  LoopParameters powders_;                       // every powder's physics and (refitted) coefficients
   std::vector<config::MeasuredPoint> measured_;  // for config_.powder
   std::vector<DemTableEntry> table_;
   std::uint64_t next_case_id_ = 1;

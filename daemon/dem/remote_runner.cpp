@@ -120,8 +120,10 @@ RemoteDemRunner::RemoteDemRunner(const config::FeederConfig& config, const std::
   Impl& d = *impl_;
   d.name = "afsd-feederd-dem-" + std::to_string(::getpid());
   d.participant = std::make_unique<dds::Participant>(config.dds.domain_id, config.dds.profile_file, d.name);
-  d.request_writer = d.participant->make_writer<msg::DemRequestPubSubType>(dds::kDemRequestTopic, dds::TopicQos::kReply);
-  d.result_reader = d.participant->make_reader<msg::DemResultPubSubType>(dds::kDemResultTopic, dds::TopicQos::kState, &d);
+  d.request_writer =
+      d.participant->make_writer<msg::DemRequestPubSubType>(dds::kDemRequestTopic, dds::TopicQos::kReply);
+  d.result_reader =
+      d.participant->make_reader<msg::DemResultPubSubType>(dds::kDemResultTopic, dds::TopicQos::kState, &d);
   d.worker_reader =
       d.participant->make_reader<msg::DemWorkerPubSubType>(dds::kDemWorkerTopic, dds::TopicQos::kPresence, &d);
 }
@@ -157,8 +159,8 @@ DemRun RemoteDemRunner::run(const config::FeederConfig& case_config, const dem::
         return out;
       }
       lost.swap(d.lost);
-      const bool timed_out = !worker.empty() && std::chrono::steady_clock::now() - sent_at >
-                                                    std::chrono::duration<double>(timeout_s_);
+      const bool timed_out =
+          !worker.empty() && std::chrono::steady_clock::now() - sent_at > std::chrono::duration<double>(timeout_s_);
       if (timed_out) lost.push_back("worker '" + worker + "' gave no result in " + std::to_string(timeout_s_) + " s");
       const bool worker_gone = !worker.empty() && (timed_out || d.alive.count(worker) == 0);
       if ((worker.empty() || worker_gone) && !d.alive.empty()) {

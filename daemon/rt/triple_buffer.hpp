@@ -34,9 +34,9 @@ class TripleBuffer {
 
  private:
   T buffers_[3];
-  std::uint8_t back_ = 0;                  // writer's
-  std::atomic<std::uint8_t> middle_{1};    // shared
-  std::uint8_t front_ = 2;                 // reader's
+  std::uint8_t back_ = 0;                // writer's
+  std::atomic<std::uint8_t> middle_{1};  // shared
+  std::uint8_t front_ = 2;               // reader's
 };
 
 }  // namespace afsd::rt

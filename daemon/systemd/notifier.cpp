@@ -21,8 +21,7 @@ std::chrono::microseconds Notifier::watchdog_interval() {
 }
 
 WatchdogSupervisor::WatchdogSupervisor(Notifier& notifier, const std::atomic<std::uint64_t>& loop_heartbeat,
-                                       std::function<std::string()> status_line,
-                                       std::chrono::microseconds check_period)
+                                       std::function<std::string()> status_line, std::chrono::microseconds check_period)
     : notifier_(notifier),
       loop_heartbeat_(loop_heartbeat),
       status_line_(std::move(status_line)),

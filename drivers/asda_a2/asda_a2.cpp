@@ -60,7 +60,8 @@ ds402::Cia402Layout pdo_layout(const Profile& profile) {
   rpdo1.add(obj::kControlword, 0, 16);
   rpdo1.add(obj::kTargetVelocity, 0, 32);
   layout.rpdos.push_back(rpdo1);
-  for (std::uint8_t n = 2; n <= 4; ++n) layout.rpdos.push_back({PdoDirection::kReceive, n, canopen::kSyncEveryCycle, {}, 0, false});
+  for (std::uint8_t n = 2; n <= 4; ++n)
+    layout.rpdos.push_back({PdoDirection::kReceive, n, canopen::kSyncEveryCycle, {}, 0, false});
   PdoMapping tpdo1{PdoDirection::kTransmit, 1, canopen::kSyncEveryCycle, {}, 0, true};
   tpdo1.add(obj::kStatusword, 0, 16);
   tpdo1.add(obj::kVelocityActual, 0, 32);
@@ -70,7 +71,8 @@ ds402::Cia402Layout pdo_layout(const Profile& profile) {
   tpdo2.add(obj::kModesOfOperationDisplay, 0, 8);
   layout.tpdos.push_back(tpdo1);
   layout.tpdos.push_back(tpdo2);
-  for (std::uint8_t n = 3; n <= 4; ++n) layout.tpdos.push_back({PdoDirection::kTransmit, n, canopen::kSyncEveryCycle, {}, 0, false});
+  for (std::uint8_t n = 3; n <= 4; ++n)
+    layout.tpdos.push_back({PdoDirection::kTransmit, n, canopen::kSyncEveryCycle, {}, 0, false});
   layout.extra_boot_writes.push_back({obj::kProfileAcceleration, 0, profile.profile_acceleration, 4});
   layout.extra_boot_writes.push_back({obj::kProfileDeceleration, 0, profile.profile_deceleration, 4});
   if (profile.quick_stop_on_lost_master) {

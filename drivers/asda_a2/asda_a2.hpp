@@ -27,21 +27,21 @@ inline constexpr std::uint16_t kCanopenModeValue = 0x0C;
 int baud_code(long bitrate_kbit_s);
 
 struct Alarm {
-  const char* id;        // as the drive's panel shows it: "AL006"
-  std::uint16_t code;    // 0x603F / EMCY error code
+  const char* id;      // as the drive's panel shows it: "AL006"
+  std::uint16_t code;  // 0x603F / EMCY error code
   const char* name;
-  bool jam_signature;    // the overload pair: what a jammed screw trips
+  bool jam_signature;  // the overload pair: what a jammed screw trips
 };
 // Codes seen for the ASD-A2-E (docs/architecture.md section 6).
 std::span<const Alarm> alarm_table();
-const Alarm* find_alarm(std::uint16_t code);  // nullptr when the code is not in the table
+const Alarm* find_alarm(std::uint16_t code);            // nullptr when the code is not in the table
 inline constexpr std::uint16_t kOverloadCode = 0x3230;  // AL006
 
 struct Profile {
-  double gear_ratio = 1.0;           // motor revolutions per output revolution
-  double lead_mm_per_rev = 0.0;      // travel per output revolution (traverse); 0 for a rotary axis
-  double velocity_unit_rpm = 0.1;    // 0x606C / 0x60FF unit (seen for the A2-E; unconfirmed for -M)
-  double torque_unit_percent = 0.1;  // 0x6077 unit, % of rated torque
+  double gear_ratio = 1.0;                   // motor revolutions per output revolution
+  double lead_mm_per_rev = 0.0;              // travel per output revolution (traverse); 0 for a rotary axis
+  double velocity_unit_rpm = 0.1;            // 0x606C / 0x60FF unit (seen for the A2-E; unconfirmed for -M)
+  double torque_unit_percent = 0.1;          // 0x6077 unit, % of rated torque
   std::uint32_t profile_acceleration = 200;  // 0x6083, drive units (unconfirmed)
   std::uint32_t profile_deceleration = 200;  // 0x6084, drive units (unconfirmed)
   // When the master's heartbeat stops: quick stop (0x6007 = 3, written and read back at boot)

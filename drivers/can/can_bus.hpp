@@ -54,7 +54,7 @@ struct BusStatistics {
   std::uint64_t receive_overflows = 0;  // frames the receiver had no room for
   std::uint64_t error_frames = 0;
   std::uint64_t bus_off_events = 0;
-  std::uint64_t recoveries = 0;         // returns to error-active after bus-off or down
+  std::uint64_t recoveries = 0;  // returns to error-active after bus-off or down
 };
 
 // Setup errors (no interface, no kernel CAN, interface down): thrown by constructors only.

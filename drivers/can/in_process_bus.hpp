@@ -50,7 +50,7 @@ class InProcessBus {
     std::vector<Slot> slots;
     alignas(64) std::atomic<std::size_t> head{0};  // written by the receiver
     alignas(64) std::atomic<std::size_t> tail{0};  // written by the sender
-    std::atomic<std::uint64_t> dropped{0};          // written by the sender when the ring is full
+    std::atomic<std::uint64_t> dropped{0};         // written by the sender when the ring is full
   };
   Ring& ring(std::size_t receiver, std::size_t sender) { return rings_[receiver * options_.max_endpoints + sender]; }
 

@@ -32,25 +32,25 @@ const char* to_string(BootStatus status);
 
 struct BootResult {
   BootStatus status = BootStatus::kOk;
-  int attempts = 0;                 // boot-up waits used (1 = first try)
-  std::uint16_t index = 0;          // failed SDO write (kConfigurationFailed)
+  int attempts = 0;         // boot-up waits used (1 = first try)
+  std::uint16_t index = 0;  // failed SDO write (kConfigurationFailed)
   std::uint8_t sub = 0;
   std::uint32_t abort_code = 0;
-  std::uint32_t written = 0;        // kVerificationFailed: the value written and the one read back
+  std::uint32_t written = 0;  // kVerificationFailed: the value written and the one read back
   std::uint32_t read_back = 0;
   bool ok() const { return status == BootStatus::kOk; }
 };
 
 struct SdoResult {
-  std::uint32_t tag = 0;        // the caller's tag from sdo_download()/sdo_upload()
+  std::uint32_t tag = 0;  // the caller's tag from sdo_download()/sdo_upload()
   std::uint16_t index = 0;
   std::uint8_t sub = 0;
   bool upload = false;
-  std::uint32_t abort_code = 0; // 0: success; else CiA 301 abort code (sdo_abort_text())
-  std::uint32_t value = 0;      // uploaded value (LE) of an expedited upload or the first 4 bytes
+  std::uint32_t abort_code = 0;        // 0: success; else CiA 301 abort code (sdo_abort_text())
+  std::uint32_t value = 0;             // uploaded value (LE) of an expedited upload or the first 4 bytes
   const std::uint8_t* data = nullptr;  // uploaded bytes, valid only during the handler
   std::size_t size = 0;
-  int attempts = 0;             // requests sent (1 + retries used)
+  int attempts = 0;  // requests sent (1 + retries used)
   bool ok() const { return abort_code == 0; }
 };
 

@@ -20,25 +20,28 @@ Master::Master(can::CanBus& bus, const MasterConfig& config) : bus_(bus), config
 
 void Master::add_driver(Driver& driver) {
   const NodeId id = driver.node_id();
-  if (id < 1 || id > kMaxNodeId) throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " is outside 1..127");
+  if (id < 1 || id > kMaxNodeId)
+    throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " is outside 1..127");
   Node& n = nodes_[id];
-  if (n.driver != nullptr) throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " has a driver already");
+  if (n.driver != nullptr)
+    throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " has a driver already");
   if (id == config_.master_node_id) {
     throw std::invalid_argument("CANopen node ID " + std::to_string(id) + " is the master's own (master_node_id)");
   }
   std::vector<SdoWrite> script;
   script.push_back({0x1017, 0, static_cast<std::uint32_t>(config_.heartbeat_producer_period.count()), 2});
   if (config_.produces_heartbeat()) {
-    const std::chrono::milliseconds timeout =
-        driver.master_consumer_timeout().count() > 0 ? driver.master_consumer_timeout() : config_.drive_consumer_timeout;
+    const std::chrono::milliseconds timeout = driver.master_consumer_timeout().count() > 0
+                                                  ? driver.master_consumer_timeout()
+                                                  : config_.drive_consumer_timeout;
     if (timeout <= config_.master_heartbeat_period || timeout.count() > 0xFFFF) {
       throw std::invalid_argument("consumer timeout " + std::to_string(timeout.count()) + " ms of node " +
                                   std::to_string(id) + " must exceed the master's heartbeat period " +
                                   std::to_string(config_.master_heartbeat_period.count()) + " ms and fit 65535 ms");
     }
     // CiA 301 0x1016 sub 1: bits 16..23 the producer's node ID, bits 0..15 the time in ms.
-    const std::uint32_t consumer = static_cast<std::uint32_t>(config_.master_node_id) << 16 |
-                                   static_cast<std::uint32_t>(timeout.count());
+    const std::uint32_t consumer =
+        static_cast<std::uint32_t>(config_.master_node_id) << 16 | static_cast<std::uint32_t>(timeout.count());
     script.push_back({0x1016, 1, consumer, 4, true});
   }
   n.driver = &driver;
@@ -251,7 +254,8 @@ void Master::handle_sdo(Node& n, const can::Frame& frame, TimePoint now) {
         for (std::size_t i = 0; i < msg->size; ++i) n.upload[n.upload_size++] = msg->segment[i];
         if (msg->last) {
           std::uint32_t first = 0;
-          for (std::size_t i = 0; i < 4 && i < n.upload_size; ++i) first |= static_cast<std::uint32_t>(n.upload[i]) << (8 * i);
+          for (std::size_t i = 0; i < 4 && i < n.upload_size; ++i)
+            first |= static_cast<std::uint32_t>(n.upload[i]) << (8 * i);
           finish_sdo(n, 0, first, now);
           return;
         }
@@ -261,8 +265,7 @@ void Master::handle_sdo(Node& n, const can::Frame& frame, TimePoint now) {
         return;
       }
       break;
-    case SdoPhase::kIdle:
-      return;
+    case SdoPhase::kIdle: return;
   }
   abort_sdo(n, sdo_abort::kUnknownCommand, now);
 }
@@ -321,9 +324,7 @@ void Master::handle(const can::Frame& frame, TimePoint now) {
         return;
       }
       break;
-    case kSdoTxBase:
-      handle_sdo(*n, frame, now);
-      return;
+    case kSdoTxBase: handle_sdo(*n, frame, now); return;
     case kEmcyBase:
       if (const auto emcy = decode_emcy(frame)) {
         ++stats_.emcy_received;
@@ -331,15 +332,17 @@ void Master::handle(const can::Frame& frame, TimePoint now) {
         return;
       }
       break;
-    case 0x180: case 0x280: case 0x380: case 0x480:
+    case 0x180:
+    case 0x280:
+    case 0x380:
+    case 0x480:
       if (n->boot == BootPhase::kBooted) {
         ++stats_.tpdos_received;
         n->driver->on_tpdo(static_cast<std::uint8_t>((function - 0x180) / 0x100 + 1), frame, now);
         return;
       }
       break;
-    default:
-      break;
+    default: break;
   }
   ++stats_.unhandled_frames;
 }
@@ -433,8 +436,12 @@ bool Master::all_booted() const {
   return !registered_.empty();
 }
 
-bool Master::heartbeat_lost(NodeId node) const { return node >= 1 && node <= kMaxNodeId && nodes_[node].heartbeat_lost; }
-TimePoint Master::last_heartbeat(NodeId node) const { return node <= kMaxNodeId ? nodes_[node].last_heartbeat : TimePoint{}; }
+bool Master::heartbeat_lost(NodeId node) const {
+  return node >= 1 && node <= kMaxNodeId && nodes_[node].heartbeat_lost;
+}
+TimePoint Master::last_heartbeat(NodeId node) const {
+  return node <= kMaxNodeId ? nodes_[node].last_heartbeat : TimePoint{};
+}
 NmtState Master::nmt_state(NodeId node) const { return node <= kMaxNodeId ? nodes_[node].nmt : NmtState::kBootUp; }
 
 }  // namespace afsd::canopen

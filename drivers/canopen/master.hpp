@@ -62,7 +62,7 @@ namespace afsd::canopen {
 struct MasterConfig {
   std::chrono::microseconds sync_period{2000};
   std::chrono::milliseconds sdo_timeout{100};
-  int sdo_retries = 2;                         // re-sends after a timeout (aborts are final)
+  int sdo_retries = 2;                           // re-sends after a timeout (aborts are final)
   std::chrono::milliseconds boot_timeout{2000};  // per boot-up wait; slow drives need seconds
   int boot_retries = 2;
   std::chrono::milliseconds heartbeat_producer_period{100};  // written to 0x1017; 0 disables

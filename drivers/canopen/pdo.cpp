@@ -47,7 +47,8 @@ bool unpack_pdo(const PdoMapping& m, const can::Frame& frame, std::uint32_t* val
   unsigned byte = 0;
   for (std::uint8_t i = 0; i < m.count; ++i) {
     std::uint32_t v = 0;
-    for (unsigned b = 0; b < m.entries[i].bits / 8u; ++b) v |= static_cast<std::uint32_t>(frame.data[byte++]) << (8 * b);
+    for (unsigned b = 0; b < m.entries[i].bits / 8u; ++b)
+      v |= static_cast<std::uint32_t>(frame.data[byte++]) << (8 * b);
     values[i] = v;
   }
   return true;

@@ -60,10 +60,12 @@ can::Frame encode_nmt(NmtCommand command, NodeId node) {
 std::optional<NmtRequest> decode_nmt(const can::Frame& f) {
   if (f.id != kNmtCobId || f.rtr || f.extended || f.len != 2 || f.data[1] > kMaxNodeId) return std::nullopt;
   switch (f.data[0]) {
-    case 0x01: case 0x02: case 0x80: case 0x81: case 0x82:
-      return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
-    default:
-      return std::nullopt;
+    case 0x01:
+    case 0x02:
+    case 0x80:
+    case 0x81:
+    case 0x82: return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
+    default: return std::nullopt;
   }
 }
 
@@ -86,7 +88,8 @@ can::Frame encode_heartbeat(NodeId node, NmtState state) {
 }
 
 std::optional<Heartbeat> decode_heartbeat(const can::Frame& f) {
-  if (f.rtr || f.extended || f.len != 1 || f.id <= kHeartbeatBase || !valid_node(f.id - kHeartbeatBase)) return std::nullopt;
+  if (f.rtr || f.extended || f.len != 1 || f.id <= kHeartbeatBase || !valid_node(f.id - kHeartbeatBase))
+    return std::nullopt;
   const std::uint8_t s = f.data[0] & 0x7F;  // bit 7 is the node-guarding toggle
   if (s != 0x00 && s != 0x04 && s != 0x05 && s != 0x7F) return std::nullopt;
   return Heartbeat{static_cast<NodeId>(f.id - kHeartbeatBase), static_cast<NmtState>(s)};
@@ -160,14 +163,16 @@ const char* sdo_abort_text(std::uint32_t code) {
     case 0x08000000: return "general error";
     case 0x08000020: return "data cannot be transferred or stored to the application";
     case 0x08000021: return "data cannot be transferred or stored to the application because of local control";
-    case 0x08000022: return "data cannot be transferred or stored to the application because of the present device state";
+    case 0x08000022:
+      return "data cannot be transferred or stored to the application because of the present device state";
     case 0x08000023: return "object dictionary dynamic generation fails or no object dictionary is present";
     case 0x08000024: return "no data available";
     default: return "unknown abort code";
   }
 }
 
-can::Frame encode_sdo_download(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+can::Frame encode_sdo_download(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                               std::uint8_t size) {
   // ccs = 1, expedited, size indicated: 0x2F / 0x2B / 0x27 / 0x23 for 1..4 bytes.
   const std::uint8_t n = static_cast<std::uint8_t>(4 - size);
   can::Frame f = sdo_frame(kSdoRxBase + node, static_cast<std::uint8_t>(0x23 | (n << 2)), index, sub);
@@ -196,7 +201,8 @@ can::Frame encode_sdo_download_response(NodeId node, std::uint16_t index, std::u
   return sdo_frame(kSdoTxBase + node, 0x60, index, sub);
 }
 
-can::Frame encode_sdo_upload_expedited(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+can::Frame encode_sdo_upload_expedited(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                       std::uint8_t size) {
   const std::uint8_t n = static_cast<std::uint8_t>(4 - size);
   can::Frame f = sdo_frame(kSdoTxBase + node, static_cast<std::uint8_t>(0x43 | (n << 2)), index, sub);
   const std::uint32_t mask = size >= 4 ? 0xFFFFFFFFu : ((1u << (8 * size)) - 1u);
@@ -210,7 +216,8 @@ can::Frame encode_sdo_upload_segmented(NodeId node, std::uint16_t index, std::ui
   return f;
 }
 
-can::Frame encode_sdo_upload_segment_response(NodeId node, bool toggle, const std::uint8_t* data, std::uint8_t size, bool last) {
+can::Frame encode_sdo_upload_segment_response(NodeId node, bool toggle, const std::uint8_t* data, std::uint8_t size,
+                                              bool last) {
   can::Frame f = frame(kSdoTxBase + node, 8);
   f.data[0] = static_cast<std::uint8_t>((toggle ? 0x10 : 0x00) | ((7 - size) << 1) | (last ? 0x01 : 0x00));
   for (std::uint8_t i = 0; i < size && i < 7; ++i) f.data[1 + i] = data[i];

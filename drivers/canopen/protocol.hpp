@@ -63,7 +63,7 @@ std::optional<Heartbeat> decode_heartbeat(const can::Frame& frame);
 
 // ---- EMCY ------------------------------------------------------------------------------------
 struct Emcy {
-  std::uint16_t code = 0;  // 0x0000 = error reset / no error
+  std::uint16_t code = 0;           // 0x0000 = error reset / no error
   std::uint8_t error_register = 0;  // object 0x1001
   std::array<std::uint8_t, 5> manufacturer{};
 };
@@ -115,25 +115,28 @@ struct SdoMessage {
   SdoCommand command = SdoCommand::kAbort;
   std::uint16_t index = 0;
   std::uint8_t sub = 0;
-  std::uint32_t value = 0;   // expedited data (LE), segmented size, or abort code
-  std::uint8_t size = 0;     // expedited: 1..4 bytes (0: size not indicated); segment: 0..7 bytes
+  std::uint32_t value = 0;  // expedited data (LE), segmented size, or abort code
+  std::uint8_t size = 0;    // expedited: 1..4 bytes (0: size not indicated); segment: 0..7 bytes
   bool size_indicated = false;
-  bool toggle = false;       // segment request/response
-  bool last = false;         // segment response: no more segments
+  bool toggle = false;  // segment request/response
+  bool last = false;    // segment response: no more segments
   std::array<std::uint8_t, 7> segment{};
 };
 
 // Client side (to 0x600 + node).
-can::Frame encode_sdo_download(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size);
+can::Frame encode_sdo_download(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                               std::uint8_t size);
 can::Frame encode_sdo_upload(NodeId node, std::uint16_t index, std::uint8_t sub);
 can::Frame encode_sdo_upload_segment(NodeId node, bool toggle);
 // Either side: `to_server` picks 0x600 + node (client aborting) or 0x580 + node (server aborting).
 can::Frame encode_sdo_abort(NodeId node, bool to_server, std::uint16_t index, std::uint8_t sub, std::uint32_t code);
 // Server side (to 0x580 + node).
 can::Frame encode_sdo_download_response(NodeId node, std::uint16_t index, std::uint8_t sub);
-can::Frame encode_sdo_upload_expedited(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size);
+can::Frame encode_sdo_upload_expedited(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                       std::uint8_t size);
 can::Frame encode_sdo_upload_segmented(NodeId node, std::uint16_t index, std::uint8_t sub, std::uint32_t total_size);
-can::Frame encode_sdo_upload_segment_response(NodeId node, bool toggle, const std::uint8_t* data, std::uint8_t size, bool last);
+can::Frame encode_sdo_upload_segment_response(NodeId node, bool toggle, const std::uint8_t* data, std::uint8_t size,
+                                              bool last);
 
 // Decodes an SDO frame from a client (`from_server` false: COB-ID 0x600 + node) or from a server
 // (true: 0x580 + node). Nothing when the frame is not such an SDO frame or its command is malformed.

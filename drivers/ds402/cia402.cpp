@@ -62,29 +62,25 @@ std::uint16_t statusword::bits_of(State state) {
 
 namespace {
 // Command decoding of CiA 402 table 26 (bits 0-3 and 7; x = don't care).
-bool is_disable_voltage(std::uint16_t cw) { return (cw & 0x02) == 0; }                 // x x 0 x
-bool is_quick_stop(std::uint16_t cw) { return (cw & 0x06) == 0x02; }                   // x 0 1 x
-bool is_shutdown(std::uint16_t cw) { return (cw & 0x07) == 0x06; }                     // x 1 1 0
-bool is_switch_on(std::uint16_t cw) { return (cw & 0x0F) == 0x07; }                    // 0 1 1 1
-bool is_enable_operation(std::uint16_t cw) { return (cw & 0x0F) == 0x0F; }             // 1 1 1 1
+bool is_disable_voltage(std::uint16_t cw) { return (cw & 0x02) == 0; }      // x x 0 x
+bool is_quick_stop(std::uint16_t cw) { return (cw & 0x06) == 0x02; }        // x 0 1 x
+bool is_shutdown(std::uint16_t cw) { return (cw & 0x07) == 0x06; }          // x 1 1 0
+bool is_switch_on(std::uint16_t cw) { return (cw & 0x0F) == 0x07; }         // 0 1 1 1
+bool is_enable_operation(std::uint16_t cw) { return (cw & 0x0F) == 0x0F; }  // 1 1 1 1
 }  // namespace
 
 State slave_transition(State s, std::uint16_t previous_cw, std::uint16_t cw, bool fault_cleared) {
   const bool reset_edge = (cw & controlword::kFaultReset) && !(previous_cw & controlword::kFaultReset);
   switch (s) {
-    case State::kFault:
-      return reset_edge && fault_cleared ? State::kSwitchOnDisabled : State::kFault;
+    case State::kFault: return reset_edge && fault_cleared ? State::kSwitchOnDisabled : State::kFault;
     case State::kFaultReactionActive:
     case State::kNotReadyToSwitchOn:
-    case State::kUnknown:
-      return s;
-    default:
-      break;
+    case State::kUnknown: return s;
+    default: break;
   }
   if (cw & controlword::kFaultReset) return s;  // bit 7 set outside fault: no other command acts
   switch (s) {
-    case State::kSwitchOnDisabled:
-      return is_shutdown(cw) ? State::kReadyToSwitchOn : s;
+    case State::kSwitchOnDisabled: return is_shutdown(cw) ? State::kReadyToSwitchOn : s;
     case State::kReadyToSwitchOn:
       if (is_disable_voltage(cw) || is_quick_stop(cw)) return State::kSwitchOnDisabled;
       if (is_switch_on(cw) || is_enable_operation(cw)) return State::kSwitchedOn;
@@ -100,10 +96,8 @@ State slave_transition(State s, std::uint16_t previous_cw, std::uint16_t cw, boo
       if (is_shutdown(cw)) return State::kReadyToSwitchOn;
       if (is_switch_on(cw)) return State::kSwitchedOn;
       return s;
-    case State::kQuickStopActive:
-      return is_disable_voltage(cw) ? State::kSwitchOnDisabled : s;
-    default:
-      return s;
+    case State::kQuickStopActive: return is_disable_voltage(cw) ? State::kSwitchOnDisabled : s;
+    default: return s;
   }
 }
 
@@ -123,8 +117,7 @@ std::uint16_t Stepper::controlword(State state) {
     case State::kFault:
     case State::kFaultReactionActive:
     case State::kNotReadyToSwitchOn:
-    case State::kUnknown:
-      return kDisableVoltage;
+    case State::kUnknown: return kDisableVoltage;
     case State::kSwitchOnDisabled:
       return target_ == Target::kSwitchOnDisabled || target_ == Target::kQuickStop ? kDisableVoltage : kShutdown;
     case State::kReadyToSwitchOn:
@@ -152,8 +145,7 @@ std::uint16_t Stepper::controlword(State state) {
         case Target::kOperationEnabled: return kEnableOperation;
       }
       return kEnableOperation;
-    case State::kQuickStopActive:
-      return target_ == Target::kQuickStop ? kQuickStop : kDisableVoltage;
+    case State::kQuickStopActive: return target_ == Target::kQuickStop ? kQuickStop : kDisableVoltage;
   }
   return kDisableVoltage;
 }

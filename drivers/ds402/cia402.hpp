@@ -77,7 +77,8 @@ inline constexpr std::uint16_t kFaultReset = 0x0080;  // acts on the rising edge
 // 2-12 and 15; 16 "quick stop -> operation enabled" is not offered). Fault reset needs the rising
 // edge of bit 7, so the previous controlword is an input. Fault and fault reaction only leave by
 // fault reset; `fault_cleared` says whether the fault's cause is gone.
-State slave_transition(State current, std::uint16_t previous_controlword, std::uint16_t controlword, bool fault_cleared);
+State slave_transition(State current, std::uint16_t previous_controlword, std::uint16_t controlword,
+                       bool fault_cleared);
 
 // What the master wants the drive to be in.
 enum class Target : std::uint8_t { kSwitchOnDisabled, kReadyToSwitchOn, kSwitchedOn, kOperationEnabled, kQuickStop };

@@ -5,7 +5,8 @@
 namespace afsd::ds402 {
 
 Cia402Drive::Cia402Drive(canopen::NodeId node, Cia402Layout layout) : Driver(node), layout_(std::move(layout)) {
-  if (layout_.rpdos.size() > 4 || layout_.tpdos.size() > 4) throw std::invalid_argument("a CiA 402 drive has at most 4 RPDOs and 4 TPDOs");
+  if (layout_.rpdos.size() > 4 || layout_.tpdos.size() > 4)
+    throw std::invalid_argument("a CiA 402 drive has at most 4 RPDOs and 4 TPDOs");
 }
 
 std::vector<canopen::SdoWrite> Cia402Drive::boot_script() const {
@@ -49,9 +50,13 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
           feedback_.state = decode_statusword(feedback_.statusword);
           break;
         case object::kVelocityActual: feedback_.velocity_actual = static_cast<std::int32_t>(v); break;
-        case object::kTorqueActual: feedback_.torque_actual = static_cast<std::int16_t>(static_cast<std::uint16_t>(v)); break;
+        case object::kTorqueActual:
+          feedback_.torque_actual = static_cast<std::int16_t>(static_cast<std::uint16_t>(v));
+          break;
         case object::kErrorCode: feedback_.error_code = static_cast<std::uint16_t>(v); break;
-        case object::kModesOfOperationDisplay: feedback_.mode_display = static_cast<std::int8_t>(static_cast<std::uint8_t>(v)); break;
+        case object::kModesOfOperationDisplay:
+          feedback_.mode_display = static_cast<std::int8_t>(static_cast<std::uint8_t>(v));
+          break;
         case object::kPositionActual: feedback_.position_actual = static_cast<std::int32_t>(v); break;
         default: break;
       }

@@ -15,8 +15,7 @@ long parse_number(const std::string& text, const std::string& what) {
     std::size_t used = 0;
     const long v = std::stol(text, &used, 0);
     if (used == text.size()) return v;
-  } catch (const std::exception&) {
-  }
+  } catch (const std::exception&) {}
   throw FaultCommandError(what + " '" + text + "' is not a number");
 }
 
@@ -57,8 +56,7 @@ bool apply_fault_command(SimRig& rig, const std::string& line) {
     double share = -1.0;
     try {
       share = std::stod(arg);
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     if (!(share >= 0.0 && share <= 1.0)) throw FaultCommandError("pdo-drop share " + arg + " is outside 0..1");
     d->set_pdo_drop_share(share);
   } else {

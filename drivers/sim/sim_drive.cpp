@@ -27,7 +27,8 @@ Load::State FrictionLoad::update(double motor_rpm, double dt_s) {
   return {std::abs(motor_rpm) > 0.0 ? torque_percent_ : 0.0, false};
 }
 
-SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load) : bus_(bus), config_(config), load_(load) {
+SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load)
+    : bus_(bus), config_(config), load_(load) {
   const canopen::NodeId n = config_.node_id;
   add(0x1000, 0, 4, false, false, 0x00020192);  // CiA 402 drive, servo
   add(0x1001, 0, 1, false, true, 0);
@@ -71,9 +72,8 @@ SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load) :
   add(obj::kProfileDeceleration, 0, 4, true, false, 200);
   add(obj::kQuickStopDeceleration, 0, 4, true, false, 50);
   add(obj::kTargetVelocity, 0, 4, true, true, 0);
-  std::sort(od_.begin(), od_.end(), [](const Entry& a, const Entry& b) {
-    return a.index != b.index ? a.index < b.index : a.sub < b.sub;
-  });
+  std::sort(od_.begin(), od_.end(),
+            [](const Entry& a, const Entry& b) { return a.index != b.index ? a.index < b.index : a.sub < b.sub; });
 }
 
 void SimDrive::add(std::uint16_t index, std::uint8_t sub, std::uint8_t size, bool writable, bool mappable,
@@ -229,7 +229,8 @@ void SimDrive::on_master_heartbeat_lost(TimePoint now) {
     if (nmt_ != NmtState::kStopped) send(canopen::encode_emcy(config_.node_id, emcy));
     const bool enabled = state_ == ds402::State::kOperationEnabled;
     const bool switched_on = enabled || state_ == ds402::State::kSwitchedOn || state_ == ds402::State::kReadyToSwitchOn;
-    if (reaction == ds402::abort_connection::kDisableVoltage && (switched_on || state_ == ds402::State::kQuickStopActive)) {
+    if (reaction == ds402::abort_connection::kDisableVoltage &&
+        (switched_on || state_ == ds402::State::kQuickStopActive)) {
       state_ = ds402::State::kSwitchOnDisabled;  // no torque: the motor runs down
     } else if (reaction == ds402::abort_connection::kQuickStop && enabled) {
       state_ = ds402::State::kQuickStopActive;
@@ -276,9 +277,7 @@ void SimDrive::handle_sdo(const can::Frame& frame) {
     return;
   }
   switch (msg->command) {
-    case canopen::SdoCommand::kAbort:
-      upload_ = {};
-      return;
+    case canopen::SdoCommand::kAbort: upload_ = {}; return;
     case canopen::SdoCommand::kDownloadRequest: {
       Entry* e = find(msg->index, msg->sub);
       std::uint32_t code = 0;
@@ -333,9 +332,7 @@ void SimDrive::handle_sdo(const can::Frame& frame) {
       if (last) upload_ = {};
       return;
     }
-    default:
-      send(canopen::encode_sdo_abort(n, false, msg->index, msg->sub, abort_code::kUnknownCommand));
-      return;
+    default: send(canopen::encode_sdo_abort(n, false, msg->index, msg->sub, abort_code::kUnknownCommand)); return;
   }
 }
 
@@ -343,7 +340,8 @@ canopen::PdoMapping SimDrive::mapping(PdoDirection direction, int number) {
   canopen::PdoMapping m;
   m.direction = direction;
   m.number = static_cast<std::uint8_t>(number);
-  const std::uint16_t map_index = static_cast<std::uint16_t>((direction == PdoDirection::kReceive ? 0x1600 : 0x1A00) + number - 1);
+  const std::uint16_t map_index =
+      static_cast<std::uint16_t>((direction == PdoDirection::kReceive ? 0x1600 : 0x1A00) + number - 1);
   const std::uint32_t count = std::min<std::uint32_t>(get(map_index, 0), 8);
   for (std::uint8_t s = 1; s <= count; ++s) {
     const std::uint32_t v = get(map_index, s);
@@ -440,9 +438,7 @@ void SimDrive::physics(double dt_s) {
       target_rpm = velocity_mode ? as_i32(get(obj::kTargetVelocity, 0)) * config_.velocity_unit_rpm : 0.0;
       break;
     case ds402::State::kQuickStopActive:
-    case ds402::State::kFaultReactionActive:
-      rate_rpm_s = config_.quick_stop_deceleration_rpm_s;
-      break;
+    case ds402::State::kFaultReactionActive: rate_rpm_s = config_.quick_stop_deceleration_rpm_s; break;
     default:
       powered = false;  // no torque: the motor runs down against the load
       break;
@@ -456,7 +452,8 @@ void SimDrive::physics(double dt_s) {
   torque_percent_ = torque;
   if (std::abs(torque) >= config_.overload_torque_percent) {
     overload_s_ += dt_s;
-    if (overload_s_ >= std::chrono::duration<double>(config_.overload_time).count()) raise(asda_a2::kOverloadCode);  // AL006
+    if (overload_s_ >= std::chrono::duration<double>(config_.overload_time).count())
+      raise(asda_a2::kOverloadCode);  // AL006
   } else {
     overload_s_ = std::max(0.0, overload_s_ - dt_s);
   }
@@ -474,8 +471,11 @@ void SimDrive::publish_objects() {
     sw |= ds402::statusword::kTargetReached;
   }
   set(obj::kStatusword, 0, sw);
-  set(obj::kVelocityActual, 0, static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(motor_rpm_ / config_.velocity_unit_rpm))));
-  set(obj::kTorqueActual, 0, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(torque_percent_ / config_.torque_unit_percent))));
+  set(obj::kVelocityActual, 0,
+      static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(motor_rpm_ / config_.velocity_unit_rpm))));
+  set(obj::kTorqueActual, 0,
+      static_cast<std::uint16_t>(
+          static_cast<std::int16_t>(std::lround(torque_percent_ / config_.torque_unit_percent))));
   set(obj::kErrorCode, 0, error_code_);
   set(0x1001, 0, error_code_ != 0 ? 0x01 : 0x00);
   set(obj::kModesOfOperationDisplay, 0, get(obj::kModesOfOperation, 0));

@@ -15,8 +15,8 @@
 // the master leaves switch on disabled again (or resets a fault).
 //
 // Faults on command for tests: mute the heartbeat, stop answering SDO, raise a given alarm, drop a
-// share of the TPDOs, stop hearing the master's heartbeat. The fault setters may be called from any thread (they are atomics); step()
-// and the state getters belong to the one thread that runs the drive (SimRigThread or a test).
+// share of the TPDOs, stop hearing the master's heartbeat. The fault setters may be called from any thread (they are
+// atomics); step() and the state getters belong to the one thread that runs the drive (SimRigThread or a test).
 #pragma once
 
 #include <atomic>
@@ -38,8 +38,8 @@ using TimePoint = std::chrono::steady_clock::time_point;
 class Load {
  public:
   struct State {
-    double torque_percent = 0.0;   // magnitude, % of rated; the drive applies the sign of motion
-    bool blocks_forward = false;   // the output cannot turn forward (a jammed screw)
+    double torque_percent = 0.0;  // magnitude, % of rated; the drive applies the sign of motion
+    bool blocks_forward = false;  // the output cannot turn forward (a jammed screw)
   };
   virtual ~Load() = default;
   // Advances the load by dt_s at the given motor speed.
@@ -59,13 +59,13 @@ class FrictionLoad final : public Load {
 struct SimDriveConfig {
   canopen::NodeId node_id = 1;
   std::string device_name = "ASDA-A2 (simulated)";  // 0x1008, read by segmented upload
-  double velocity_unit_rpm = 0.1;     // 0x606C / 0x60FF unit
-  double torque_unit_percent = 0.1;   // 0x6077 unit
-  double acceleration_limit_rpm_s = 6000.0;     // motor side, profile velocity ramps
+  double velocity_unit_rpm = 0.1;                   // 0x606C / 0x60FF unit
+  double torque_unit_percent = 0.1;                 // 0x6077 unit
+  double acceleration_limit_rpm_s = 6000.0;         // motor side, profile velocity ramps
   double quick_stop_deceleration_rpm_s = 20000.0;
-  std::chrono::milliseconds boot_delay{300};    // power-on / NMT reset to boot-up message
-  double torque_limit_percent = 300.0;          // the drive's torque saturation
-  double overload_torque_percent = 200.0;       // above this for overload_time: AL006
+  std::chrono::milliseconds boot_delay{300};  // power-on / NMT reset to boot-up message
+  double torque_limit_percent = 300.0;        // the drive's torque saturation
+  double overload_torque_percent = 200.0;     // above this for overload_time: AL006
   std::chrono::milliseconds overload_time{500};
 };
 

@@ -22,12 +22,12 @@ namespace afsd::sim {
 
 struct ScrewLoadConfig {
   double gap_mm = 3.0;
-  double screw_gear_ratio = 1.0;          // motor rev per screw rev
-  double traverse_gear_ratio = 1.0;       // motor rev per traverse output rev
+  double screw_gear_ratio = 1.0;     // motor rev per screw rev
+  double traverse_gear_ratio = 1.0;  // motor rev per traverse output rev
   double traverse_lead_mm_per_rev = 5.0;
-  double idle_torque_percent = 5.0;       // empty-running friction
-  double torque_rise_percent = 10.0;      // torque at RF = RF_crit / 2, above idle
-  double jam_torque_percent = 300.0;      // what a jammed screw asks for (the drive clips it)
+  double idle_torque_percent = 5.0;   // empty-running friction
+  double torque_rise_percent = 10.0;  // torque at RF = RF_crit / 2, above idle
+  double jam_torque_percent = 300.0;  // what a jammed screw asks for (the drive clips it)
   double jam_clear_reverse_angle_deg = 180.0;
 };
 

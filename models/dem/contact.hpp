@@ -30,20 +30,20 @@ struct ContactHistory {
 };
 
 struct ContactInput {
-  Vec3 normal;                 // unit, from body i towards body j (or the wall)
-  double overlap_m;            // delta > 0
-  double r_eff_m;              // R*
-  double sqrt_m_eff;           // sqrt(m*), m* = m_i m_j / (m_i + m_j)
-  double sqrt_rolling_inertia; // sqrt(I_r), I_r of Eq. (8)
-  Vec3 v_rel_m_s;              // velocity of i's contact point minus j's
-  Vec3 w_rel_rad_s;            // omega_i - omega_j
+  Vec3 normal;                  // unit, from body i towards body j (or the wall)
+  double overlap_m;             // delta > 0
+  double r_eff_m;               // R*
+  double sqrt_m_eff;            // sqrt(m*), m* = m_i m_j / (m_i + m_j)
+  double sqrt_rolling_inertia;  // sqrt(I_r), I_r of Eq. (8)
+  Vec3 v_rel_m_s;               // velocity of i's contact point minus j's
+  Vec3 w_rel_rad_s;             // omega_i - omega_j
   double dt_s;
 };
 
 struct ContactResult {
-  Vec3 force_on_i_n;           // normal + tangential
-  Vec3 rolling_torque_on_i_nm; // M_r of Eq. (5); body j gets the opposite
-  double normal_force_n;       // F_n >= 0, for probes and the Coulomb check
+  Vec3 force_on_i_n;            // normal + tangential
+  Vec3 rolling_torque_on_i_nm;  // M_r of Eq. (5); body j gets the opposite
+  double normal_force_n;        // F_n >= 0, for probes and the Coulomb check
 };
 
 inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoefficients& c, ContactHistory& h) {
@@ -58,7 +58,7 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
   const double gamma_n = 2.0 * c.damping_ratio * sqrt_m * c.sqrt_2_e_star * sqrt_a;  // 2 zeta sqrt(m* S_n)
   const double gamma_t = 2.0 * c.damping_ratio * sqrt_m * c.sqrt_8_g_star * sqrt_a;  // 2 zeta sqrt(m* S_t)
 
-  const double v_n = dot(in.v_rel_m_s, n);  // > 0 while approaching
+  const double v_n = dot(in.v_rel_m_s, n);                        // > 0 while approaching
   const double f_n = std::max(0.0, f_elastic_n + gamma_n * v_n);  // no tension: spheres do not stick
 
   // Tangential: keep xi in the current tangent plane (the contact frame turns), then add v_t dt.
@@ -75,15 +75,17 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
   const bool sliding = f_t2 > f_t_max * f_t_max;
   f_t = select(sliding, f_t * (f_t_max / std::sqrt(f_t2)), f_t);
   xi = select(sliding, (f_t + gamma_t * v_t) * (-1.0 / s_t), xi);
-  h.xi_m[0] = xi.x; h.xi_m[1] = xi.y; h.xi_m[2] = xi.z;
+  h.xi_m[0] = xi.x;
+  h.xi_m[1] = xi.y;
+  h.xi_m[2] = xi.z;
 
   // Rolling (EPSD): only the rolling part of the relative spin; twisting is not resisted.
   const Vec3 w_r = in.w_rel_rad_s - dot(in.w_rel_rad_s, n) * n;
-  const double k_r = c.rolling_stiffness_prefactor * s_n * c.rolling_friction * c.rolling_friction *
-                     in.r_eff_m * in.r_eff_m;  // Eq. (9)
+  const double k_r = c.rolling_stiffness_prefactor * s_n * c.rolling_friction * c.rolling_friction * in.r_eff_m *
+                     in.r_eff_m;  // Eq. (9)
   Vec3 m_k{h.rolling_torque_nm[0], h.rolling_torque_nm[1], h.rolling_torque_nm[2]};
   m_k -= dot(m_k, n) * n;
-  m_k -= w_r * (k_r * in.dt_s);  // Eq. (6), incremental
+  m_k -= w_r * (k_r * in.dt_s);                                // Eq. (6), incremental
   const double m_max = c.rolling_friction * in.r_eff_m * f_n;  // Eq. (7)
   const double m_k2 = dot(m_k, m_k);
   // Fully mobilised: plastic rolling, no viscous term; below the limit Eq. (8), with
@@ -92,7 +94,9 @@ inline ContactResult hertz_mindlin_epsd(const ContactInput& in, const PairCoeffi
   m_k = select(plastic, m_k * (m_max / std::sqrt(m_k2)), m_k);
   const double sqrt_k_r = c.sqrt_rolling_stiffness * c.rolling_friction * in.r_eff_m * sqrt_a;
   Vec3 m_r = select(plastic, m_k, m_k - w_r * (2.0 * c.rolling_damping_ratio * in.sqrt_rolling_inertia * sqrt_k_r));
-  h.rolling_torque_nm[0] = m_k.x; h.rolling_torque_nm[1] = m_k.y; h.rolling_torque_nm[2] = m_k.z;
+  h.rolling_torque_nm[0] = m_k.x;
+  h.rolling_torque_nm[1] = m_k.y;
+  h.rolling_torque_nm[2] = m_k.z;
 
   return {f_t - f_n * n, m_r, f_n};
 }

@@ -48,7 +48,8 @@ Engine::Engine(EngineConfig config) : config_(std::move(config)) {
   }
   const std::size_t n = config_.materials.size();
   for (std::size_t a = 0; a < n; ++a) {
-    for (std::size_t b = 0; b < n; ++b) coeffs_.push_back(pair_coefficients(config_.materials[a], config_.materials[b]));
+    for (std::size_t b = 0; b < n; ++b)
+      coeffs_.push_back(pair_coefficients(config_.materials[a], config_.materials[b]));
   }
   if (config_.min_particle_radius_m > 0.0) {
     rayleigh_time_s_ = std::numeric_limits<double>::infinity();
@@ -104,7 +105,8 @@ std::size_t Engine::add_wall(Wall wall) {
 }
 
 std::uint64_t Engine::add_particle(const ParticleState& p) {
-  if (!(p.radius_m > 0.0) || !std::isfinite(p.radius_m)) throw std::invalid_argument("particle radius must be finite and > 0");
+  if (!(p.radius_m > 0.0) || !std::isfinite(p.radius_m))
+    throw std::invalid_argument("particle radius must be finite and > 0");
   for (const Vec3& v : {p.position_m, p.velocity_m_s, p.angular_velocity_rad_s}) {
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
       throw std::invalid_argument("particle position, velocity and angular velocity must be finite");
@@ -115,16 +117,23 @@ std::uint64_t Engine::add_particle(const ParticleState& p) {
   }
   const double mass_kg = config_.materials[static_cast<std::size_t>(p.material)].density_kg_m3 * 4.0 / 3.0 * kPi *
                          p.radius_m * p.radius_m * p.radius_m;
-  x_.push_back(p.position_m.x); y_.push_back(p.position_m.y); z_.push_back(p.position_m.z);
-  vx_.push_back(p.velocity_m_s.x); vy_.push_back(p.velocity_m_s.y); vz_.push_back(p.velocity_m_s.z);
-  wx_.push_back(p.angular_velocity_rad_s.x); wy_.push_back(p.angular_velocity_rad_s.y);
+  x_.push_back(p.position_m.x);
+  y_.push_back(p.position_m.y);
+  z_.push_back(p.position_m.z);
+  vx_.push_back(p.velocity_m_s.x);
+  vy_.push_back(p.velocity_m_s.y);
+  vz_.push_back(p.velocity_m_s.z);
+  wx_.push_back(p.angular_velocity_rad_s.x);
+  wy_.push_back(p.angular_velocity_rad_s.y);
   wz_.push_back(p.angular_velocity_rad_s.z);
   for (auto* f : {&fx_, &fy_, &fz_, &tx_, &ty_, &tz_}) f->push_back(0.0);
   r_.push_back(p.radius_m);
   m_.push_back(mass_kg);
   inv_m_.push_back(1.0 / mass_kg);
   inv_i_.push_back(1.0 / (0.4 * mass_kg * p.radius_m * p.radius_m));  // solid sphere, I = 2/5 m r^2
-  x_build_.push_back(p.position_m.x); y_build_.push_back(p.position_m.y); z_build_.push_back(p.position_m.z);
+  x_build_.push_back(p.position_m.x);
+  y_build_.push_back(p.position_m.y);
+  z_build_.push_back(p.position_m.z);
   mat_.push_back(static_cast<std::uint8_t>(p.material));
   removed_.push_back(0);
   id_.push_back(next_id_);
@@ -164,13 +173,26 @@ void Engine::integrate(int thread) {
   const auto [b, e] = chunk(thread);
   const double h = 0.5 * dt_s_, dt = dt_s_;
   const Vec3 g = config_.gravity_m_s2;
-  double* vx = vx_.data(); double* vy = vy_.data(); double* vz = vz_.data();
-  double* wx = wx_.data(); double* wy = wy_.data(); double* wz = wz_.data();
-  double* fx = fx_.data(); double* fy = fy_.data(); double* fz = fz_.data();
-  double* tx = tx_.data(); double* ty = ty_.data(); double* tz = tz_.data();
-  double* x = x_.data(); double* y = y_.data(); double* z = z_.data();
-  const double* xb = x_build_.data(); const double* yb = y_build_.data(); const double* zb = z_build_.data();
-  const double* inv_m = inv_m_.data(); const double* inv_i = inv_i_.data();
+  double* vx = vx_.data();
+  double* vy = vy_.data();
+  double* vz = vz_.data();
+  double* wx = wx_.data();
+  double* wy = wy_.data();
+  double* wz = wz_.data();
+  double* fx = fx_.data();
+  double* fy = fy_.data();
+  double* fz = fz_.data();
+  double* tx = tx_.data();
+  double* ty = ty_.data();
+  double* tz = tz_.data();
+  double* x = x_.data();
+  double* y = y_.data();
+  double* z = z_.data();
+  const double* xb = x_build_.data();
+  const double* yb = y_build_.data();
+  const double* zb = z_build_.data();
+  const double* inv_m = inv_m_.data();
+  const double* inv_i = inv_i_.data();
   // The loops below are marked ivdep: the arrays are distinct, which the compiler cannot see (too
   // many pairs to check at run time), and without it it does not vectorise them.
   if constexpr (kFinishPrevious) {
@@ -178,8 +200,12 @@ void Engine::integrate(int thread) {
       auto& s = scratch_[t];
 #pragma GCC ivdep
       for (std::size_t i = b; i < e; ++i) {
-        fx[i] += s.fx[i]; fy[i] += s.fy[i]; fz[i] += s.fz[i];
-        tx[i] += s.tx[i]; ty[i] += s.ty[i]; tz[i] += s.tz[i];
+        fx[i] += s.fx[i];
+        fy[i] += s.fy[i];
+        fz[i] += s.fz[i];
+        tx[i] += s.tx[i];
+        ty[i] += s.ty[i];
+        tz[i] += s.tz[i];
         s.fx[i] = s.fy[i] = s.fz[i] = s.tx[i] = s.ty[i] = s.tz[i] = 0.0;
       }
     }
@@ -193,11 +219,17 @@ void Engine::integrate(int thread) {
     const double ax = fx[i] * inv_m[i] + g.x, ay = fy[i] * inv_m[i] + g.y, az = fz[i] * inv_m[i] + g.z;
     const double ex = tx[i] * inv_i[i], ey = ty[i] * inv_i[i], ez = tz[i] * inv_i[i];
     for (int kick = 0; kick < int{kFinishPrevious} + int{kStartNext}; ++kick) {  // one half kick each
-      vx[i] += h * ax; vy[i] += h * ay; vz[i] += h * az;
-      wx[i] += h * ex; wy[i] += h * ey; wz[i] += h * ez;
+      vx[i] += h * ax;
+      vy[i] += h * ay;
+      vz[i] += h * az;
+      wx[i] += h * ex;
+      wy[i] += h * ey;
+      wz[i] += h * ez;
     }
     if constexpr (kStartNext) {
-      x[i] += dt * vx[i]; y[i] += dt * vy[i]; z[i] += dt * vz[i];
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
       fx[i] = fy[i] = fz[i] = tx[i] = ty[i] = tz[i] = 0.0;
       const double dx = x[i] - xb[i], dy = y[i] - yb[i], dz = z[i] - zb[i];
       max_d2_bits = std::max(max_d2_bits, std::bit_cast<std::uint64_t>(dx * dx + dy * dy + dz * dz));
@@ -347,9 +379,15 @@ void Engine::compute_forces(int thread) {
   double* tx = own_buffer ? sc.tx.data() : tx_.data();
   double* ty = own_buffer ? sc.ty.data() : ty_.data();
   double* tz = own_buffer ? sc.tz.data() : tz_.data();
-  const double* px = x_.data(); const double* py = y_.data(); const double* pz = z_.data();
-  const double* pvx = vx_.data(); const double* pvy = vy_.data(); const double* pvz = vz_.data();
-  const double* pwx = wx_.data(); const double* pwy = wy_.data(); const double* pwz = wz_.data();
+  const double* px = x_.data();
+  const double* py = y_.data();
+  const double* pz = z_.data();
+  const double* pvx = vx_.data();
+  const double* pvy = vy_.data();
+  const double* pvz = vz_.data();
+  const double* pwx = wx_.data();
+  const double* pwy = wy_.data();
+  const double* pwz = wz_.data();
   const double* pr = r_.data();
   const std::uint32_t* nbi = nb_i_.data();
   const std::uint32_t* nbj = nb_j_.data();
@@ -422,9 +460,15 @@ void Engine::compute_forces(int thread) {
         const Vec3 lever_torque = cross(n, res.force_on_i_n);  // n x F, times the lever arms below
         const Vec3 ti = ci * lever_torque + res.rolling_torque_on_i_nm;
         const Vec3 tj = cj * lever_torque - res.rolling_torque_on_i_nm;
-        b.fx[q] = res.force_on_i_n.x; b.fy[q] = res.force_on_i_n.y; b.fz[q] = res.force_on_i_n.z;
-        b.tix[q] = ti.x; b.tiy[q] = ti.y; b.tiz[q] = ti.z;
-        b.tjx[q] = tj.x; b.tjy[q] = tj.y; b.tjz[q] = tj.z;
+        b.fx[q] = res.force_on_i_n.x;
+        b.fy[q] = res.force_on_i_n.y;
+        b.fz[q] = res.force_on_i_n.z;
+        b.tix[q] = ti.x;
+        b.tiy[q] = ti.y;
+        b.tiz[q] = ti.z;
+        b.tjx[q] = tj.x;
+        b.tjy[q] = tj.y;
+        b.tjz[q] = tj.z;
         for (int c = 0; c < 3; ++c) {
           b.xi[c][q] = h.xi_m[c];
           b.roll[c][q] = h.rolling_torque_nm[c];
@@ -433,10 +477,18 @@ void Engine::compute_forces(int thread) {
 
       for (std::uint32_t q = 0; q < nt; ++q) {
         const std::size_t k = b.entry[q], i = b.i[q], j = b.j[q];
-        fx[i] += b.fx[q]; fy[i] += b.fy[q]; fz[i] += b.fz[q];
-        tx[i] += b.tix[q]; ty[i] += b.tiy[q]; tz[i] += b.tiz[q];
-        fx[j] -= b.fx[q]; fy[j] -= b.fy[q]; fz[j] -= b.fz[q];
-        tx[j] += b.tjx[q]; ty[j] += b.tjy[q]; tz[j] += b.tjz[q];
+        fx[i] += b.fx[q];
+        fy[i] += b.fy[q];
+        fz[i] += b.fz[q];
+        tx[i] += b.tix[q];
+        ty[i] += b.tiy[q];
+        tz[i] += b.tiz[q];
+        fx[j] -= b.fx[q];
+        fy[j] -= b.fy[q];
+        fz[j] -= b.fz[q];
+        tx[j] += b.tjx[q];
+        ty[j] += b.tjy[q];
+        tz[j] += b.tjz[q];
         for (int c = 0; c < 3; ++c) {
           hist[k].xi_m[c] = b.xi[c][q];
           hist[k].rolling_torque_nm[c] = b.roll[c][q];
@@ -522,8 +574,12 @@ void Engine::compute_forces(int thread) {
       const Vec3 arm = pc.point - (w.motion().rotation_center_m + w.offset_m());
       sc.wall_torque[we.wall] += cross(arm, -res.force_on_i_n) - res.rolling_torque_on_i_nm;
     }
-    fx[i] += fi.x; fy[i] += fi.y; fz[i] += fi.z;
-    tx[i] += ti.x; ty[i] += ti.y; tz[i] += ti.z;
+    fx[i] += fi.x;
+    fy[i] += fi.y;
+    fz[i] += fi.z;
+    tx[i] += ti.x;
+    ty[i] += ti.y;
+    tz[i] += ti.z;
   }
   sc.pair_contacts = pair_contacts;
   sc.wall_contacts = wall_contacts;
@@ -693,7 +749,10 @@ Engine::TriangleBins Engine::bin_mesh_triangles(const CellGrid& grid) const {
   const std::size_t ncells = grid.cells();
   TriangleBins bins;
   bins.start.assign(ncells + 1, 0);
-  struct Box { WallEntry e; int lo[3], hi[3]; };
+  struct Box {
+    WallEntry e;
+    int lo[3], hi[3];
+  };
   std::vector<Box> boxes;
   const Vec3 lo = grid.lo;
   const double inv_cell = grid.inv_cell;
@@ -808,8 +867,8 @@ void Engine::finish_rebuild() {
   const std::size_t n = size();
   index_lists();
   for (std::size_t t = 1; t < scratch_.size(); ++t) {
-    for (auto* v : {&scratch_[t].fx, &scratch_[t].fy, &scratch_[t].fz, &scratch_[t].tx, &scratch_[t].ty,
-                    &scratch_[t].tz}) {
+    for (auto* v :
+         {&scratch_[t].fx, &scratch_[t].fy, &scratch_[t].fz, &scratch_[t].tx, &scratch_[t].ty, &scratch_[t].tz}) {
       v->assign(n, 0.0);
     }
   }
@@ -851,7 +910,8 @@ double Engine::mean_coordination() const {
 }
 
 std::vector<double> Engine::max_contact_normal_force_n() const {
-  if (rebuild_pending_) throw std::logic_error("max_contact_normal_force_n: particles were added or removed since the last step");
+  if (rebuild_pending_)
+    throw std::logic_error("max_contact_normal_force_n: particles were added or removed since the last step");
   std::vector<double> f(size(), 0.0);
   // Eq. (4): F_n = 4 E* a^3 / (3 R*) = 4/3 E* a delta, a = sqrt(R* delta); damping left out (a static load).
   auto hertz = [](double e_star_pa, double r_eff_m, double overlap_m) {
@@ -884,8 +944,8 @@ std::vector<double> Engine::max_contact_normal_force_n() const {
 
 std::size_t Engine::memory_bytes() const {
   std::size_t bytes = 0;
-  for (const auto* v : {&x_, &y_, &z_, &vx_, &vy_, &vz_, &wx_, &wy_, &wz_, &fx_, &fy_, &fz_, &tx_, &ty_, &tz_, &r_, &m_,
-                        &inv_m_, &inv_i_, &x_build_, &y_build_, &z_build_}) {
+  for (const auto* v : {&x_,  &y_,  &z_,  &vx_, &vy_, &vz_, &wx_,    &wy_,    &wz_,      &fx_,      &fy_,
+                        &fz_, &tx_, &ty_, &tz_, &r_,  &m_,  &inv_m_, &inv_i_, &x_build_, &y_build_, &z_build_}) {
     bytes += v->capacity() * sizeof(double);
   }
   bytes += mat_.capacity() + removed_.capacity() + id_.capacity() * sizeof(std::uint64_t);

@@ -89,7 +89,7 @@ class Engine {
   bool removed(std::size_t i) const { return removed_[i] != 0; }
 
   // --- diagnostics ----------------------------------------------------------------------------
-  double kinetic_energy_j() const;  // translational + rotational
+  double kinetic_energy_j() const;                                  // translational + rotational
   std::size_t particle_contacts() const { return pair_contacts_; }  // at the last step
   std::size_t wall_contacts() const { return wall_contacts_; }
   // Particle-particle contacts per particle, 2 C / N.
@@ -105,7 +105,8 @@ class Engine {
   std::size_t memory_bytes() const;
   const EngineConfig& config() const { return config_; }
   const PairCoefficients& coefficients(int material_a, int material_b) const {
-    return coeffs_[static_cast<std::size_t>(material_a) * config_.materials.size() + static_cast<std::size_t>(material_b)];
+    return coeffs_[static_cast<std::size_t>(material_a) * config_.materials.size() +
+                   static_cast<std::size_t>(material_b)];
   }
 
  private:

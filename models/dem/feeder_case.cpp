@@ -15,7 +15,7 @@ namespace {
 
 constexpr double kMm = 1e-3;
 constexpr double kGravity_m_s2 = 9.81;
-constexpr int kSegmentsPerTurn = 64;   // blade and shaft tessellation around the axis
+constexpr int kSegmentsPerTurn = 64;  // blade and shaft tessellation around the axis
 constexpr int kBladeRadialSegments = 3;
 constexpr double kShaftSegmentHeight_m = 2e-3;
 constexpr double kFeedZoneHeight_m = 6e-3;  // the top feed drops particles from this layer above the fill
@@ -108,7 +108,9 @@ struct Series {
 }  // namespace
 
 FeederCase::FeederCase(FeederRig rig, FeederPowder powder, FeederSettings settings)
-    : rig_(rig), powder_(std::move(powder)), settings_(settings),
+    : rig_(rig),
+      powder_(std::move(powder)),
+      settings_(settings),
       sizes_(SizeDistribution::from_quantiles(powder_.d10_mm * kMm, powder_.d50_mm * kMm, powder_.d90_mm * kMm)) {
   const FeederRig& r = rig_;
   require(r.shaft_diameter_mm > 0.0 && r.shaft_diameter_mm < r.blade_diameter_mm, "shaft_diameter_mm",
@@ -123,8 +125,8 @@ FeederCase::FeederCase(FeederRig rig, FeederPowder powder, FeederSettings settin
           num(r.funnel_wall_thickness_mm) + " mm must be in (0, 20] mm");
   require(r.screw_bottom_above_outlet_mm >= 0.0, "screw_bottom_above_outlet_mm", "must be >= 0 mm");
   require(r.fill_height_mm > r.screw_bottom_above_outlet_mm, "fill_height_mm",
-          num(r.fill_height_mm) + " mm must exceed screw_bottom_above_outlet_mm " + num(r.screw_bottom_above_outlet_mm) +
-              " mm");
+          num(r.fill_height_mm) + " mm must exceed screw_bottom_above_outlet_mm " +
+              num(r.screw_bottom_above_outlet_mm) + " mm");
   if (r.outlet == Outlet::kContracting) {
     require(r.screw_bottom_above_outlet_mm > 0.0, "screw_bottom_above_outlet_mm",
             "must be > 0 mm for the contracting outlet, which narrows below the screw");
@@ -395,18 +397,21 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
   out.dt_s = dt;
   out.transient_s = settings_.transient_s;
   out.bed_weight_n = weight_n;
-  const auto sample_steps = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(settings_.sample_interval_s / dt)));
+  const auto sample_steps =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(settings_.sample_interval_s / dt)));
   const auto total_steps = static_cast<std::uint64_t>(std::ceil(settings_.duration_s / dt));
-  const auto feed_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(settings_.feed_interval_s / dt)));
-  const auto snapshot_every = hooks.snapshot_every_s > 0.0
-                                  ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(hooks.snapshot_every_s / dt)))
-                                  : 0;
+  const auto feed_every =
+      std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(settings_.feed_interval_s / dt)));
+  const auto snapshot_every =
+      hooks.snapshot_every_s > 0.0
+          ? std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(hooks.snapshot_every_s / dt)))
+          : 0;
   const double sample_s = static_cast<double>(sample_steps) * dt;
-  PlateauRule plateau(static_cast<std::size_t>(std::max(1.0, std::round(settings_.steady_window_s / sample_s))), sample_s,
-                      {settings_.steady_tolerance_fraction, settings_.steady_phi_tolerance});
+  PlateauRule plateau(static_cast<std::size_t>(std::max(1.0, std::round(settings_.steady_window_s / sample_s))),
+                      sample_s, {settings_.steady_tolerance_fraction, settings_.steady_phi_tolerance});
   std::vector<FeederSample> measured;  // the samples after the transient
   FeederSample before_measuring;       // the last sample of the transient (time and delivered mass)
-  std::vector<std::uint8_t> counted;  // by particle id: already counted as delivered
+  std::vector<std::uint8_t> counted;   // by particle id: already counted as delivered
   double delivered_kg = 0.0, particle_steps = 0.0;
   Rng rng(settings_.seed ^ 0x9E3779B97F4A7C15ull);
   InsertRequest feed;
@@ -451,7 +456,8 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
     }
     e.remove_particles_if([&](std::size_t i) {
       const Vec3 x = e.position_m(i);
-      const bool out_of_case = x.x < x_remove_m || x.z < z_base_m - 5e-3 || x.x * x.x + x.y * x.y > r_stray_m * r_stray_m;
+      const bool out_of_case =
+          x.x < x_remove_m || x.z < z_base_m - 5e-3 || x.x * x.x + x.y * x.y > r_stray_m * r_stray_m;
       if (out_of_case && x.z < 0.0) count_delivered(i);
       return out_of_case;
     });
@@ -551,9 +557,10 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
 std::string FeederCase::settled_bed_key() const {
   std::ostringstream k;
   k << "feeder-bed-v2 D_i " << num(rig_.funnel_inner_diameter_mm) << " D_b " << num(rig_.blade_diameter_mm) << " D_s "
-    << num(rig_.shaft_diameter_mm) << " p " << num(rig_.pitch_mm) << " t_s " << num(rig_.blade_thickness_mm)
-    << " wall " << num(rig_.funnel_wall_thickness_mm) << " screw_bottom " << num(rig_.screw_bottom_above_outlet_mm) << " turns " << num(rig_.blade_turns) << " fill "
-    << num(rig_.fill_height_mm) << " outlet " << (rig_.outlet == Outlet::kStraight ? "straight" : "contracting");
+    << num(rig_.shaft_diameter_mm) << " p " << num(rig_.pitch_mm) << " t_s " << num(rig_.blade_thickness_mm) << " wall "
+    << num(rig_.funnel_wall_thickness_mm) << " screw_bottom " << num(rig_.screw_bottom_above_outlet_mm) << " turns "
+    << num(rig_.blade_turns) << " fill " << num(rig_.fill_height_mm) << " outlet "
+    << (rig_.outlet == Outlet::kStraight ? "straight" : "contracting");
   if (rig_.outlet == Outlet::kContracting) k << " outlet_d " << num(rig_.contracting_outlet_diameter_mm);
   // The tessellation too: a bed cached against other meshes would not load (their triangle counts differ).
   k << " screw_triangles " << screw_mesh().triangles.size() << " funnel_triangles " << funnel_mesh().triangles.size();

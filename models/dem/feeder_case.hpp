@@ -50,8 +50,8 @@ struct FeederRig {
   double blade_thickness_mm = 2.0;         // t_s
   double funnel_wall_thickness_mm = 2.0;   // the outlet's annular bottom face runs from D_i to D_i + 2 t_w
   double screw_bottom_above_outlet_mm = 4.0;
-  double blade_turns = 3.0;                // blade length in pitches, from the screw's bottom end up
-  double fill_height_mm = 28.0;            // bed level above the outlet the top feed keeps
+  double blade_turns = 3.0;      // blade length in pitches, from the screw's bottom end up
+  double fill_height_mm = 28.0;  // bed level above the outlet the top feed keeps
   Outlet outlet = Outlet::kStraight;
   // Contracting outlet (section 4, Fig. 20a): the funnel narrows as a cone from D_i at the screw's
   // bottom end to this diameter at the outlet.
@@ -67,18 +67,18 @@ struct FeederPowder {
 };
 
 struct FeederSettings {
-  double duration_s = 1.5;           // simulated time per operating point, the most with until_steady
-  double transient_s = 0.1;          // start-up skipped by every average
-  bool until_steady = true;          // stop once the running means reach a plateau (plateau.hpp)
-  double steady_window_s = 0.2;      // the plateau rule compares the means of the last two such windows
+  double duration_s = 1.5;                  // simulated time per operating point, the most with until_steady
+  double transient_s = 0.1;                 // start-up skipped by every average
+  bool until_steady = true;                 // stop once the running means reach a plateau (plateau.hpp)
+  double steady_window_s = 0.2;             // the plateau rule compares the means of the last two such windows
   double steady_tolerance_fraction = 0.05;  // ... steady when MFR and base force differ by less than this share
   double steady_phi_tolerance = 0.005;      // ... and cell I packing by less than this
-  double phi_jam = 0.6;              // jammed: time-averaged cell I packing fraction above this
-  double loaded_particle_force_n = 2.0;  // a particle "carries" a contact force above this (Fig. 11: 2 N)
-  double sample_interval_s = 1e-3;   // probes sampled this often
-  double feed_interval_s = 5e-3;     // the funnel is topped up this often
-  double removal_downstream_mm = 2.0;  // delivered powder is removed this far downstream of the funnel's footprint
-  double settle_time_s = 0.04;       // per pour of the settling (pours until one adds < 3 %, then half of it after the trim)
+  double phi_jam = 0.6;                     // jammed: time-averaged cell I packing fraction above this
+  double loaded_particle_force_n = 2.0;     // a particle "carries" a contact force above this (Fig. 11: 2 N)
+  double sample_interval_s = 1e-3;          // probes sampled this often
+  double feed_interval_s = 5e-3;            // the funnel is topped up this often
+  double removal_downstream_mm = 2.0;       // delivered powder is removed this far downstream of the funnel's footprint
+  double settle_time_s = 0.04;  // per pour of the settling (pours until one adds < 3 %, then half of it after the trim)
   double rayleigh_fraction = 0.2;
   int threads = 1;
   std::uint64_t seed = 1;
@@ -98,31 +98,31 @@ const char* to_string(StopReason reason);
 struct FeederResult {
   FeederPoint point;
   double mfr_g_s = 0.0;
-  double nmfr_mm_s = 0.0;             // Eq. (14): MFR / (pi/4 rho_p (D_i^2 - D_s^2))
-  double mfr_eq12_g_s = 0.0;          // Eq. (12)'s take-away at phi_th 0.5: rho_p U (delta - d_p) D_i phi_th
+  double nmfr_mm_s = 0.0;     // Eq. (14): MFR / (pi/4 rho_p (D_i^2 - D_s^2))
+  double mfr_eq12_g_s = 0.0;  // Eq. (12)'s take-away at phi_th 0.5: rho_p U (delta - d_p) D_i phi_th
   double phi_cell1_mean = 0.0, phi_cell1_min = 0.0, phi_cell1_max = 0.0;  // Eq. (10), cell I
   double phi_cell2_mean = 0.0, phi_cell2_min = 0.0, phi_cell2_max = 0.0;  // cell II over its whole volume
-  double phi_cell2_free_mean = 0.0;   // cell II over its free volume (the cell minus the screw in it)
+  double phi_cell2_free_mean = 0.0;  // cell II over its free volume (the cell minus the screw in it)
   double cell1_volume_mm3 = 0.0, cell2_volume_mm3 = 0.0, cell2_free_volume_mm3 = 0.0;
   double base_force_ratio_mean = 0.0;  // vertical force on the base / weight of the bed at t = 0 (Fig. 12)
   double base_force_ratio_max = 0.0;
   double base_force_n_mean = 0.0, base_force_n_max = 0.0;  // the same force in newtons
-  double bed_weight_n = 0.0;           // the weight it is normalised by
-  double screw_torque_n_m_mean = 0.0;  // about the screw axis, resisting the turning (positive)
+  double bed_weight_n = 0.0;                               // the weight it is normalised by
+  double screw_torque_n_m_mean = 0.0;                      // about the screw axis, resisting the turning (positive)
   double loaded_particles_mean = 0.0;  // particles a contact presses with more than loaded_particle_force_n
   std::size_t loaded_particles_max = 0;
-  bool jammed = false;                 // the verdict: phi_cell1_mean > phi_jam (section 3.1.2)
+  bool jammed = false;  // the verdict: phi_cell1_mean > phi_jam (section 3.1.2)
   StopReason stopped_by = StopReason::kDuration;
-  double transient_s = 0.0;            // skipped by the averages
+  double transient_s = 0.0;  // skipped by the averages
   double averaged_from_s = 0.0, averaged_to_s = 0.0;
-  double measured_s = 0.0;             // averaged_to_s - averaged_from_s
-  double outflow_g = 0.0;              // delivered in the averaging window
-  std::size_t particles = 0;           // in the engine at the end
+  double measured_s = 0.0;    // averaged_to_s - averaged_from_s
+  double outflow_g = 0.0;     // delivered in the averaging window
+  std::size_t particles = 0;  // in the engine at the end
   std::uint64_t steps = 0;
   double dt_s = 0.0;
   double wall_s = 0.0;
   double particle_steps_per_s = 0.0;
-  bool cancelled = false;              // stopped early by the cancel flag; averages cover what ran
+  bool cancelled = false;  // stopped early by the cancel flag; averages cover what ran
 };
 
 // One probe sample (every sample_interval_s, the transient included), for time series.

@@ -57,7 +57,8 @@ void ThreadPool::run(const std::function<void(int)>& task) {
   epoch_.notify_all();
   task(0);
   if (spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; })) return;
-  for (int left = pending_.load(std::memory_order_acquire); left != 0; left = pending_.load(std::memory_order_acquire)) {
+  for (int left = pending_.load(std::memory_order_acquire); left != 0;
+       left = pending_.load(std::memory_order_acquire)) {
     pending_.wait(left, std::memory_order_acquire);
   }
 }

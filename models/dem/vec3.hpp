@@ -9,9 +9,24 @@ namespace afsd::dem {
 struct Vec3 {
   double x = 0.0, y = 0.0, z = 0.0;
 
-  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3& operator*=(double s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
 };
 
 constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
@@ -48,9 +63,15 @@ inline Mat3 rotation_about(const Vec3& axis, double angle_rad) {
   const double c = std::cos(angle_rad), s = std::sin(angle_rad), t = 1.0 - c;
   const double x = axis.x, y = axis.y, z = axis.z;
   Mat3 r;
-  r.m[0][0] = t * x * x + c;     r.m[0][1] = t * x * y - s * z; r.m[0][2] = t * x * z + s * y;
-  r.m[1][0] = t * x * y + s * z; r.m[1][1] = t * y * y + c;     r.m[1][2] = t * y * z - s * x;
-  r.m[2][0] = t * x * z - s * y; r.m[2][1] = t * y * z + s * x; r.m[2][2] = t * z * z + c;
+  r.m[0][0] = t * x * x + c;
+  r.m[0][1] = t * x * y - s * z;
+  r.m[0][2] = t * x * z + s * y;
+  r.m[1][0] = t * x * y + s * z;
+  r.m[1][1] = t * y * y + c;
+  r.m[1][2] = t * y * z - s * x;
+  r.m[2][0] = t * x * z - s * y;
+  r.m[2][1] = t * y * z + s * x;
+  r.m[2][2] = t * z * z + c;
   return r;
 }
 

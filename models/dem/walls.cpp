@@ -36,7 +36,9 @@ std::size_t Wall::primitive_count() const {
   return 1;
 }
 
-void Wall::advance(double dt_s) { set_pose(angle_rad_ + motion_.omega_rad_s * dt_s, offset_m_ + motion_.velocity_m_s * dt_s); }
+void Wall::advance(double dt_s) {
+  set_pose(angle_rad_ + motion_.omega_rad_s * dt_s, offset_m_ + motion_.velocity_m_s * dt_s);
+}
 
 void Wall::set_pose(double angle_rad, const Vec3& offset_m) {
   angle_rad_ = angle_rad;

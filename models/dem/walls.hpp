@@ -47,11 +47,11 @@ struct ClosestPoint {
 ClosestPoint closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 struct WallMotion {
-  Vec3 rotation_center_m;         // a point on the rotation axis (also the torque reference)
-  Vec3 rotation_axis{0, 0, 1};    // unit
-  double omega_rad_s = 0.0;       // right-handed about rotation_axis
-  Vec3 velocity_m_s;              // translation of the whole wall
-  Vec3 surface_velocity_m_s;      // tangential surface motion without moving the geometry
+  Vec3 rotation_center_m;       // a point on the rotation axis (also the torque reference)
+  Vec3 rotation_axis{0, 0, 1};  // unit
+  double omega_rad_s = 0.0;     // right-handed about rotation_axis
+  Vec3 velocity_m_s;            // translation of the whole wall
+  Vec3 surface_velocity_m_s;    // tangential surface motion without moving the geometry
 };
 
 using WallGeometry = std::variant<PlaneGeometry, CylinderGeometry, TriangleMesh>;

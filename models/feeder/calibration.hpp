@@ -1,8 +1,8 @@
 // The model calibration from observed operating points (docs/dem-feeder-validation.md;
 // docs/dem-twin.md, "The daemon's DEM thread"): the two MFR branch coefficients fitted to the points
 // that flowed (mfr_fit.hpp: the knee free, a coefficient refitted only from enough points on its
-// branch and only when the change exceeds its standard error), and RF_crit to the jam verdicts (rf_fit.hpp) when there are both jammed and
-// free points. One function, used by the daemon's DEM thread (DEM results and measured points) and
+// branch and only when the change exceeds its standard error), and RF_crit to the jam verdicts (rf_fit.hpp) when there
+// are both jammed and free points. One function, used by the daemon's DEM thread (DEM results and measured points) and
 // by `afsd-model calibrate` (a measured-points file). Pure, no I/O.
 #pragma once
 

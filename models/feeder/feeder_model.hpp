@@ -38,8 +38,7 @@ inline double annulus_area_mm2(const ScrewGeometry& g) {
 }
 
 // Eq. (11): theoretical maximum delivery of the screw, mm^3/s.
-inline double q_screw_mm3_s(const ScrewGeometry& g, double omega_rpm,
-                            double phi_th = kReferencePackingFraction) {
+inline double q_screw_mm3_s(const ScrewGeometry& g, double omega_rpm, double phi_th = kReferencePackingFraction) {
   return annulus_area_mm2(g) * effective_pitch_mm(g) * omega_rpm / 60.0 * phi_th;
 }
 
@@ -63,15 +62,15 @@ inline double flow_ratio(double q_screw, double q_gap) {
 // Calibration coefficients of the two-regime MFR model (docs/architecture.md section 5). The DEM thread and
 // measured data refine them; the powder files carry the defaults.
 struct MfrCoefficients {
-  double phi_gap = 0.55;          // phi_g: packing of the layer dragged out through the gap
-  double phi_screw_eta = 0.243;   // phi_s * eta_s: fill times volumetric efficiency of the screw
-  double knee_smoothing = 0.3;    // width of the smooth maximum, as a fraction of the gap branch
+  double phi_gap = 0.55;         // phi_g: packing of the layer dragged out through the gap
+  double phi_screw_eta = 0.243;  // phi_s * eta_s: fill times volumetric efficiency of the screw
+  double knee_smoothing = 0.3;   // width of the smooth maximum, as a fraction of the gap branch
 };
 
 struct PowderPhysics {
-  double density_kg_m3 = 2700.0;  // rho_p, Table 1
-  double particle_size_mm = 0.91; // d_p = D50, Table 1
-  double rf_crit = 5.0;           // Table 4
+  double density_kg_m3 = 2700.0;   // rho_p, Table 1
+  double particle_size_mm = 0.91;  // d_p = D50, Table 1
+  double rf_crit = 5.0;            // Table 4
 };
 
 struct OperatingPoint {
@@ -102,9 +101,9 @@ enum class InversionStatus {
 
 struct Inversion {
   InversionStatus status = InversionStatus::kNotFeedable;
-  double omega_rpm = 0.0;     // the speed to command (valid when status is kOk)
-  double mfr_min_g_s = 0.0;   // drag-out floor: MFR at omega = 0
-  double mfr_max_g_s = 0.0;   // MFR at the limit speed
+  double omega_rpm = 0.0;    // the speed to command (valid when status is kOk)
+  double mfr_min_g_s = 0.0;  // drag-out floor: MFR at omega = 0
+  double mfr_max_g_s = 0.0;  // MFR at the limit speed
 };
 
 const char* to_string(InversionStatus status);
@@ -188,10 +187,10 @@ class FeederModel {
   ScrewGeometry geometry_;
   PowderPhysics powder_;
   MfrCoefficients mfr_;
-  double omega_per_gap_flux_;   // 60 D_i / (pi/4 (D_i^2 - D_s^2) L_eff), rpm per (mm^2/s)
-  double gap_mass_per_mm2_;     // rho_p phi_g D_i, g per mm^2 of U * (delta - d_p)
-  double screw_mass_per_rev_g_; // rho_p phi_s eta_s pi/4 (D_i^2 - D_s^2) L_eff
-  double nmfr_per_mfr_;         // 1 / (pi/4 rho_p (D_i^2 - D_s^2))
+  double omega_per_gap_flux_;    // 60 D_i / (pi/4 (D_i^2 - D_s^2) L_eff), rpm per (mm^2/s)
+  double gap_mass_per_mm2_;      // rho_p phi_g D_i, g per mm^2 of U * (delta - d_p)
+  double screw_mass_per_rev_g_;  // rho_p phi_s eta_s pi/4 (D_i^2 - D_s^2) L_eff
+  double nmfr_per_mfr_;          // 1 / (pi/4 rho_p (D_i^2 - D_s^2))
 };
 
 // kg/m^3 to g/mm^3.

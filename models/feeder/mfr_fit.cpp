@@ -48,7 +48,8 @@ SmoothMax smooth_max(double a, double b, double k) {
 double sum_of_squares(const std::vector<Basis>& points, const Parameters& p, double k) {
   double sse = 0.0;
   for (const Basis& o : points) {
-    const double res = smooth_max(p.phi_gap * o.gap_basis_g_s, p.phi_screw_eta * o.screw_basis_g_s, k).value - o.mfr_g_s;
+    const double res =
+        smooth_max(p.phi_gap * o.gap_basis_g_s, p.phi_screw_eta * o.screw_basis_g_s, k).value - o.mfr_g_s;
     sse += res * res;
   }
   return sse;
@@ -200,8 +201,8 @@ MfrFit fit_mfr_coefficients(const FeederModel& model, const std::vector<MfrObser
   points.reserve(observations.size());
   for (const MfrObservation& o : observations) {
     const OperatingPoint& op = o.point;
-    const bool finite = std::isfinite(op.u_mm_s) && std::isfinite(op.omega_rpm) && std::isfinite(op.gap_mm) &&
-                        std::isfinite(o.mfr_g_s);
+    const bool finite =
+        std::isfinite(op.u_mm_s) && std::isfinite(op.omega_rpm) && std::isfinite(op.gap_mm) && std::isfinite(o.mfr_g_s);
     if (!finite || o.mfr_g_s < 0.0 || op.u_mm_s < 0.0 || op.omega_rpm < 0.0) continue;
     if (op.gap_mm <= model.powder().particle_size_mm) continue;  // the model says 0 whatever the coefficients
     const Basis b{unit.mfr_gap_g_s(op.u_mm_s, op.gap_mm), unit.mfr_screw_g_s(op.omega_rpm), o.mfr_g_s};
@@ -218,7 +219,8 @@ MfrFit fit_mfr_coefficients(const FeederModel& model, const std::vector<MfrObser
   auto count_sides = [&](const Parameters& at, std::size_t& gap_side, std::size_t& screw_side) {
     gap_side = screw_side = 0;
     for (const Basis& o : points) {
-      if (at.phi_gap * o.gap_basis_g_s > at.phi_screw_eta * o.screw_basis_g_s) ++gap_side; else ++screw_side;
+      if (at.phi_gap * o.gap_basis_g_s > at.phi_screw_eta * o.screw_basis_g_s) ++gap_side;
+      else ++screw_side;
     }
   };
 
@@ -232,9 +234,10 @@ MfrFit fit_mfr_coefficients(const FeederModel& model, const std::vector<MfrObser
     const Parameters se = standard_errors(points, fitted, k, freed);
     std::size_t gap_side = 0, screw_side = 0;
     count_sides(fitted, gap_side, screw_side);
-    const Freed kept{freed.gap && judge(fit.phi_gap, fitted.phi_gap, se.phi_gap, gap_side, settings.min_points_per_branch),
-                     freed.screw && judge(fit.phi_screw_eta, fitted.phi_screw_eta, se.phi_screw_eta, screw_side,
-                                          settings.min_points_per_branch)};
+    const Freed kept{
+        freed.gap && judge(fit.phi_gap, fitted.phi_gap, se.phi_gap, gap_side, settings.min_points_per_branch),
+        freed.screw && judge(fit.phi_screw_eta, fitted.phi_screw_eta, se.phi_screw_eta, screw_side,
+                             settings.min_points_per_branch)};
     if (kept.count() == freed.count()) {
       accepted = fitted;
       break;
@@ -256,7 +259,8 @@ std::string describe(const CoefficientFit& c, std::size_t min_points_per_branch)
   const std::string on_branch = points_text(c.branch_points) + " on its branch";
   switch (c.verdict) {
     case CoefficientVerdict::kFitted:
-      return number(c.present) + " -> " + number(c.value) + " +- " + number(c.std_error) + " (fitted, " + on_branch + ")";
+      return number(c.present) + " -> " + number(c.value) + " +- " + number(c.std_error) + " (fitted, " + on_branch +
+             ")";
     case CoefficientVerdict::kTooFewPoints:
       return number(c.present) + " kept (" + on_branch + ", " + std::to_string(min_points_per_branch) + " needed)";
     case CoefficientVerdict::kUndetermined:
@@ -266,8 +270,8 @@ std::string describe(const CoefficientFit& c, std::size_t min_points_per_branch)
       return number(c.present) + " kept (the fit " + number(c.proposed) + " +- " + number(c.std_error) + " from " +
              on_branch + " changes it by less than its standard error)";
     case CoefficientVerdict::kUnphysical:
-      return number(c.present) + " kept (the fit " + number(c.proposed) + " from " + on_branch +
-             " lies outside (0, " + number(kMaxMfrCoefficient) + "])";
+      return number(c.present) + " kept (the fit " + number(c.proposed) + " from " + on_branch + " lies outside (0, " +
+             number(kMaxMfrCoefficient) + "])";
   }
   return number(c.present);
 }

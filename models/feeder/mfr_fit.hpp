@@ -65,23 +65,23 @@ inline constexpr double kNotAvailable = std::numeric_limits<double>::quiet_NaN()
 
 struct CoefficientFit {
   CoefficientVerdict verdict = CoefficientVerdict::kTooFewPoints;
-  double present = 0.0;               // the value before the fit
-  double value = 0.0;                 // the value after: the fitted one when kFitted, else present
-  double proposed = kNotAvailable;    // the least-squares value judged; NaN for kTooFewPoints
-  double std_error = kNotAvailable;   // of `proposed`; NaN when undefined or not fitted
-  std::size_t branch_points = 0;      // points on its branch in the fit that judged it
+  double present = 0.0;              // the value before the fit
+  double value = 0.0;                // the value after: the fitted one when kFitted, else present
+  double proposed = kNotAvailable;   // the least-squares value judged; NaN for kTooFewPoints
+  double std_error = kNotAvailable;  // of `proposed`; NaN when undefined or not fitted
+  std::size_t branch_points = 0;     // points on its branch in the fit that judged it
   bool fitted() const { return verdict == CoefficientVerdict::kFitted; }
 };
 
 struct MfrFit {
-  MfrCoefficients coefficients;      // the values after the fit (knee_smoothing unchanged)
+  MfrCoefficients coefficients;  // the values after the fit (knee_smoothing unchanged)
   CoefficientFit phi_gap;
   CoefficientFit phi_screw_eta;
   std::size_t min_points_per_branch = kDefaultMinPointsPerBranch;  // the setting it was judged with
-  std::size_t gap_side_points = 0;   // at the coefficients after the fit: the gap branch dominates (omega < omega_c)
+  std::size_t gap_side_points = 0;  // at the coefficients after the fit: the gap branch dominates (omega < omega_c)
   std::size_t screw_side_points = 0;
-  std::size_t used_points = 0;       // points that carry information (gap passes powder, something moves)
-  double rms_residual_g_s = 0.0;     // of the model after the fit over the used points
+  std::size_t used_points = 0;    // points that carry information (gap passes powder, something moves)
+  double rms_residual_g_s = 0.0;  // of the model after the fit over the used points
 };
 
 // Fits phi_gap and phi_screw_eta of `model` (its geometry, particle size and density, and its

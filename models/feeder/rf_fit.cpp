@@ -58,7 +58,8 @@ RfCritFit fit_rf_crit(const FeederModel& model, const std::vector<JamObservation
       }
     }
     if (k < n) {
-      if (points[k].jammed) ++jammed_below; else ++free_below;
+      if (points[k].jammed) ++jammed_below;
+      else ++free_below;
     }
   }
 

@@ -22,10 +22,10 @@ struct ClassifiedObservation {
 };
 
 struct RfCritFit {
-  double rf_crit = 0.0;        // jam predicted when RF > rf_crit
-  double rf_lower = 0.0;       // every threshold in [rf_lower, rf_upper) classifies equally well
+  double rf_crit = 0.0;   // jam predicted when RF > rf_crit
+  double rf_lower = 0.0;  // every threshold in [rf_lower, rf_upper) classifies equally well
   double rf_upper = 0.0;
-  double confidence = 0.0;     // share of observations on the right side, 0..1
+  double confidence = 0.0;  // share of observations on the right side, 0..1
   std::size_t total = 0;
   std::vector<ClassifiedObservation> misclassified;
 };

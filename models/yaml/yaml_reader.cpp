@@ -27,10 +27,7 @@ std::string locate(const std::string& file, int line, const std::string& key, co
 }  // namespace
 
 ConfigError::ConfigError(std::string file, int line, std::string key, const std::string& problem)
-    : std::runtime_error(locate(file, line, key, problem)),
-      file_(std::move(file)),
-      line_(line),
-      key_(std::move(key)) {}
+    : std::runtime_error(locate(file, line, key, problem)), file_(std::move(file)), line_(line), key_(std::move(key)) {}
 
 bool parse_number_text(const std::string& text, double& value) {
   std::size_t used = 0;
@@ -44,8 +41,8 @@ bool parse_number_text(const std::string& text, double& value) {
 
 std::string Range::describe() const {
   std::string unit_suffix = unit[0] ? std::string(" ") + unit : "";
-  return "allowed " + format_number(min) + (min_exclusive ? " < value <= " : " <= value <= ") +
-         format_number(max) + unit_suffix;
+  return "allowed " + format_number(min) + (min_exclusive ? " < value <= " : " <= value <= ") + format_number(max) +
+         unit_suffix;
 }
 
 YamlMap::YamlMap(YAML::Node node, std::shared_ptr<const std::string> file, std::string prefix)
@@ -120,8 +117,8 @@ long YamlMap::integer(const std::string& key, long min, long max) {
                          " <= value <= " + std::to_string(max));
   }
   if (v < min || v > max) {
-    throw error(key, std::to_string(v) + " is out of range; allowed " + std::to_string(min) + " <= value <= " +
-                         std::to_string(max));
+    throw error(key, std::to_string(v) + " is out of range; allowed " + std::to_string(min) +
+                         " <= value <= " + std::to_string(max));
   }
   return v;
 }
@@ -165,8 +162,7 @@ void YamlMap::finish() const {
     if (used_.count(key) == 0) {
       std::string known;
       for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
-      throw ConfigError(*file_, entry.first.Mark().line + 1, full_key(key),
-                        "unknown key; known keys here: " + known);
+      throw ConfigError(*file_, entry.first.Mark().line + 1, full_key(key), "unknown key; known keys here: " + known);
     }
   }
 }

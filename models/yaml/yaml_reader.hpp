@@ -37,9 +37,7 @@ struct Range {
   double max;
   const char* unit = "";
   bool min_exclusive = false;
-  bool contains(double value) const {
-    return (min_exclusive ? value > min : value >= min) && value <= max;
-  }
+  bool contains(double value) const { return (min_exclusive ? value > min : value >= min) && value <= max; }
   std::string describe() const;
 };
 

@@ -35,12 +35,29 @@ TEST_F(CanConfigFiles, ShippedValuesLoad) {
 }
 
 TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
-  for (const char* key : {"sync_period_us", "sdo_timeout_ms", "sdo_retries", "boot_timeout_ms", "boot_retries",
-                          "heartbeat_", "recovery_check_interval_ms", "velocity_unit_rpm", "torque_unit_percent",
-                          "profile_acceleration", "profile_deceleration", "boot_delay_ms", "torque_limit_percent",
-                          "overload_torque_percent", "idle_torque_percent", "torque_rise_percent",
-                          "traverse_friction", "acceleration_limit_rpm_s", "quick_stop_deceleration_rpm_s",
-                          "overload_time_ms", "jam_clear", "master_node_id", "consumer_timeout_ms"}) {
+  for (const char* key : {"sync_period_us",
+                          "sdo_timeout_ms",
+                          "sdo_retries",
+                          "boot_timeout_ms",
+                          "boot_retries",
+                          "heartbeat_",
+                          "recovery_check_interval_ms",
+                          "velocity_unit_rpm",
+                          "torque_unit_percent",
+                          "profile_acceleration",
+                          "profile_deceleration",
+                          "boot_delay_ms",
+                          "torque_limit_percent",
+                          "overload_torque_percent",
+                          "idle_torque_percent",
+                          "torque_rise_percent",
+                          "traverse_friction",
+                          "acceleration_limit_rpm_s",
+                          "quick_stop_deceleration_rpm_s",
+                          "overload_time_ms",
+                          "jam_clear",
+                          "master_node_id",
+                          "consumer_timeout_ms"}) {
     drop_lines(key);
   }
   drop_lines("canopen:");

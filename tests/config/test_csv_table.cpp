@@ -95,7 +95,8 @@ TEST_F(CsvTableTest, BadNumberNamesFileLineAndColumn) {
   EXPECT_EQ(error([&] { t.number(t.rows()[2], 1); }), at(4) + "mfr_g_s: 'nan' is not a number");
   EXPECT_EQ(error([&] { t.number(t.rows()[3], 1); }), at(5) + "mfr_g_s: '1e400' is not a number");
   const Range range{0.0, 2.0, "g/s"};
-  EXPECT_EQ(error([&] { t.number(t.rows()[4], 1, range); }), at(6) + "mfr_g_s: 5 is out of range; allowed 0 <= value <= 2 g/s");
+  EXPECT_EQ(error([&] { t.number(t.rows()[4], 1, range); }),
+            at(6) + "mfr_g_s: 5 is out of range; allowed 0 <= value <= 2 g/s");
   EXPECT_EQ(error([&] { t.number(t.rows()[1], 1, range); }),
             at(3) + "mfr_g_s: 'abc' is not a number; allowed 0 <= value <= 2 g/s");
 }

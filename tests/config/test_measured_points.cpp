@@ -50,7 +50,8 @@ TEST_F(MeasuredPoints, GoodRowsLoad) {
 
 TEST_F(MeasuredPoints, WrongHeaderNamesLineOne) {
   write("u,omega,gap,mfr,jammed\n20,100,3,1,0\n");
-  EXPECT_EQ(error().rfind(at(1) + "header 'u,omega,gap,mfr,jammed' must be u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed", 0), 0u);
+  EXPECT_EQ(error().rfind(at(1) + "header 'u,omega,gap,mfr,jammed' must be u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed", 0),
+            0u);
 }
 
 TEST_F(MeasuredPoints, NotANumberNamesLineAndField) {

@@ -222,7 +222,8 @@ TEST(ControlPolicy, ResumeCapAfterAJam) {
   resumed.omega_cap_rpm = 50.0;
   const PlantState plant{20.0, 50.0};
   Setpoint sp;
-  for (int i = 0; i < 3000; ++i) sp = policy.update(kModelA, kGapMm, {true, false, 100.0, 0.0, 20.0}, plant, resumed, kDt);
+  for (int i = 0; i < 3000; ++i)
+    sp = policy.update(kModelA, kGapMm, {true, false, 100.0, 0.0, 20.0}, plant, resumed, kDt);
   EXPECT_DOUBLE_EQ(sp.omega_cmd_rpm, 50.0);
   EXPECT_EQ(sp.clamp_reason, ClampReason::kJamResumeCap);
 }

@@ -10,7 +10,6 @@
 #include <sys/un.h>
 #include <unistd.h>
 
-
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -211,7 +210,8 @@ TEST_F(Daemon, DriveThatMissesTheDaemonsHeartbeatStopsByItselfAndIsBootedAgainOn
   EXPECT_TRUE(wait_for_sample("setpoint", omega_measured_near(30.0, 0.5), 30.0)) << "the screw never ran again";
   const auto samples = samples_after(0.5);
   bool heartbeat_error = false;
-  for (const auto& a : of_topic(samples, "alarm")) heartbeat_error |= a["code"].get<int>() == 0x8130 && a["source"] == "screw";
+  for (const auto& a : of_topic(samples, "alarm"))
+    heartbeat_error |= a["code"].get<int>() == 0x8130 && a["source"] == "screw";
   EXPECT_TRUE(heartbeat_error) << "no EMCY 0x8130 (AL180) from the screw drive";
   // The enable booted the screw drive a second time.
   const std::string log = read_text(dir_ / "daemon.err");
@@ -376,7 +376,9 @@ std::optional<SimEvent> first_event(const std::vector<SimEvent>& events, double 
   return std::nullopt;
 }
 
-double monotonic_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double monotonic_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 // What each drive did by itself once the daemon's heartbeat stopped at `from_s`.
 struct SelfStop {
@@ -430,11 +432,11 @@ class DaemonGone : public Daemon {
     EXPECT_GE(traverse.silent_ms, 1200.0);
     EXPECT_LE(screw.standstill.t_s, traverse.standstill.t_s) << "the traverse stopped before the screw";
     EXPECT_TRUE(read_text(dir_ / "sim.err").find("screw: error code 0x8130") != std::string::npos);
-    std::printf("daemon %s: screw at standstill %.3f s later (consumer fired after %.1f ms of silence, ramp %.1f ms), "
-                "traverse %.3f s later (%.1f ms, ramp %.1f ms)\n",
-                how, screw.standstill.t_s - gone_s, screw.silent_ms, 1e3 * (screw.standstill.t_s - screw.lost.t_s),
-                traverse.standstill.t_s - gone_s, traverse.silent_ms,
-                1e3 * (traverse.standstill.t_s - traverse.lost.t_s));
+    std::printf(
+        "daemon %s: screw at standstill %.3f s later (consumer fired after %.1f ms of silence, ramp %.1f ms), "
+        "traverse %.3f s later (%.1f ms, ramp %.1f ms)\n",
+        how, screw.standstill.t_s - gone_s, screw.silent_ms, 1e3 * (screw.standstill.t_s - screw.lost.t_s),
+        traverse.standstill.t_s - gone_s, traverse.silent_ms, 1e3 * (traverse.standstill.t_s - traverse.lost.t_s));
   }
 
   // Neither drive turned again since `from_s`.
@@ -458,7 +460,8 @@ TEST_F(DaemonGone, KilledDaemonTheDrivesStopByThemselvesAndARestartMovesNothingU
   const std::size_t before_restart = monitor_samples().size();
   start_daemon();
   // Two seconds of the new daemon's cycles (100 Hz in the guest), then the drives are still.
-  ASSERT_TRUE(wait_for_sample("setpoint", [](const json& s) { return s["cycle"].get<int>() >= 200; }, 30.0));
+  ASSERT_TRUE(wait_for_sample(
+      "setpoint", [](const json& s) { return s["cycle"].get<int>() >= 200; }, 30.0));
   const auto& samples = monitor_samples();
   for (auto s = samples.begin() + static_cast<std::ptrdiff_t>(before_restart); s != samples.end(); ++s) {
     if ((*s)["topic"] != "setpoint") continue;
@@ -467,7 +470,8 @@ TEST_F(DaemonGone, KilledDaemonTheDrivesStopByThemselvesAndARestartMovesNothingU
   }
   expect_nothing_moved_since(restarted_s);
   // The drives told the new daemon why they had stopped.
-  EXPECT_NE(read_text(dir_ / "daemon.err").find("error code 0x8130"), std::string::npos) << read_text(dir_ / "daemon.err");
+  EXPECT_NE(read_text(dir_ / "daemon.err").find("error code 0x8130"), std::string::npos)
+      << read_text(dir_ / "daemon.err");
   ok({"enable"});
   ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
   EXPECT_TRUE(wait_for_sample("setpoint", omega_measured_near(30.0, 0.5), 20.0)) << "the screw never ran again";
@@ -503,7 +507,8 @@ TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
   ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
   inject_error_frame(CAN_ERR_BUSOFF);
-  EXPECT_TRUE(wait_for_sample("setpoint", [](const json& s) { return s["clamp_reason"] == "fault"; }, 10.0))
+  EXPECT_TRUE(wait_for_sample(
+      "setpoint", [](const json& s) { return s["clamp_reason"] == "fault"; }, 10.0))
       << "no safe stop";
   sleep_s(1.0);
   inject_error_frame(CAN_ERR_RESTARTED);  // what the kernel says after restart-ms / ip link restart

@@ -5,8 +5,8 @@
 // reaching the loop as a new model version, a DEM failure leaving the daemon on the model, SIGTERM
 // cancelling a run; dem.mode remote: two `afsd-dem worker` processes, one killed mid-run.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -209,12 +209,12 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
   EXPECT_TRUE(first["phi_screw_eta_fitted"].get<bool>());
   EXPECT_EQ(first["phi_gap_points"].get<int>() + first["phi_screw_eta_points"].get<int>(), 36);
   EXPECT_GE(first["phi_screw_eta_points"].get<int>(), 3);
-  EXPECT_LT(first["phi_gap_std_error"].get<double>(), 1e-6);  // exact data
+  EXPECT_LT(first["phi_gap_std_error"].get<double>(), 1e-6);    // exact data
   EXPECT_TRUE(first["rf_crit_dem"].is_null()) << first.dump();  // no jammed point yet
   const auto last = predictions.back();
   EXPECT_GE(last["model_version"].get<int>(), 3);
-  EXPECT_TRUE(last["phi_gap"].get<double>() != truth.phi_gap || last["phi_screw_eta"].get<double>() != truth.phi_screw_eta ||
-              last["rf_crit_dem"].is_number())
+  EXPECT_TRUE(last["phi_gap"].get<double>() != truth.phi_gap ||
+              last["phi_screw_eta"].get<double>() != truth.phi_screw_eta || last["rf_crit_dem"].is_number())
       << last.dump();
   EXPECT_GE(alarms_with_code(samples, kDemCalibrated).size(), 1u);
   std::cout << "calibrated: " << last.dump() << "\n";
@@ -251,7 +251,8 @@ TEST_F(DemDaemon, CalibrationFromTheFirstDemPointAloneChangesNothingAndSaysWhy) 
   EXPECT_NE(line.find("; nothing changed"), std::string::npos) << line;
 
   // A prediction published after the calibration: the model as the config made it.
-  ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 30.0));
+  ASSERT_TRUE(wait_for_sample(
+      "prediction", [](const json&) { return true; }, 30.0));
   const auto screen = run_process({kBin + "/afsd-monitor", "--config", config(), "--once"});
   const auto samples = samples_after(0.0);
   ASSERT_FALSE(of_topic(samples, "dem_result").empty());
@@ -394,7 +395,8 @@ TEST_F(DemDaemon, RemoteWorkersShareRequestsRoundRobinAndOneKilledMidRunIsReplac
   EXPECT_EQ(of_topic(samples, "dem_result").size(), 3u);
   const auto lost = alarms_with_code(samples, kDemWorkerLost);
   ASSERT_FALSE(lost.empty());
-  EXPECT_NE(lost.front()["message"].get<std::string>().find("'" + killed + "'"), std::string::npos) << lost.front().dump();
+  EXPECT_NE(lost.front()["message"].get<std::string>().find("'" + killed + "'"), std::string::npos)
+      << lost.front().dump();
   EXPECT_EQ(lost.front()["severity"], "warning");
   const std::string log = read_text(dir_ / "daemon.err");
   EXPECT_NE(log.find("request 3 to worker '" + other + "'"), std::string::npos) << log;

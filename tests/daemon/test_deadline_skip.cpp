@@ -21,8 +21,9 @@ TEST(DeadlineSkip, OverrunsWhileBusyCountWhenIdleWasCleanAndLittleWasStolen) {
 
 TEST(DeadlineSkip, OverrunsWhenIdleTooSaySkip) {
   const std::string why = deadline_skip_reason({5000, 3}, {4000, 1}, 0.0, kPeriodS);
-  EXPECT_EQ(why, "the machine misses loop deadlines without the DEM too (1 in 4000 idle cycles): the DEM window's 3 "
-                 "overruns say nothing");
+  EXPECT_EQ(why,
+            "the machine misses loop deadlines without the DEM too (1 in 4000 idle cycles): the DEM window's 3 "
+            "overruns say nothing");
 }
 
 TEST(DeadlineSkip, StealEnoughForEveryOverrunSaysSkip) {

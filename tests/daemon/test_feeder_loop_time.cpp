@@ -48,11 +48,10 @@ class LoopOnASimulatedClock : public ::testing::Test {
     LoopOptions options;
     options.loop_rate_hz = config_.control.loop_rate_hz;
     options.simulated_bus = true;
-    loop_ = std::make_unique<FeederLoop>(*master_, *bridge_, drivers::screw_profile(config_),
-                                         static_cast<canopen::NodeId>(config_.screw_drive.node_id),
-                                         drivers::traverse_profile(config_),
-                                         static_cast<canopen::NodeId>(config_.traverse_drive.node_id),
-                                         make_loop_parameters(config_, 1), options);
+    loop_ = std::make_unique<FeederLoop>(
+        *master_, *bridge_, drivers::screw_profile(config_), static_cast<canopen::NodeId>(config_.screw_drive.node_id),
+        drivers::traverse_profile(config_), static_cast<canopen::NodeId>(config_.traverse_drive.node_id),
+        make_loop_parameters(config_, 1), options);
     operator_ = std::make_unique<dds::Participant>(config_.dds.domain_id, "", "test-operator");
     writer_ = operator_->make_writer<msg::FeederCommandPubSubType>(dds::kCommandTopic, dds::TopicQos::kCommand);
     ASSERT_TRUE(test::writer_matched(writer_));
@@ -112,9 +111,8 @@ TEST_F(LoopOnASimulatedClock, ACycleAfterSkippedPeriodsRampsAndDepositsForTheTim
   command(msg::COMMAND_ENABLE);
   ASSERT_TRUE(cycle_until([](const LoopStatus& s) { return s.enabled; }));
   command(msg::COMMAND_SET, 30.0, 10.0);
-  ASSERT_TRUE(cycle_until([](const LoopStatus& s) {
-    return std::abs(s.omega_rpm - 30.0) < 0.05 && std::abs(s.u_mm_s - 10.0) < 0.01;
-  }));
+  ASSERT_TRUE(cycle_until(
+      [](const LoopStatus& s) { return std::abs(s.omega_rpm - 30.0) < 0.05 && std::abs(s.u_mm_s - 10.0) < 0.01; }));
 
   // Deposited mass at a steady operating point: three periods' worth in the late cycle.
   for (int i = 0; i < 10; ++i) cycle_after(1);

@@ -85,7 +85,13 @@ TEST(JamSupervisor, OverloadAlarmIsAJam) {
 
 // Drives the manoeuvre with a screw that follows the command exactly; returns the final outputs.
 JamOutputs run_clearing(JamSupervisor& jam, bool faulted_first, int* reverse_cycles) {
-  JamOutputs out = jam.update([] { JamInputs in = feeding(40.0); in.overload_alarm = true; return in; }(), kDt);
+  JamOutputs out = jam.update(
+      [] {
+        JamInputs in = feeding(40.0);
+        in.overload_alarm = true;
+        return in;
+      }(),
+      kDt);
   double omega = 60.0;
   bool faulted = faulted_first;
   *reverse_cycles = 0;

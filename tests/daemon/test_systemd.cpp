@@ -90,7 +90,8 @@ TEST_F(NotifySocket, WatchdogOnlyWhileTheHeartbeatMoves) {
     }
   });
   {
-    WatchdogSupervisor supervisor(n, heartbeat, [] { return std::string("ok"); }, std::chrono::milliseconds(20));
+    WatchdogSupervisor supervisor(
+        n, heartbeat, [] { return std::string("ok"); }, std::chrono::milliseconds(20));
     std::this_thread::sleep_for(std::chrono::milliseconds(150));
     beating = false;
     loop.join();

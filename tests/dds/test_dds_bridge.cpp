@@ -198,8 +198,7 @@ TEST(DdsBridge, TelemetryIsBestEffortWhileAlarmsAndRepliesAreReliable) {
       subscriber->create_datareader(peer.get()->lookup_topicdescription(kSetpointTopic), reliable);
   ASSERT_NE(strict, nullptr);
   fdds::DataReader* alarm_reader = peer.make_reader<msg::AlarmPubSubType>(kAlarmTopic, TopicQos::kAlarm);
-  fdds::DataReader* reply_reader =
-      peer.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply);
+  fdds::DataReader* reply_reader = peer.make_reader<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply);
 
   ASSERT_TRUE(test::reader_matched(probe));
   ASSERT_TRUE(test::reader_matched(alarm_reader));

@@ -63,7 +63,7 @@ TEST_F(ShmDir, LeavesOtherFilesAlone) {
   touch("postgres_shm_el");
   touch("fastrtps_port123456_el");        // six digits: not a port
   touch("fastrtps_0123456789ABCDEF_el");  // upper case: not Fast DDS's naming
-  touch("fastrtps_0123456789abcdef");  // a segment without a lock file is not judged
+  touch("fastrtps_0123456789abcdef");     // a segment without a lock file is not judged
   const ShmCleanResult r = clean_stale_shm_files(dir_);
   EXPECT_EQ(r.stale_segments_removed + r.stale_ports_removed + r.in_use, 0);
   EXPECT_TRUE(exists("fastrtps_short_el"));

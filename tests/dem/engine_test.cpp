@@ -142,7 +142,8 @@ TEST(DemEngine, ThreadsChangeRoundingOnlyNotPhysics) {
   two->run(100);
   // Summation order differs, so bits may differ, but only at rounding level this early.
   double max_dx = 0.0;
-  for (std::size_t i = 0; i < one->size(); ++i) max_dx = std::max(max_dx, norm(one->position_m(i) - two->position_m(i)));
+  for (std::size_t i = 0; i < one->size(); ++i)
+    max_dx = std::max(max_dx, norm(one->position_m(i) - two->position_m(i)));
   EXPECT_LT(max_dx, 1e-9);
 }
 
@@ -216,7 +217,7 @@ TEST(DemEngine, MaxContactNormalForceIsTheLargestContactLoadAtRest) {
   p.position_m = {0, 0, 1.5e-3};
   e.add_particle(p);
   EXPECT_THROW(e.max_contact_normal_force_n(), std::logic_error);  // no step yet: no lists
-  e.run(static_cast<std::uint64_t>(0.05 / e.dt_s()));  // damped to rest
+  e.run(static_cast<std::uint64_t>(0.05 / e.dt_s()));              // damped to rest
   const double weight_n = e.mass_kg(0) * 9.81;
   const std::vector<double> f = e.max_contact_normal_force_n();
   ASSERT_EQ(f.size(), 2u);

@@ -2,8 +2,8 @@
 // into the build's test cache, and checks the bed; every DEM test after it starts from it.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <unistd.h>
+#include <cmath>
 
 #include <filesystem>
 

@@ -79,7 +79,8 @@ TEST(FeederCase, BottomFaceIsInTheMeshAndTheGapIsMeasuredFromIt) {
   double best = 1.0;
   Vec3 closest;
   for (const auto& t : m.triangles) {
-    const ClosestPoint cp = closest_point_on_triangle(below, m.vertices_m[t[0]], m.vertices_m[t[1]], m.vertices_m[t[2]]);
+    const ClosestPoint cp =
+        closest_point_on_triangle(below, m.vertices_m[t[0]], m.vertices_m[t[1]], m.vertices_m[t[2]]);
     const double d = norm(cp.point - below);
     if (d < best) {
       best = d;
@@ -267,11 +268,13 @@ TEST_F(DemConfig, BadKeysAreRefusedWithFileLineAndRange) {
   EXPECT_NE(transient.find("c.yaml:"), std::string::npos) << transient;
   EXPECT_NE(load_error("  phi_jam: 0.6", "  phi_jam: 0.9").find("dem.phi_jam"), std::string::npos);
   EXPECT_NE(load_error("  threads: 1 ", "  threads: 0 ").find("dem.threads"), std::string::npos);
-  EXPECT_NE(load_error("  blade_turns: 3.0", "  blade_turns: 3.0\n  blade_turn: 3").find("blade_turn"), std::string::npos);
+  EXPECT_NE(load_error("  blade_turns: 3.0", "  blade_turns: 3.0\n  blade_turn: 3").find("blade_turn"),
+            std::string::npos);
   const std::string window = load_error("  steady_window_s: 0.2", "  steady_window_s: 0.8");
   EXPECT_NE(window.find("dem.steady_window_s"), std::string::npos) << window;
   EXPECT_NE(window.find("0.7"), std::string::npos) << window;  // (1.5 - 0.1) / 2
-  EXPECT_NE(load_error("  funnel_wall_thickness_mm: 2.0", "  funnel_wall_thickness_mm: 0").find("dem.funnel_wall_thickness_mm"),
+  EXPECT_NE(load_error("  funnel_wall_thickness_mm: 2.0", "  funnel_wall_thickness_mm: 0")
+                .find("dem.funnel_wall_thickness_mm"),
             std::string::npos);
   EXPECT_NE(load_error("  until_steady: true", "  until_steady: 3").find("dem.until_steady"), std::string::npos);
 }

@@ -2,8 +2,8 @@
 // powder flows through a 3 mm gap, none through a gap below the particle size; afsd-dem feeder and
 // export-stl as processes.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -25,8 +25,8 @@ namespace fs = std::filesystem;
 
 // The reduced case's config, written once per test program.
 const fs::path& reduced_config() {
-  static const fs::path file =
-      afsd::test::write_reduced_config(fs::temp_directory_path() / ("afsd-feeder-run-" + std::to_string(::getpid())), "off");
+  static const fs::path file = afsd::test::write_reduced_config(
+      fs::temp_directory_path() / ("afsd-feeder-run-" + std::to_string(::getpid())), "off");
   return file;
 }
 const fs::path& kConfig = reduced_config();
@@ -112,10 +112,10 @@ TEST(FeederRun, ACorruptCachedBedIsAnErrorNamingTheFile) {
 const std::string kTool = std::string(AFSD_BIN_DIR) + "/afsd-dem";
 
 TEST(AfsdDemFeederCli, JsonCarriesTheDocumentedKeys) {
-  const auto r = afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir",
-                                          AFSD_DEM_TEST_CACHE_DIR, "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm",
-                                          "100", "--duration-s", "0.003", "--transient-s", "0.001", "--threads", "1",
-                                          "--json"});
+  const auto r =
+      afsd::test::run_process({kTool, "feeder", "--config", kConfig.string(), "--cache-dir", AFSD_DEM_TEST_CACHE_DIR,
+                               "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm", "100", "--duration-s", "0.003",
+                               "--transient-s", "0.001", "--threads", "1", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"mfr_g_s", "nmfr_mm_s", "phi_cell1_mean", "phi_cell1_min", "phi_cell1_max", "phi_cell2_mean",
@@ -144,8 +144,8 @@ TEST(AfsdDemExportStl, ScrewAndFunnelReadBackAsTheCaseMeshes) {
   fs::create_directories(dir);
   for (const std::string part : {"screw", "funnel"}) {
     const fs::path out = dir / (part + ".stl");
-    const auto r = afsd::test::run_process(
-        {kTool, "export-stl", "--config", kConfig.string(), "--part", part, "--out", out.string(), "--outlet", "contracting"});
+    const auto r = afsd::test::run_process({kTool, "export-stl", "--config", kConfig.string(), "--part", part, "--out",
+                                            out.string(), "--outlet", "contracting"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
     FeederRig rig = c.rig();
     rig.outlet = Outlet::kContracting;

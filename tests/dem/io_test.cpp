@@ -52,7 +52,8 @@ TEST(DemIo, StlAsciiRoundTrip) {
 
 TEST(DemIo, StlErrorsNameTheFile) {
   const auto path = (temp_dir() / "bad.stl").string();
-  std::ofstream(path) << "solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 1 0 0\n endloop\n endfacet\n";
+  std::ofstream(path)
+      << "solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 1 0 0\n endloop\n endfacet\n";
   try {
     io::read_stl(path, 1.0);
     FAIL() << "no error";

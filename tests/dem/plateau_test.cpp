@@ -8,10 +8,10 @@
 
 namespace {
 
+using afsd::dem::plateau_means_agree;
 using afsd::dem::PlateauMeans;
 using afsd::dem::PlateauRule;
 using afsd::dem::PlateauTolerance;
-using afsd::dem::plateau_means_agree;
 
 constexpr double kInterval_s = 1e-3;
 
@@ -41,21 +41,24 @@ TEST(Plateau, AStillCompactingSeriesRunsOn) {
   // Cell I packing rising 0.45 -> 0.65 with a 0.5 s time constant: the means of the windows ending
   // at t - 0.1 and t differ by 0.2 (1 - exp(-0.2)) exp(-(t - 0.15) / 0.5), below 0.005 from 1.14 s.
   auto phi = [](double t) { return 0.45 + 0.2 * (1.0 - std::exp(-t / 0.5)); };
-  const std::size_t at = first_steady(rule, 3000, phi, [](double) { return 3.0; }, [](double) { return 1.0; });
+  const std::size_t at = first_steady(
+      rule, 3000, phi, [](double) { return 3.0; }, [](double) { return 1.0; });
   EXPECT_GT(at, 1130u);
   EXPECT_LT(at, 1150u);
   PlateauRule never(100, kInterval_s, {0.05, 0.005});
   // A base force doubling every 0.5 s never settles.
-  EXPECT_EQ(first_steady(never, 3000, [](double) { return 0.5; }, [](double t) { return std::exp2(t / 0.5); },
-                         [](double) { return 1.0; }),
+  EXPECT_EQ(first_steady(
+                never, 3000, [](double) { return 0.5; }, [](double t) { return std::exp2(t / 0.5); },
+                [](double) { return 1.0; }),
             0u);
 }
 
 TEST(Plateau, AMassFlowStillRisingRunsOn) {
   PlateauRule rule(100, kInterval_s, {0.05, 0.005});
   // The flow ramps from 0 to 2 g/s over 1 s (the deposited layer reaching the removal line).
-  const std::size_t at = first_steady(rule, 1500, [](double) { return 0.5; }, [](double) { return 1.0; },
-                                      [](double t) { return 2.0 * std::min(1.0, t); });
+  const std::size_t at = first_steady(
+      rule, 1500, [](double) { return 0.5; }, [](double) { return 1.0; },
+      [](double t) { return 2.0 * std::min(1.0, t); });
   EXPECT_GT(at, 1000u);
   EXPECT_NEAR(rule.means(at - 100, at).mfr_g_s, 2.0, 0.02);
 }

@@ -87,7 +87,8 @@ TriangleMesh tessellated_floor(double half_width_m) {
   const int n = 4;
   for (int j = 0; j <= n; ++j) {
     for (int i = 0; i <= n; ++i) {
-      mesh.vertices_m.push_back({-half_width_m + 2 * half_width_m * i / n, -half_width_m + 2 * half_width_m * j / n, 0});
+      mesh.vertices_m.push_back(
+          {-half_width_m + 2 * half_width_m * i / n, -half_width_m + 2 * half_width_m * j / n, 0});
     }
   }
   for (int j = 0; j < n; ++j) {

@@ -100,7 +100,8 @@ TEST(Sdo, ExpeditedDownloadCommandBytesBySize) {
   expect_frame(encode_sdo_download(1, 0x6060, 0x00, 0x03, 1), 0x601, {0x2F, 0x60, 0x60, 0x00, 0x03, 0, 0, 0});
   expect_frame(encode_sdo_download(1, 0x1017, 0x00, 100, 2), 0x601, {0x2B, 0x17, 0x10, 0x00, 0x64, 0x00, 0, 0});
   expect_frame(encode_sdo_download(2, 0x2000, 0x01, 0x123456, 3), 0x602, {0x27, 0x00, 0x20, 0x01, 0x56, 0x34, 0x12, 0});
-  expect_frame(encode_sdo_download(2, 0x1400, 0x01, 0x80000202, 4), 0x602, {0x23, 0x00, 0x14, 0x01, 0x02, 0x02, 0x00, 0x80});
+  expect_frame(encode_sdo_download(2, 0x1400, 0x01, 0x80000202, 4), 0x602,
+               {0x23, 0x00, 0x14, 0x01, 0x02, 0x02, 0x00, 0x80});
 }
 
 TEST(Sdo, ServerDecodesDownloadRequests) {
@@ -118,8 +119,10 @@ TEST(Sdo, UploadRequestAndExpeditedResponses) {
   expect_frame(encode_sdo_upload(1, 0x6041, 0x00), 0x601, {0x40, 0x41, 0x60, 0x00, 0, 0, 0, 0});
   expect_frame(encode_sdo_upload_expedited(1, 0x6041, 0, 0x0237, 2), 0x581, {0x4B, 0x41, 0x60, 0x00, 0x37, 0x02, 0, 0});
   expect_frame(encode_sdo_upload_expedited(1, 0x6061, 0, 0x03, 1), 0x581, {0x4F, 0x61, 0x60, 0x00, 0x03, 0, 0, 0});
-  expect_frame(encode_sdo_upload_expedited(1, 0x2300, 0, 0x000102, 3), 0x581, {0x47, 0x00, 0x23, 0x00, 0x02, 0x01, 0x00, 0});
-  expect_frame(encode_sdo_upload_expedited(1, 0x1000, 0, 0x00020192, 4), 0x581, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00});
+  expect_frame(encode_sdo_upload_expedited(1, 0x2300, 0, 0x000102, 3), 0x581,
+               {0x47, 0x00, 0x23, 0x00, 0x02, 0x01, 0x00, 0});
+  expect_frame(encode_sdo_upload_expedited(1, 0x1000, 0, 0x00020192, 4), 0x581,
+               {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00});
   const auto m = decode_sdo(make(0x581, {0x4B, 0x41, 0x60, 0x00, 0x37, 0x02, 0, 0}), 1, true);
   ASSERT_TRUE(m);
   EXPECT_EQ(m->command, SdoCommand::kUploadExpeditedResponse);
@@ -128,7 +131,8 @@ TEST(Sdo, UploadRequestAndExpeditedResponses) {
   const auto unsized = decode_sdo(make(0x581, {0x42, 0x41, 0x60, 0x00, 1, 2, 3, 4}), 1, true);
   ASSERT_TRUE(unsized);
   EXPECT_EQ(unsized->size, 0);
-  EXPECT_EQ(decode_sdo(make(0x581, {0x60, 0x17, 0x10, 0, 0, 0, 0, 0}), 1, true)->command, SdoCommand::kDownloadResponse);
+  EXPECT_EQ(decode_sdo(make(0x581, {0x60, 0x17, 0x10, 0, 0, 0, 0, 0}), 1, true)->command,
+            SdoCommand::kDownloadResponse);
 }
 
 TEST(Sdo, SegmentedUpload) {
@@ -136,7 +140,8 @@ TEST(Sdo, SegmentedUpload) {
   expect_frame(encode_sdo_upload_segment(1, false), 0x601, {0x60, 0, 0, 0, 0, 0, 0, 0});
   expect_frame(encode_sdo_upload_segment(1, true), 0x601, {0x70, 0, 0, 0, 0, 0, 0, 0});
   const std::uint8_t text[7] = {'A', 'S', 'D', 'A', '-', 'A', '2'};
-  expect_frame(encode_sdo_upload_segment_response(1, false, text, 7, false), 0x581, {0x00, 'A', 'S', 'D', 'A', '-', 'A', '2'});
+  expect_frame(encode_sdo_upload_segment_response(1, false, text, 7, false), 0x581,
+               {0x00, 'A', 'S', 'D', 'A', '-', 'A', '2'});
   // 3 bytes, last, toggle 1: 0x10 | (7-3) << 1 | 1 = 0x19.
   expect_frame(encode_sdo_upload_segment_response(1, true, text, 3, true), 0x581, {0x19, 'A', 'S', 'D', 0, 0, 0, 0});
   const auto seg = decode_sdo(make(0x581, {0x19, 'A', 'S', 'D', 0, 0, 0, 0}), 1, true);
@@ -157,8 +162,10 @@ TEST(Sdo, SegmentedUpload) {
 }
 
 TEST(Sdo, AbortBothDirectionsAndTexts) {
-  expect_frame(encode_sdo_abort(1, false, 0x6041, 0, sdo_abort::kReadOnly), 0x581, {0x80, 0x41, 0x60, 0x00, 0x02, 0x00, 0x01, 0x06});
-  expect_frame(encode_sdo_abort(2, true, 0x1017, 0, sdo_abort::kTimeout), 0x602, {0x80, 0x17, 0x10, 0x00, 0x00, 0x00, 0x04, 0x05});
+  expect_frame(encode_sdo_abort(1, false, 0x6041, 0, sdo_abort::kReadOnly), 0x581,
+               {0x80, 0x41, 0x60, 0x00, 0x02, 0x00, 0x01, 0x06});
+  expect_frame(encode_sdo_abort(2, true, 0x1017, 0, sdo_abort::kTimeout), 0x602,
+               {0x80, 0x17, 0x10, 0x00, 0x00, 0x00, 0x04, 0x05});
   const auto m = decode_sdo(make(0x581, {0x80, 0x00, 0x30, 0x00, 0x00, 0x00, 0x02, 0x06}), 1, true);
   ASSERT_TRUE(m);
   EXPECT_EQ(m->command, SdoCommand::kAbort);
@@ -168,10 +175,11 @@ TEST(Sdo, AbortBothDirectionsAndTexts) {
   EXPECT_STREQ(sdo_abort_text(0x06010002), "attempt to write a read only object");
   EXPECT_STREQ(sdo_abort_text(0x12345678), "unknown abort code");
   // Every CiA 301 code has its own text.
-  for (std::uint32_t code : {0x05030000u, 0x05040001u, 0x05040002u, 0x05040003u, 0x05040004u, 0x05040005u, 0x06010000u,
-                             0x06010001u, 0x06040041u, 0x06040042u, 0x06040043u, 0x06040047u, 0x06060000u, 0x06070010u,
-                             0x06070012u, 0x06070013u, 0x06090011u, 0x06090030u, 0x06090031u, 0x06090032u, 0x06090036u,
-                             0x060A0023u, 0x08000000u, 0x08000020u, 0x08000021u, 0x08000022u, 0x08000023u, 0x08000024u}) {
+  for (std::uint32_t code :
+       {0x05030000u, 0x05040001u, 0x05040002u, 0x05040003u, 0x05040004u, 0x05040005u, 0x06010000u,
+        0x06010001u, 0x06040041u, 0x06040042u, 0x06040043u, 0x06040047u, 0x06060000u, 0x06070010u,
+        0x06070012u, 0x06070013u, 0x06090011u, 0x06090030u, 0x06090031u, 0x06090032u, 0x06090036u,
+        0x060A0023u, 0x08000000u, 0x08000020u, 0x08000021u, 0x08000022u, 0x08000023u, 0x08000024u}) {
     EXPECT_STRNE(sdo_abort_text(code), "unknown abort code") << std::hex << code;
   }
 }
@@ -187,16 +195,16 @@ TEST(Pdo, ConfigurationWritesInCiA301Order) {
   EXPECT_EQ(w[0].sub, 1);
   EXPECT_EQ(w[0].value, 0x80000201u);  // disabled first
   EXPECT_EQ(w[1].index, 0x1600);
-  EXPECT_EQ(w[1].value, 0u);           // then cleared
+  EXPECT_EQ(w[1].value, 0u);  // then cleared
   EXPECT_EQ(w[2].value, 0x60400010u);
   EXPECT_EQ(w[3].value, 0x60FF0020u);
   EXPECT_EQ(w[4].index, 0x1600);
-  EXPECT_EQ(w[4].value, 2u);           // count
+  EXPECT_EQ(w[4].value, 2u);  // count
   EXPECT_EQ(w[5].index, 0x1400);
   EXPECT_EQ(w[5].sub, 2);
-  EXPECT_EQ(w[5].value, 1u);           // synchronous every SYNC
+  EXPECT_EQ(w[5].value, 1u);  // synchronous every SYNC
   EXPECT_EQ(w[6].index, 0x1400);
-  EXPECT_EQ(w[6].value, 0x201u);       // enabled last
+  EXPECT_EQ(w[6].value, 0x201u);  // enabled last
 }
 
 TEST(Pdo, DisabledPdoIsOnlyInvalidated) {
@@ -293,8 +301,8 @@ TEST(Cia402Slave, TransitionsFollowTheControlword) {
   EXPECT_EQ(ds402::slave_transition(State::kOperationEnabled, 0x0F, 0x02, true), State::kQuickStopActive);
   EXPECT_EQ(ds402::slave_transition(State::kOperationEnabled, 0x0F, 0x07, true), State::kSwitchedOn);
   EXPECT_EQ(ds402::slave_transition(State::kOperationEnabled, 0x0F, 0x00, true), State::kSwitchOnDisabled);
-  EXPECT_EQ(ds402::slave_transition(State::kFault, 0x80, 0x80, true), State::kFault);  // no edge
-  EXPECT_EQ(ds402::slave_transition(State::kFault, 0x00, 0x80, false), State::kFault); // cause not gone
+  EXPECT_EQ(ds402::slave_transition(State::kFault, 0x80, 0x80, true), State::kFault);   // no edge
+  EXPECT_EQ(ds402::slave_transition(State::kFault, 0x00, 0x80, false), State::kFault);  // cause not gone
   EXPECT_EQ(ds402::slave_transition(State::kFault, 0x00, 0x80, true), State::kSwitchOnDisabled);
   EXPECT_EQ(ds402::slave_transition(State::kSwitchOnDisabled, 0x00, 0x0F, true), State::kSwitchOnDisabled);
 }

@@ -24,8 +24,8 @@
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/canopen/master.hpp"
 #include "drivers/from_config.hpp"
-#include "tests/support/vcan.hpp"
 #include "recording_drive.hpp"
+#include "tests/support/vcan.hpp"
 
 extern char** environ;
 
@@ -47,8 +47,8 @@ class Hil : public ::testing::Test {
     config_.canopen.traverse_consumer_timeout_ms = 1200;
     control_path_ = "/tmp/afsd-sim-drive-" + std::to_string(::getpid()) + ".sock";
     const std::string sim = std::string(AFSD_BIN_DIR) + "/afsd-sim-drive";
-    std::vector<std::string> args = {sim, "--interface", "vcan0", "--node", "1:screw", "--node", "2:traverse",
-                                     "--config", kConfig, "--control", control_path_};
+    std::vector<std::string> args = {sim,          "--interface", "vcan0", "--node",    "1:screw",    "--node",
+                                     "2:traverse", "--config",    kConfig, "--control", control_path_};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -130,9 +130,12 @@ class Hil : public ::testing::Test {
     boot();
     screw_->enable();
     traverse_->enable();
-    ASSERT_TRUE(run_until([&] {
-      return screw_->state() == ds402::State::kOperationEnabled && traverse_->state() == ds402::State::kOperationEnabled;
-    }, 5s));
+    ASSERT_TRUE(run_until(
+        [&] {
+          return screw_->state() == ds402::State::kOperationEnabled &&
+                 traverse_->state() == ds402::State::kOperationEnabled;
+        },
+        5s));
   }
   const canopen::SdoResult& sdo(const std::function<bool()>& request, RecordingDrive& d) {
     const std::size_t before = d.sdo_results.size();
@@ -172,8 +175,12 @@ TEST_F(Hil, ReachesOperationEnabledAndTracksVelocity) {
   traverse_->set_target_speed_mm_s(10.0);  // U before omega, as the daemon sequences it
   ASSERT_TRUE(run_until([&] { return std::abs(traverse_->actual_speed_mm_s() - 10.0) < 0.01; }, 5s));
   screw_->set_target_output_rpm(40.0);
-  ASSERT_TRUE(run_until([&] { return (screw_->feedback().statusword & ds402::statusword::kTargetReached) &&
-                                     std::abs(screw_->actual_output_rpm() - 40.0) < 0.1; }, 5s));
+  ASSERT_TRUE(run_until(
+      [&] {
+        return (screw_->feedback().statusword & ds402::statusword::kTargetReached) &&
+               std::abs(screw_->actual_output_rpm() - 40.0) < 0.1;
+      },
+      5s));
   // Torque comes in TPDO2, which may land one poll after TPDO1 on a real bus: let a few SYNCs pass.
   run_for(50ms);
   EXPECT_GT(screw_->actual_torque_percent(), 5.0);
@@ -227,7 +234,8 @@ TEST_F(Hil, SdoTimeoutAndAbortHandling) {
   const auto& missing = sdo([&] { return master_->sdo_upload(1, 0x3000, 0); }, *screw_);
   EXPECT_EQ(missing.abort_code, canopen::sdo_abort::kNoObject);
   EXPECT_STREQ(canopen::sdo_abort_text(missing.abort_code), "object does not exist in the object dictionary");
-  EXPECT_EQ(sdo([&] { return master_->sdo_download(1, 0x6041, 0, 1, 2); }, *screw_).abort_code, canopen::sdo_abort::kReadOnly);
+  EXPECT_EQ(sdo([&] { return master_->sdo_download(1, 0x6041, 0, 1, 2); }, *screw_).abort_code,
+            canopen::sdo_abort::kReadOnly);
   EXPECT_TRUE(sdo([&] { return master_->sdo_upload(1, 0x6041, 0); }, *screw_).ok());
 }
 
@@ -269,14 +277,14 @@ TEST_F(Hil, ErrorFramesDriveBusStatesAndBusOffRecovers) {
   const auto failures = master_->statistics().send_failures;
   run_for(20ms);
   EXPECT_GT(master_->statistics().send_failures, failures);  // nothing goes out while bus-off
-  inject_error_frame(CAN_ERR_RESTARTED, 0);  // the kernel's message after restart-ms / ip link restart
+  inject_error_frame(CAN_ERR_RESTARTED, 0);                  // the kernel's message after restart-ms / ip link restart
   ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kErrorActive; }, 5s));
   EXPECT_EQ(bus_->statistics().recoveries, 1u);
   EXPECT_EQ(bus_->statistics().bus_off_events, 1u);
   std::vector<can::BusState> seen;
   for (const auto& change : screw_->bus_states) seen.push_back(change.second);
   EXPECT_EQ(seen, (std::vector<can::BusState>{can::BusState::kErrorWarning, can::BusState::kErrorPassive,
-                                                can::BusState::kBusOff, can::BusState::kErrorActive}));
+                                              can::BusState::kBusOff, can::BusState::kErrorActive}));
   // The conversation resumes: TPDOs arrive again.
   const auto updates = screw_->feedback().updates;
   ASSERT_TRUE(run_until([&] { return screw_->feedback().updates > updates + 10; }, 5s));

@@ -32,7 +32,8 @@ asda_a2::Profile traverse_profile() {
 }
 
 feeder::FeederModel powder_a_model() {
-  return feeder::FeederModel(feeder::ScrewGeometry{}, feeder::PowderPhysics{2700.0, 0.91, 5.0}, feeder::MfrCoefficients{});
+  return feeder::FeederModel(feeder::ScrewGeometry{}, feeder::PowderPhysics{2700.0, 0.91, 5.0},
+                             feeder::MfrCoefficients{});
 }
 
 canopen::MasterConfig master_config() {
@@ -58,7 +59,8 @@ asda_a2::Profile failsafe(asda_a2::Profile p, std::chrono::milliseconds consumer
 
 struct Bench {
   explicit Bench(canopen::MasterConfig config = master_config(), sim::RigConfig rig_config = {},
-                 const asda_a2::Profile& screw_p = screw_profile(), const asda_a2::Profile& traverse_p = traverse_profile())
+                 const asda_a2::Profile& screw_p = screw_profile(),
+                 const asda_a2::Profile& traverse_p = traverse_profile())
       : master_bus(bus.open()),
         screw_bus(bus.open()),
         traverse_bus(bus.open()),
@@ -103,7 +105,10 @@ struct Bench {
     screw.enable();
     traverse.enable();
     ASSERT_TRUE(run_until(
-        [&] { return screw.state() == ds402::State::kOperationEnabled && traverse.state() == ds402::State::kOperationEnabled; },
+        [&] {
+          return screw.state() == ds402::State::kOperationEnabled &&
+                 traverse.state() == ds402::State::kOperationEnabled;
+        },
         1s));
   }
   const canopen::SdoResult& sdo(std::function<bool()> request, RecordingDrive& d) {
@@ -220,7 +225,8 @@ TEST(MasterVsSim, EmcyDecodedToDeltaAlarmName) {
   Bench b;
   b.enable_both();
   b.rig.traverse().raise_alarm(0x8611);
-  ASSERT_TRUE(b.run_until([&] { return !b.traverse.emcys.empty() && b.traverse.state() == ds402::State::kFault; }, 200ms));
+  ASSERT_TRUE(
+      b.run_until([&] { return !b.traverse.emcys.empty() && b.traverse.state() == ds402::State::kFault; }, 200ms));
   const auto& e = b.traverse.emcys.back().emcy;
   EXPECT_EQ(e.code, 0x8611);
   EXPECT_EQ(e.error_register, 0x01);
@@ -245,7 +251,7 @@ TEST(MasterVsSim, RecoversAfterFaultReset) {
   ASSERT_TRUE(b.run_until([&] { return b.screw.state() == ds402::State::kOperationEnabled; }, 200ms));
   EXPECT_EQ(b.screw.feedback().error_code, 0);
   EXPECT_EQ(b.screw.emcys.back().emcy.code, 0x0000);  // the drive's "error reset" EMCY
-  b.traverse.set_target_speed_mm_s(10.0);  // U first: a screw turning over a standing base jams
+  b.traverse.set_target_speed_mm_s(10.0);             // U first: a screw turning over a standing base jams
   b.run_for(100ms);
   b.screw.set_target_output_rpm(10.0);
   b.run_for(100ms);
@@ -263,9 +269,12 @@ TEST(MasterVsSim, SdoTimeoutRetriesThenAbortCodes) {
   EXPECT_GE(b.now - start, (1 + b.master.config().sdo_retries) * b.master.config().sdo_timeout);
   EXPECT_STREQ(canopen::sdo_abort_text(r.abort_code), "SDO protocol timed out");
   b.rig.screw().set_sdo_muted(false);
-  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x3000, 0); }, b.screw).abort_code, canopen::sdo_abort::kNoObject);
-  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x1018, 9); }, b.screw).abort_code, canopen::sdo_abort::kNoSubIndex);
-  EXPECT_EQ(b.sdo([&] { return b.master.sdo_download(1, 0x6041, 0, 1, 2); }, b.screw).abort_code, canopen::sdo_abort::kReadOnly);
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x3000, 0); }, b.screw).abort_code,
+            canopen::sdo_abort::kNoObject);
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x1018, 9); }, b.screw).abort_code,
+            canopen::sdo_abort::kNoSubIndex);
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_download(1, 0x6041, 0, 1, 2); }, b.screw).abort_code,
+            canopen::sdo_abort::kReadOnly);
   EXPECT_EQ(b.sdo([&] { return b.master.sdo_download(1, 0x6060, 0, 3, 4); }, b.screw).abort_code,
             canopen::sdo_abort::kLengthMismatch);
   // Remapping an enabled PDO is refused until it is disabled.

@@ -43,11 +43,17 @@ class RecordingDrive : public asda_a2::AsdaA2Drive {
     sdo_results.push_back(r);
     sdo_data.emplace_back(reinterpret_cast<const char*>(r.data), r.size);
   }
-  void on_bus_state(can::BusState previous, can::BusState current) override { bus_states.emplace_back(previous, current); }
+  void on_bus_state(can::BusState previous, can::BusState current) override {
+    bus_states.emplace_back(previous, current);
+  }
 
  protected:
-  void on_state_change(ds402::State from, ds402::State to, canopen::TimePoint) override { states.push_back({from, to}); }
-  void on_error_code(std::uint16_t, std::uint16_t current, canopen::TimePoint) override { error_codes.push_back(current); }
+  void on_state_change(ds402::State from, ds402::State to, canopen::TimePoint) override {
+    states.push_back({from, to});
+  }
+  void on_error_code(std::uint16_t, std::uint16_t current, canopen::TimePoint) override {
+    error_codes.push_back(current);
+  }
 };
 
 }  // namespace afsd::test

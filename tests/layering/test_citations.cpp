@@ -19,12 +19,8 @@ const fs::path kSource = AFSD_SOURCE_DIR;
 // Built from pieces so this file does not contain them itself.
 const std::vector<std::string>& outside_citations() {
   static const std::vector<std::string> names{
-      std::string("DESIGN") + ".md",
-      std::string("../") + "shared",
-      std::string("/work/") + "shared",
-      std::string("shared/") + "paper/",
-      std::string("shared/") + "design/",
-      std::string("shared/") + "bench/",
+      std::string("DESIGN") + ".md",     std::string("../") + "shared",      std::string("/work/") + "shared",
+      std::string("shared/") + "paper/", std::string("shared/") + "design/", std::string("shared/") + "bench/",
   };
   return names;
 }

@@ -16,9 +16,9 @@ namespace fs = std::filesystem;
 const fs::path kSource = AFSD_SOURCE_DIR;
 
 struct Include {
-  std::string file;     // relative to the source root
+  std::string file;  // relative to the source root
   int line;
-  std::string target;   // as written between the quotes
+  std::string target;  // as written between the quotes
 };
 
 // Every #include "..." of the C++ files under `folder` (relative to the source root).
@@ -51,15 +51,14 @@ void expect_includes_within(const std::vector<std::string>& folders, const std::
   for (const auto& folder : folders) {
     for (const Include& inc : quoted_includes(folder)) {
       ++seen;
-      EXPECT_TRUE(starts_with_any(inc.target, allowed)) << inc.file << ":" << inc.line << ": includes \"" << inc.target << "\"";
+      EXPECT_TRUE(starts_with_any(inc.target, allowed))
+          << inc.file << ":" << inc.line << ": includes \"" << inc.target << "\"";
     }
   }
   EXPECT_GT(seen, 0u) << "no includes found: is AFSD_SOURCE_DIR the source root?";
 }
 
-TEST(Layering, ModelsIncludeOnlyModels) {
-  expect_includes_within({"models"}, {"models/"});
-}
+TEST(Layering, ModelsIncludeOnlyModels) { expect_includes_within({"models"}, {"models/"}); }
 
 TEST(Layering, CanopenLayerIncludesOnlyItself) {
   const std::vector<std::string> layer{"drivers/can/", "drivers/canopen/", "drivers/ds402/", "drivers/asda_a2/"};

@@ -18,9 +18,7 @@ const MfrCoefficients kMfr{0.55, 0.243, 0.3};
 // Hand values for the default rig: annulus pi/4 (400 - 64) = 84 pi mm^2, L_eff = 6 mm.
 constexpr double kAnnulusMm2 = 84.0 * kPi;
 
-TEST(FeederEquations, EffectivePitchIsPitchMinusBladeThickness) {
-  EXPECT_DOUBLE_EQ(effective_pitch_mm(kRig), 6.0);
-}
+TEST(FeederEquations, EffectivePitchIsPitchMinusBladeThickness) { EXPECT_DOUBLE_EQ(effective_pitch_mm(kRig), 6.0); }
 
 TEST(FeederEquations, ScrewDeliveryEq11) {
   // 84 pi * 6 * 60/60 * 0.5 = 252 pi mm^3/s at 60 rpm.
@@ -47,9 +45,9 @@ TEST(FeederEquations, FlowRatioEq13AndPackingFractionCancels) {
 
 TEST(FeederEquations, FlowRatioEdgeCases) {
   const FeederModel model(kRig, kPowderA, kMfr);
-  EXPECT_DOUBLE_EQ(model.rf({10.0, 0.0, 3.0}), 0.0);                     // omega = 0 feeds nothing
-  EXPECT_TRUE(std::isinf(model.rf({0.0, 50.0, 3.0})));                   // U = 0: nothing taken away
-  EXPECT_TRUE(std::isinf(model.rf({10.0, 50.0, 0.9})));                  // gap below d_p
+  EXPECT_DOUBLE_EQ(model.rf({10.0, 0.0, 3.0}), 0.0);     // omega = 0 feeds nothing
+  EXPECT_TRUE(std::isinf(model.rf({0.0, 50.0, 3.0})));   // U = 0: nothing taken away
+  EXPECT_TRUE(std::isinf(model.rf({10.0, 50.0, 0.9})));  // gap below d_p
   EXPECT_DOUBLE_EQ(model.rf({0.0, 0.0, 3.0}), 0.0);
 }
 
@@ -184,7 +182,7 @@ TEST(MassFlow, GrowsWithGapAndWithU) {
 
 TEST(MassFlow, EdgeCases) {
   const FeederModel model(kRig, kPowderA, kMfr);
-  EXPECT_DOUBLE_EQ(model.mfr_g_s({10.0, 50.0, 0.91}), 0.0);  // gap closed
+  EXPECT_DOUBLE_EQ(model.mfr_g_s({10.0, 50.0, 0.91}), 0.0);                        // gap closed
   EXPECT_NEAR(model.mfr_g_s({0.0, 60.0, 3.0}), model.mfr_screw_g_s(60.0), 1e-12);  // U = 0: screw branch
   EXPECT_DOUBLE_EQ(model.mfr_g_s({0.0, 0.0, 3.0}), 0.0);
 }

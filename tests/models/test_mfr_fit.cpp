@@ -86,9 +86,8 @@ TEST(MfrFit, ACoefficientReportedFittedIsAMinimumAndTheOtherKeepsItsValue) {
   // the knee runs): flat to 90 rpm, a rise at 120 rpm at U 20. Fitting both coefficients moves every
   // point to the gap side: the screw branch has no points, phi_s eta_s is held and phi_gap fitted alone.
   const std::vector<MfrObservation> dem{
-      {{10.0, 10.0, 3.0}, 0.979}, {{10.0, 30.0, 3.0}, 0.949}, {{10.0, 60.0, 3.0}, 1.018},
-      {{20.0, 10.0, 3.0}, 1.821}, {{20.0, 30.0, 3.0}, 1.841}, {{20.0, 60.0, 3.0}, 1.767},
-      {{20.0, 90.0, 3.0}, 1.763}, {{20.0, 120.0, 3.0}, 2.019}};
+      {{10.0, 10.0, 3.0}, 0.979}, {{10.0, 30.0, 3.0}, 0.949}, {{10.0, 60.0, 3.0}, 1.018}, {{20.0, 10.0, 3.0}, 1.821},
+      {{20.0, 30.0, 3.0}, 1.841}, {{20.0, 60.0, 3.0}, 1.767}, {{20.0, 90.0, 3.0}, 1.763}, {{20.0, 120.0, 3.0}, 2.019}};
   const FeederModel start(ScrewGeometry{}, kPowderA, kShipped);
   const MfrFit fit = fit_mfr_coefficients(start, dem);
   ASSERT_TRUE(fit.phi_gap.fitted());
@@ -100,7 +99,8 @@ TEST(MfrFit, ACoefficientReportedFittedIsAMinimumAndTheOtherKeepsItsValue) {
   up.phi_gap += h;
   down.phi_gap -= h;
   const double slope = (sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, up), dem) -
-                        sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, down), dem)) / (2.0 * h);
+                        sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, down), dem)) /
+                       (2.0 * h);
   const double sse = sum_of_squares(FeederModel(ScrewGeometry{}, kPowderA, fit.coefficients), dem);
   EXPECT_LT(std::abs(slope) * fit.coefficients.phi_gap, 1e-6 * sse);
   EXPECT_NEAR(fit.rms_residual_g_s, std::sqrt(sse / static_cast<double>(dem.size())), 1e-12);
@@ -108,8 +108,8 @@ TEST(MfrFit, ACoefficientReportedFittedIsAMinimumAndTheOtherKeepsItsValue) {
 
 TEST(MfrFit, PointsWithoutInformationChangeNothing) {
   const FeederModel start(ScrewGeometry{}, kPowderA, kShipped);
-  const std::vector<MfrObservation> none{{{20.0, 100.0, 0.5}, 3.0},   // gap below the particle size
-                                         {{0.0, 0.0, 3.0}, 0.0},      // nothing moves
+  const std::vector<MfrObservation> none{{{20.0, 100.0, 0.5}, 3.0},    // gap below the particle size
+                                         {{0.0, 0.0, 3.0}, 0.0},       // nothing moves
                                          {{20.0, 100.0, 3.0}, -1.0}};  // not a flow
   const MfrFit fit = fit_mfr_coefficients(start, none);
   EXPECT_EQ(fit.used_points, 0u);
@@ -140,7 +140,8 @@ TEST(MfrFit, TheKneeIsWhereTheDataPutItNotWhereThePresentModelHasIt) {
   const FeederModel data(ScrewGeometry{}, kPowderA, truth);
   std::vector<MfrObservation> rows;
   for (const double u : {10.0, 20.0}) {
-    for (double omega = 10.0; omega <= 180.0; omega += 10.0) rows.push_back({{u, omega, 3.0}, data.mfr_g_s({u, omega, 3.0})});
+    for (double omega = 10.0; omega <= 180.0; omega += 10.0)
+      rows.push_back({{u, omega, 3.0}, data.mfr_g_s({u, omega, 3.0})});
   }
   const FeederModel start(ScrewGeometry{}, kPowderA, kShipped);
   const MfrFit fit = fit_mfr_coefficients(start, rows);

@@ -66,9 +66,7 @@ TEST(RfCritFit, PerfectlySeparableDataHasFullConfidenceAndThresholdBetweenClasse
   EXPECT_LT(fit.rf_crit, kModelA.rf({10.0, 100.0, 3.0}));
 }
 
-TEST(RfCritFit, EmptyInputIsAnError) {
-  EXPECT_THROW(fit_rf_crit(kModelA, {}), std::invalid_argument);
-}
+TEST(RfCritFit, EmptyInputIsAnError) { EXPECT_THROW(fit_rf_crit(kModelA, {}), std::invalid_argument); }
 
 }  // namespace
 }  // namespace afsd::feeder

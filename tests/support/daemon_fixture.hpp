@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -134,9 +134,9 @@ class Daemon : public ::testing::Test {
 
   // The daemon alone (again, after it was killed): its log starts afresh.
   void start_daemon(const std::vector<std::string>& env = {}) {
-    daemon_ = std::make_unique<BackgroundProcess>(
-        std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()}, (dir_ / "daemon.out").string(),
-        (dir_ / "daemon.err").string(), env);
+    daemon_ =
+        std::make_unique<BackgroundProcess>(std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()},
+                                            (dir_ / "daemon.out").string(), (dir_ / "daemon.err").string(), env);
     // Ready when the daemon says so in its log (READY=1 is checked on a notify socket elsewhere).
     for (int i = 0; i < 200 && read_text(dir_ / "daemon.err").find("] ready:") == std::string::npos; ++i) {
       ASSERT_TRUE(daemon_->running()) << read_text(dir_ / "daemon.err");

@@ -17,7 +17,9 @@ inline std::string dem_test_cache_dir() { return AFSD_DEM_TEST_CACHE_DIR; }
 inline std::string reduced_dem_section(const std::string& mode, const std::string& cache_dir,
                                        const std::string& extra = "") {
   return "dem:\n"
-         "  mode: " + mode + "\n"
+         "  mode: " +
+         mode +
+         "\n"
          "  blade_turns: 1\n"
          "  fill_height_mm: 9\n"
          "  duration_s: 0.03\n"
@@ -26,7 +28,8 @@ inline std::string reduced_dem_section(const std::string& mode, const std::strin
          "  steady_window_s: 0.005\n"
          "  screw_bottom_above_outlet_mm: 4\n"
          "  threads: 1\n"
-         "  cache_dir: " + cache_dir + "\n" + extra;
+         "  cache_dir: " +
+         cache_dir + "\n" + extra;
 }
 
 // The config text with its dem: section (the last section of the shipped file) replaced.
@@ -40,10 +43,12 @@ inline std::string with_dem_section(std::string config_text, const std::string& 
 // section; returns the config file.
 inline std::filesystem::path write_reduced_config(const std::filesystem::path& dir, const std::string& mode) {
   std::filesystem::remove_all(dir);
-  std::filesystem::copy(std::filesystem::path(AFSD_SOURCE_DIR) / "config", dir, std::filesystem::copy_options::recursive);
+  std::filesystem::copy(std::filesystem::path(AFSD_SOURCE_DIR) / "config", dir,
+                        std::filesystem::copy_options::recursive);
   std::stringstream text;
   text << std::ifstream(dir / "afsd-feeder.yaml").rdbuf();
-  std::ofstream(dir / "afsd-feeder.yaml") << with_dem_section(text.str(), reduced_dem_section(mode, dem_test_cache_dir()));
+  std::ofstream(dir / "afsd-feeder.yaml")
+      << with_dem_section(text.str(), reduced_dem_section(mode, dem_test_cache_dir()));
   return dir / "afsd-feeder.yaml";
 }
 

@@ -14,8 +14,7 @@
 
 namespace afsd::test {
 
-inline void inject_error_frame(canid_t error_class, std::uint8_t controller_bits = 0,
-                               const char* interface = "vcan0") {
+inline void inject_error_frame(canid_t error_class, std::uint8_t controller_bits = 0, const char* interface = "vcan0") {
   const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
   ASSERT_GE(fd, 0);
   sockaddr_can addr{};

@@ -91,8 +91,8 @@ TEST(AfsdModelCli, InvertRoundTripsThroughJam) {
   const auto r = model({"invert", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "20", "--mfr-g-s", "1.6", "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const double omega = nlohmann::json::parse(r.out)["omega_rpm"].get<double>();
-  const auto back = model({"jam", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm",
-                           std::to_string(omega), "--json"});
+  const auto back = model(
+      {"jam", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "20", "--omega-rpm", std::to_string(omega), "--json"});
   ASSERT_EQ(back.exit_code, 0);
   EXPECT_NEAR(nlohmann::json::parse(back.out)["mfr_g_s"].get<double>(), 1.6, 1e-4);
 }
@@ -122,8 +122,9 @@ class FitCsv : public ::testing::Test {
 
 TEST_F(FitCsv, FitsAndListsWrongSide) {
   // Free below the powder A boundary, jammed above, one free point high up on the wrong side.
-  write("u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,0\n10,30,3,0\n10,60,3,0\n10,100,3,1\n10,120,3,1\n5,100,3,1\n"
-        "20,30,3,0\n3,120,3,0\n");
+  write(
+      "u_mm_s,omega_rpm,gap_mm,jammed\n10,10,3,0\n10,30,3,0\n10,60,3,0\n10,100,3,1\n10,120,3,1\n5,100,3,1\n"
+      "20,30,3,0\n3,120,3,0\n");
   const auto r = model({"fit", "--powder", "A", "--csv", path_.string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);

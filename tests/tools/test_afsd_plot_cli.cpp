@@ -145,10 +145,11 @@ class PlotCli : public ::testing::Test {
 
 TEST_F(PlotCli, GroupColumnGivesOneColouredSeriesPerValue) {
   // Powder A low, powder B high, rows interleaved as a bench script writes them.
-  const auto csv = write_csv("omega_rpm,mfr_g_s,powder\n10,1,A\n10,6,B\n20,2,A\n20,7,B\n30,3,A\n30,8,B\n"
-                             "40,4,A\n40,9,B\n50,5,A\n50,10,B\n");
-  const auto r = plot({"--csv", csv, "--x", "omega_rpm", "--y", "mfr_g_s", "--group", "powder", "--points",
-                       "--title", "MFR", "--width-px", "640", "--height-px", "400", "--out", out()});
+  const auto csv = write_csv(
+      "omega_rpm,mfr_g_s,powder\n10,1,A\n10,6,B\n20,2,A\n20,7,B\n30,3,A\n30,8,B\n"
+      "40,4,A\n40,9,B\n50,5,A\n50,10,B\n");
+  const auto r = plot({"--csv", csv, "--x", "omega_rpm", "--y", "mfr_g_s", "--group", "powder", "--points", "--title",
+                       "MFR", "--width-px", "640", "--height-px", "400", "--out", out()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   ASSERT_TRUE(fs::exists(out()));
@@ -261,10 +262,12 @@ TEST_F(PlotCli, ErrorsExitTwoWithOneLineAndWriteNothing) {
       {"\n", {"--x", "t_s", "--y", "mfr_g_s"}, data + ": empty file"},
       {good, {"--x", "t_s", "--y", "mfr_g_s", "--log-y"}, data + ":4: mfr_g_s: 0 is not > 0"},
       {good, {"--x", "t_s", "--y", "mfr_g_s", "--hline", "jam"}, "--hline: 'jam'"},
-      {"t_s,mfr_g_s\n0,1\n", {"--x", "t_s", "--y", "mfr_g_s", "--log-y", "--hline", "0:floor"},
+      {"t_s,mfr_g_s\n0,1\n",
+       {"--x", "t_s", "--y", "mfr_g_s", "--log-y", "--hline", "0:floor"},
        "--hline: 0 is not > 0"},
       {good, {"--x", "t_s", "--y", "mfr_g_s", "--width-px", "10"}, "--width-px"},
-      {good, {"--x", "t_s", "--y", "mfr_g_s", "--out", (dir_ / "no-such-dir" / "p.png").string()},
+      {good,
+       {"--x", "t_s", "--y", "mfr_g_s", "--out", (dir_ / "no-such-dir" / "p.png").string()},
        "--out: cannot write"},
   };
   for (const auto& c : cases) {

@@ -1,5 +1,5 @@
-#include "config/dem_case.hpp"
 #include "tools/afsd-dem/feeder.hpp"
+#include "config/dem_case.hpp"
 
 #include <unistd.h>
 

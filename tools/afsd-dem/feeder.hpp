@@ -9,8 +9,8 @@
 namespace afsd::dem::cli {
 
 struct FeederOptions {
-  std::string config_path;       // empty: the shipped config
-  std::string powder;            // empty: the config's
+  std::string config_path;  // empty: the shipped config
+  std::string powder;       // empty: the config's
   FeederPoint point;
   double duration_s = 0.0;       // 0: the config's dem.duration_s
   double transient_s = -1.0;     // < 0: the config's dem.transient_s
@@ -22,17 +22,17 @@ struct FeederOptions {
   std::string cache_dir;         // empty: the config's / default
   std::string vtk_dir;
   double vtk_every_s = 0.01;
-  std::string csv;               // probe time series
+  std::string csv;  // probe time series
   bool json = false;
 };
 int run_feeder(const FeederOptions& o);
 
 struct ExportOptions {
   std::string config_path;
-  std::string part;              // screw | funnel
+  std::string part;  // screw | funnel
   std::string outlet;
-  std::string out;               // empty: PART.stl
-  std::string units = "mm";      // mm | m
+  std::string out;           // empty: PART.stl
+  std::string units = "mm";  // mm | m
   bool ascii = false;
 };
 int export_stl(const ExportOptions& o);

@@ -181,7 +181,8 @@ int main(int argc, char** argv) {
   DrumOptions drum_opt;
   auto* drum_cmd = app.add_subcommand("drum", "rotating drum, dynamic repose angle (section 2.2.3)");
   drum_cmd->add_option("--rpm", drum_opt.c.rpm, "drum speed")->check(CLI::Range(0.0, 200.0));
-  drum_cmd->add_option("--mu-r", drum_opt.c.rolling_friction, "rolling friction coefficient")->check(CLI::Range(0.0, 2.0));
+  drum_cmd->add_option("--mu-r", drum_opt.c.rolling_friction, "rolling friction coefficient")
+      ->check(CLI::Range(0.0, 2.0));
   drum_cmd->add_option("--mass-g", drum_opt.c.mass_kg, "powder mass in the drum, g")
       ->check(CLI::PositiveNumber)
       ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
@@ -191,13 +192,15 @@ int main(int argc, char** argv) {
   drum_cmd->add_option("--rotate-s", drum_opt.rotate_s, "turning time, s");
   drum_cmd->add_option("--average-from-s", drum_opt.average_from_s, "average the angle from this time after start, s");
   drum_cmd->add_option("--seed", drum_opt.c.seed, "insertion seed");
-  drum_cmd->add_option("--threads", drum_opt.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  drum_cmd->add_option("--threads", drum_opt.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   drum_cmd->add_option("--csv", drum_opt.csv, "write the angle time series");
   drum_cmd->add_option("--vtk", drum_opt.vtk, "write the final particles as VTK");
   drum_cmd->add_flag("--json", drum_opt.json, "print JSON");
 
   cli::FeederOptions feeder;
-  auto* feeder_cmd = app.add_subcommand("feeder", "one operating point of the screw-feeder case (from the daemon's config)");
+  auto* feeder_cmd =
+      app.add_subcommand("feeder", "one operating point of the screw-feeder case (from the daemon's config)");
   feeder_cmd->add_option("--config", feeder.config_path, "feeder config (default: the shipped one)");
   feeder_cmd->add_option("--powder", feeder.powder, "powder name or file (default: the config's)");
   feeder_cmd->add_option("--gap-mm", feeder.point.gap_mm, "gap delta between funnel outlet and base")
@@ -206,7 +209,8 @@ int main(int argc, char** argv) {
   feeder_cmd->add_option("--omega-rpm", feeder.point.omega_rpm, "screw speed")->check(CLI::Range(-3000.0, 3000.0));
   feeder_cmd->add_option("--duration-s", feeder.duration_s, "simulated time (default: dem.duration_s)")
       ->check(CLI::Range(1e-6, 100.0));
-  feeder_cmd->add_option("--transient-s", feeder.transient_s, "start-up skipped by the averages (default: dem.transient_s)")
+  feeder_cmd
+      ->add_option("--transient-s", feeder.transient_s, "start-up skipped by the averages (default: dem.transient_s)")
       ->check(CLI::Range(0.0, 100.0));
   auto* until_steady = feeder_cmd->add_flag(
       "--until-steady", feeder.until_steady,
@@ -214,7 +218,8 @@ int main(int argc, char** argv) {
   feeder_cmd->add_flag("--fixed-duration", feeder.fixed_duration, "run the whole --duration-s")->excludes(until_steady);
   feeder_cmd->add_option("--steady-window-s", feeder.steady_window_s, "plateau window (default: dem.steady_window_s)")
       ->check(CLI::Range(1e-6, 50.0));
-  feeder_cmd->add_option("--threads", feeder.threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  feeder_cmd->add_option("--threads", feeder.threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   feeder_cmd->add_option("--outlet", feeder.outlet, "funnel outlet (default: dem.outlet)")
       ->check(CLI::IsMember({"straight", "contracting"}));
   feeder_cmd->add_option("--cache-dir", feeder.cache_dir, "settled beds (default: dem.cache_dir or the user cache)");
@@ -226,7 +231,9 @@ int main(int argc, char** argv) {
   cli::ExportOptions export_opt;
   auto* export_cmd = app.add_subcommand("export-stl", "write the feeder's screw or funnel as STL");
   export_cmd->add_option("--config", export_opt.config_path, "feeder config (default: the shipped one)");
-  export_cmd->add_option("--part", export_opt.part, "screw or funnel")->required()->check(CLI::IsMember({"screw", "funnel"}));
+  export_cmd->add_option("--part", export_opt.part, "screw or funnel")
+      ->required()
+      ->check(CLI::IsMember({"screw", "funnel"}));
   export_cmd->add_option("--outlet", export_opt.outlet, "funnel outlet (default: dem.outlet)")
       ->check(CLI::IsMember({"straight", "contracting"}));
   export_cmd->add_option("--out", export_opt.out, "output file (default: PART.stl in the current directory)");

@@ -19,8 +19,7 @@ class Progress {
   explicit Progress(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0) {}
 
   // Runs `steps` steps; between chunks of `chunk` steps it calls `between` (probes, output) if set.
-  void run(Engine& e, std::uint64_t steps, std::uint64_t chunk = 2000,
-           const std::function<void()>& between = nullptr) {
+  void run(Engine& e, std::uint64_t steps, std::uint64_t chunk = 2000, const std::function<void()>& between = nullptr) {
     const auto start = std::chrono::steady_clock::now();
     auto last_print = start;
     std::uint64_t done = 0, particle_steps = 0;

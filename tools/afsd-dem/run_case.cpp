@@ -42,7 +42,8 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
     csv.open(dir / "series.csv");
     csv << "time_s,particles,kinetic_energy_j,particle_contacts,mean_coordination";
     for (std::size_t w = 0; w < e->wall_count(); ++w) {
-      for (const char* q : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"}) csv << "," << e->wall(w).name() << "_" << q;
+      for (const char* q : {"fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"})
+        csv << "," << e->wall(w).name() << "_" << q;
     }
     for (const auto& p : c.probes) csv << "," << p.name << "_packing_fraction," << p.name << "_particles";
     csv << "\n";
@@ -54,7 +55,8 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
     if (c.vtk_every_s <= 0.0 || dir.empty()) return;
     io::write_particles_vtk(numbered(dir, "particles", snapshot, ".vtk"), *e);
     for (std::size_t w = 0; w < e->wall_count(); ++w) {
-      io::write_mesh_vtk(numbered(dir, "wall_" + e->wall(w).name(), snapshot, ".vtk"), io::world_mesh(e->wall(w), kDrawExtentM));
+      io::write_mesh_vtk(numbered(dir, "wall_" + e->wall(w).name(), snapshot, ".vtk"),
+                         io::world_mesh(e->wall(w), kDrawExtentM));
     }
     ++snapshot;
   };
@@ -76,7 +78,8 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
   };
   if (!dir.empty()) {
     for (std::size_t w = 0; w < e->wall_count(); ++w) {
-      io::write_stl_binary((dir / ("wall_" + e->wall(w).name() + ".stl")).string(), io::world_mesh(e->wall(w), kDrawExtentM));
+      io::write_stl_binary((dir / ("wall_" + e->wall(w).name() + ".stl")).string(),
+                           io::world_mesh(e->wall(w), kDrawExtentM));
     }
   }
   write_vtk();
@@ -103,18 +106,19 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (c.write_checkpoint && !dir.empty()) io::save_checkpoint(*e, (dir / "checkpoint.bin").string());
 
-  nlohmann::json summary = {{"case", path},
-                            {"particles", e->size()},
-                            {"threads", e->threads()},
-                            {"dt_s", e->dt_s()},
-                            {"rayleigh_time_s", e->rayleigh_time_s()},
-                            {"steps", steps},
-                            {"time_s", e->time_s()},
-                            {"wall_s", wall_s},
-                            {"particle_steps_per_s", wall_s > 0 ? static_cast<double>(steps * e->size()) / wall_s : 0.0},
-                            {"kinetic_energy_j", e->kinetic_energy_j()},
-                            {"mean_coordination", e->mean_coordination()},
-                            {"rebuilds", e->rebuilds()}};
+  nlohmann::json summary = {
+      {"case", path},
+      {"particles", e->size()},
+      {"threads", e->threads()},
+      {"dt_s", e->dt_s()},
+      {"rayleigh_time_s", e->rayleigh_time_s()},
+      {"steps", steps},
+      {"time_s", e->time_s()},
+      {"wall_s", wall_s},
+      {"particle_steps_per_s", wall_s > 0 ? static_cast<double>(steps * e->size()) / wall_s : 0.0},
+      {"kinetic_energy_j", e->kinetic_energy_j()},
+      {"mean_coordination", e->mean_coordination()},
+      {"rebuilds", e->rebuilds()}};
   nlohmann::json walls = nlohmann::json::object();
   for (std::size_t w = 0; w < e->wall_count(); ++w) {
     const Wall& wall = e->wall(w);

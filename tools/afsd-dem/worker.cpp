@@ -1,5 +1,5 @@
-#include "config/dem_case.hpp"
 #include "tools/afsd-dem/worker.hpp"
+#include "config/dem_case.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -13,9 +13,9 @@
 #include <thread>
 
 #include "config/feeder_config.hpp"
-#include "dds/convert.hpp"
 #include "daemon/dem/dem_runner.hpp"
 #include "daemon/rt/realtime_setup.hpp"
+#include "dds/convert.hpp"
 #include "dds/topics.hpp"
 #include "idl/demPubSubTypes.h"
 #include "models/dem/io/feeder_cache.hpp"

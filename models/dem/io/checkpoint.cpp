@@ -101,9 +101,9 @@ struct CheckpointAccess {
     // State.
     w.pod(e.step_);
     w.pod(e.next_id_);
-    for (const auto* v : {&e.x_, &e.y_, &e.z_, &e.vx_, &e.vy_, &e.vz_, &e.wx_, &e.wy_, &e.wz_, &e.fx_, &e.fy_, &e.fz_,
-                          &e.tx_, &e.ty_, &e.tz_, &e.r_, &e.m_, &e.inv_m_, &e.inv_i_, &e.x_build_, &e.y_build_,
-                          &e.z_build_}) {
+    for (const auto* v : {&e.x_,  &e.y_,     &e.z_,     &e.vx_,      &e.vy_,      &e.vz_,     &e.wx_, &e.wy_,
+                          &e.wz_, &e.fx_,    &e.fy_,    &e.fz_,      &e.tx_,      &e.ty_,     &e.tz_, &e.r_,
+                          &e.m_,  &e.inv_m_, &e.inv_i_, &e.x_build_, &e.y_build_, &e.z_build_}) {
       w.vec(*v);
     }
     w.vec(e.mat_);
@@ -176,7 +176,8 @@ struct CheckpointAccess {
     for (std::size_t k = 0; k < nwalls; ++k) {
       const Wall& wall = e.walls_[k];
       const std::string name = r.str("wall name");
-      if (name != wall.name()) r.fail("wall " + std::to_string(k) + " is '" + name + "', the case has '" + wall.name() + "'");
+      if (name != wall.name())
+        r.fail("wall " + std::to_string(k) + " is '" + name + "', the case has '" + wall.name() + "'");
       const auto kind = r.pod<std::uint64_t>("wall kind");
       if (kind != wall.geometry().index()) {
         r.fail("wall '" + name + "' is a " + (kind < 3 ? kKinds[kind] : "?") + ", the case has a " +
@@ -191,8 +192,9 @@ struct CheckpointAccess {
     }
     e.step_ = r.pod<std::uint64_t>("step");
     e.next_id_ = r.pod<std::uint64_t>("next id");
-    for (auto* v : {&e.x_, &e.y_, &e.z_, &e.vx_, &e.vy_, &e.vz_, &e.wx_, &e.wy_, &e.wz_, &e.fx_, &e.fy_, &e.fz_, &e.tx_,
-                    &e.ty_, &e.tz_, &e.r_, &e.m_, &e.inv_m_, &e.inv_i_, &e.x_build_, &e.y_build_, &e.z_build_}) {
+    for (auto* v : {&e.x_,  &e.y_,     &e.z_,     &e.vx_,      &e.vy_,      &e.vz_,     &e.wx_, &e.wy_,
+                    &e.wz_, &e.fx_,    &e.fy_,    &e.fz_,      &e.tx_,      &e.ty_,     &e.tz_, &e.r_,
+                    &e.m_,  &e.inv_m_, &e.inv_i_, &e.x_build_, &e.y_build_, &e.z_build_}) {
       r.vec(*v, "particle arrays");
       if (v->size() != e.x_.size()) r.fail("particle arrays of unequal length");
     }

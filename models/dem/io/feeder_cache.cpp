@@ -1,9 +1,9 @@
 #include "models/dem/io/feeder_cache.hpp"
 
+#include <unistd.h>
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
-#include <unistd.h>
 
 #include "models/dem/io/checkpoint.hpp"
 
@@ -28,7 +28,8 @@ std::filesystem::path settled_bed_path(const FeederCase& c, const std::filesyste
   std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(fnv1a(c.settled_bed_key())));
   // The checkpoint format version is in the name: a build that writes another format settles its own
   // bed instead of failing on the old one.
-  return cache_dir / ("feeder-bed-" + c.powder().name + "-v" + std::to_string(kCheckpointVersion) + "-" + hex + ".ckpt");
+  return cache_dir /
+         ("feeder-bed-" + c.powder().name + "-v" + std::to_string(kCheckpointVersion) + "-" + hex + ".ckpt");
 }
 
 SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir,

@@ -108,7 +108,9 @@ void write_stl_binary(const std::string& path, const TriangleMesh& mesh, double 
   for (const auto& t : mesh.triangles) {
     float rec[12];
     const Vec3 n = facet_normal(mesh, t);
-    rec[0] = static_cast<float>(n.x); rec[1] = static_cast<float>(n.y); rec[2] = static_cast<float>(n.z);
+    rec[0] = static_cast<float>(n.x);
+    rec[1] = static_cast<float>(n.y);
+    rec[2] = static_cast<float>(n.z);
     for (int c = 0; c < 3; ++c) {
       const Vec3 v = mesh.vertices_m[t[c]] * scale_from_m;
       rec[3 + 3 * c] = static_cast<float>(v.x);
