@@ -1,5 +1,5 @@
 """CSV rows of feeder operating points (`afsd-dem feeder --json` objects), shared by the feeder DEM
-bench scripts (dem-feeder-validation.sh, dem-feeder-knee.sh)."""
+bench scripts (dem-sweep.sh, dem-sensitivity.sh)."""
 
 
 def cell(value):
