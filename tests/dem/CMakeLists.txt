@@ -10,4 +10,4 @@ afsd_add_gtest(dem_feeder_bed_setup LABEL integration SOURCES feeder_bed_setup_t
   PROPERTIES FIXTURES_SETUP dem_settled_bed TIMEOUT 900)
 afsd_add_gtest(dem_feeder_run_test LABEL integration SOURCES feeder_run_test.cpp
   LIBS afsd_dem_io afsd_config nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED dem_settled_bed)
-add_dependencies(dem_feeder_run_test afsd-dem)
+add_dependencies(dem_feeder_run_test afsd-dem afsd-model afsd-plot)

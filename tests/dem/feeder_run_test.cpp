@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "config/dem_case.hpp"
 #include "config/feeder_config.hpp"
@@ -157,6 +158,38 @@ TEST(AfsdDemExportStl, ScrewAndFunnelReadBackAsTheCaseMeshes) {
     for (const auto& v : read.vertices_m) rho_max = std::max(rho_max, std::hypot(v.x, v.y));
     EXPECT_NEAR(rho_max, part == "screw" ? 8e-3 : 12e-3, 1e-6) << part;  // D_b / 2; D_i / 2 + the 2 mm wall
   }
+  fs::remove_all(dir);
+}
+
+// bench/dem-sweep.sh on the reduced case: a two-point grid, each point's result written, and the
+// points files it writes are ones afsd-model fit and calibrate accept.
+TEST(DemSweep, WritesPointsFilesThatFitAndCalibrateAccept) {
+  const fs::path dir = fs::temp_directory_path() / ("afsd-dem-sweep-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "work");
+  // The fixture's settled bed, so the sweep need not settle one.
+  fs::copy(AFSD_DEM_TEST_CACHE_DIR, dir / "work" / "cache", fs::copy_options::recursive);
+  std::ofstream(dir / "grid.csv") << "u_mm_s,omega_rpm,gap_mm\n20,100,3.0\n20,60,2.0\n";
+  const std::string build = fs::path(AFSD_BIN_DIR).parent_path().string();
+  const auto r = afsd::test::run_process({"/usr/bin/env", "JOBS=1", "WORK=" + (dir / "work").string(),
+                                          "OUT=" + (dir / "out").string(), "CONFIG=" + kConfig.string(), "bash",
+                                          std::string(AFSD_SOURCE_DIR) + "/bench/dem-sweep.sh",
+                                          (dir / "grid.csv").string(), build});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("# 2 points done"), std::string::npos) << r.out;
+  for (const char* name : {"u20-w100-g3.0.json", "u20-w60-g2.0.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "work" / "runs" / name)) << name;
+  }
+  std::stringstream points;
+  points << std::ifstream(dir / "out" / "dem-sweep-points.csv").rdbuf();
+  EXPECT_EQ(points.str().substr(0, points.str().find('\n')), "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed");
+  const std::string model = std::string(AFSD_BIN_DIR) + "/afsd-model";
+  const auto fit = afsd::test::run_process(
+      {model, "--config", kConfig.string(), "fit", "--csv", (dir / "out" / "dem-sweep-jam.csv").string()});
+  EXPECT_EQ(fit.exit_code, 0) << fit.err;
+  const auto calibrate = afsd::test::run_process(
+      {model, "--config", kConfig.string(), "calibrate", "--points", (dir / "out" / "dem-sweep-points.csv").string()});
+  EXPECT_EQ(calibrate.exit_code, 0) << calibrate.err;
   fs::remove_all(dir);
 }
 
