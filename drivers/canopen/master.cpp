@@ -214,6 +214,19 @@ void Master::handle_sdo(Node& n, const can::Frame& frame, TimePoint now) {
     return;
   }
   const bool same_object = msg->index == n.active.index && msg->sub == n.active.sub;
+  // A server answers every request it receives: after a request timed out and was sent again, the
+  // answer to the first one can arrive during the next transfer. An answer naming another object,
+  // or one that does not fit the transfer in progress (a write's answer during the read-back of the
+  // same object), is that late one, not a protocol error of this transfer: dropped and counted.
+  const bool names_an_object = msg->command == SdoCommand::kDownloadResponse ||
+                               msg->command == SdoCommand::kUploadExpeditedResponse ||
+                               msg->command == SdoCommand::kUploadSegmentedResponse;
+  const bool fits_transfer = (n.sdo == SdoPhase::kDownload && msg->command == SdoCommand::kDownloadResponse) ||
+                             (n.sdo == SdoPhase::kUploadInit && msg->command != SdoCommand::kDownloadResponse);
+  if (names_an_object && !(same_object && fits_transfer)) {
+    ++stats_.stale_sdo_answers;
+    return;
+  }
   switch (n.sdo) {
     case SdoPhase::kDownload:
       if (msg->command == SdoCommand::kDownloadResponse && same_object) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -491,6 +492,61 @@ TEST(MasterVsSim, VerifiedWriteThatDoesNotStickFailsTheBoot) {
   EXPECT_EQ(drive.boot->sub, 1);
   EXPECT_EQ(drive.boot->written, (127u << 16) | 300u);
   EXPECT_EQ(drive.boot->read_back, 0u);
+}
+
+// A server that answers every request twice, as one does when a request it was slow to answer is
+// sent again: the second answer arrives during the next transfer and names another object. The
+// master drops it (counted) instead of aborting the transfer in progress, so the boot and later
+// uploads end with the right values.
+TEST(Master, LateAnswersAboutAnotherObjectAreDroppedNotTakenForTheTransferInProgress) {
+  can::InProcessBus bus;
+  auto master_bus = bus.open(), node_bus = bus.open();
+  canopen::Master master(*master_bus, failsafe_master_config());
+  RecordingDrive drive(5, screw_profile());
+  master.add_driver(drive);
+  std::map<std::pair<std::uint16_t, std::uint8_t>, std::uint32_t> objects{{{0x1018, 1}, 0x1DDu}, {{0x1000, 0}, 0x192u}};
+  auto serve = [&] {
+    can::Frame f;
+    while (node_bus->receive(f)) {
+      if (const auto nmt = canopen::decode_nmt(f)) {
+        if (nmt->command == canopen::NmtCommand::kResetCommunication) {
+          node_bus->send(canopen::encode_heartbeat(5, canopen::NmtState::kBootUp));
+        } else if (nmt->command == canopen::NmtCommand::kStart) {
+          node_bus->send(canopen::encode_heartbeat(5, canopen::NmtState::kOperational));
+        }
+      } else if (const auto sdo = canopen::decode_sdo(f, 5, false)) {
+        for (int copy = 0; copy < 2; ++copy) {
+          if (sdo->command == canopen::SdoCommand::kDownloadRequest) {
+            objects[{sdo->index, sdo->sub}] = sdo->value;
+            node_bus->send(canopen::encode_sdo_download_response(5, sdo->index, sdo->sub));
+          } else if (sdo->command == canopen::SdoCommand::kUploadRequest) {
+            node_bus->send(
+                canopen::encode_sdo_upload_expedited(5, sdo->index, sdo->sub, objects[{sdo->index, sdo->sub}], 4));
+          }
+        }
+      }
+    }
+  };
+  canopen::TimePoint now{std::chrono::seconds(1000)};
+  auto run_until = [&](const std::function<bool()>& done) {
+    for (int i = 0; i < 2000 && !done(); ++i) {
+      master.poll(now);
+      serve();
+      now += kCycle;
+    }
+    return done();
+  };
+  master.boot(now);
+  ASSERT_TRUE(run_until([&] { return drive.boot.has_value(); }));
+  ASSERT_TRUE(drive.boot->ok()) << canopen::to_string(drive.boot->status);
+  ASSERT_TRUE(master.sdo_upload(5, 0x1018, 1));
+  ASSERT_TRUE(master.sdo_upload(5, 0x1000, 0));
+  ASSERT_TRUE(run_until([&] { return drive.sdo_results.size() >= 2; }));
+  EXPECT_TRUE(drive.sdo_results[0].ok());
+  EXPECT_EQ(drive.sdo_results[0].value, 0x1DDu);
+  EXPECT_TRUE(drive.sdo_results[1].ok());
+  EXPECT_EQ(drive.sdo_results[1].value, 0x192u);
+  EXPECT_GT(master.statistics().stale_sdo_answers, 0u);
 }
 
 TEST(Master, RefusesADriverOnItsOwnNodeIdOrAConsumerTimeoutItsHeartbeatCannotKeep) {
