@@ -22,6 +22,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "daemon/alarm_codes.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/control/control_policy.hpp"
 #include "daemon/control/jam_supervisor.hpp"
@@ -38,29 +39,6 @@ namespace afsd::daemon {
 
 enum class Lifecycle : std::uint8_t { kBooting, kEnabling, kRunning, kSafeStop, kStopping, kStopped, kFailed };
 const char* to_string(Lifecycle lifecycle);
-
-// Alarm codes the daemon raises itself (drive alarms keep their 0x603F / EMCY codes).
-namespace alarm_code {
-inline constexpr std::uint32_t kJamDetected = 0xA001;
-inline constexpr std::uint32_t kJamCleared = 0xA002;
-inline constexpr std::uint32_t kJamLockedOut = 0xA003;
-inline constexpr std::uint32_t kHeartbeatLost = 0xA010;
-inline constexpr std::uint32_t kHeartbeatRegained = 0xA011;
-inline constexpr std::uint32_t kBusState = 0xA012;
-inline constexpr std::uint32_t kDriveFault = 0xA013;
-inline constexpr std::uint32_t kDriveEmcy = 0xA014;
-inline constexpr std::uint32_t kBootFailed = 0xA015;
-inline constexpr std::uint32_t kDriveNotOperational = 0xA016;
-inline constexpr std::uint32_t kCommandRejected = 0xA020;
-inline constexpr std::uint32_t kConfigReloaded = 0xA030;
-inline constexpr std::uint32_t kConfigRejected = 0xA031;
-inline constexpr std::uint32_t kOverrun = 0xA040;
-// The DEM twin (daemon/dem): raised by the DEM thread, published through the loop.
-inline constexpr std::uint32_t kDemFailed = 0xA050;        // error: the DEM thread stopped; the model runs alone
-inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;  // warning: DEM jam verdict contradicts the model's
-inline constexpr std::uint32_t kDemCalibrated = 0xA052;    // info: new model coefficients in use
-inline constexpr std::uint32_t kDemWorkerLost = 0xA053;    // warning: a remote worker vanished or timed out
-}  // namespace alarm_code
 
 // What the main thread sees of the loop (systemd STATUS=, stop sequencing, tests).
 struct LoopStatus {

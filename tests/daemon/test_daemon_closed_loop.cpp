@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "daemon/alarm_codes.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
 
@@ -26,6 +27,7 @@ namespace {
 using namespace afsd::test;
 namespace fs = std::filesystem;
 using nlohmann::json;
+namespace alarm_code = afsd::daemon::alarm_code;
 
 const afsd::feeder::FeederModel kModelA({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
 
@@ -117,9 +119,9 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
   bool detected = false;
   bool cleared = false;
   for (const auto& a : of_topic(samples, "alarm")) {
-    detected |= a["code"].get<int>() == 0xA001;
-    cleared |= a["code"].get<int>() == 0xA002;
-    EXPECT_NE(a["code"].get<int>(), 0xA003) << "locked out: " << a.dump();
+    detected |= a["code"].get<std::uint32_t>() == alarm_code::kJamDetected;
+    cleared |= a["code"].get<std::uint32_t>() == alarm_code::kJamCleared;
+    EXPECT_NE(a["code"].get<std::uint32_t>(), alarm_code::kJamLockedOut) << "locked out: " << a.dump();
   }
   EXPECT_TRUE(detected);
   EXPECT_TRUE(cleared);
@@ -139,7 +141,7 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
   EXPECT_LT(last["omega_cmd_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0));
   EXPECT_TRUE(last["enabled"].get<bool>());
   int jams = 0;
-  for (const auto& a : of_topic(samples, "alarm")) jams += a["code"].get<int>() == 0xA001;
+  for (const auto& a : of_topic(samples, "alarm")) jams += a["code"].get<std::uint32_t>() == alarm_code::kJamDetected;
   EXPECT_EQ(jams, 1);
 }
 
@@ -161,7 +163,7 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   bool lost = false;
   for (const auto& a : of_topic(samples, "alarm")) {
     // Raised ones only: a cleared one ("cleared") follows when a stalled guest's heartbeats resume.
-    if (a["code"].get<int>() != 0xA010 || !a["active"].get<bool>()) continue;
+    if (a["code"].get<std::uint32_t>() != alarm_code::kHeartbeatLost || !a["active"].get<bool>()) continue;
     lost = true;
     // "none for X ms": the master noticed within heartbeat_consumer_timeout_ms + one loop period.
     const std::string message = a["message"];
@@ -194,7 +196,10 @@ TEST_F(Daemon, DriveThatMissesTheDaemonsHeartbeatStopsByItselfAndIsBootedAgainOn
   sim("master-heartbeat 1 off");
   EXPECT_TRUE(wait_for_sample(
       "alarm",
-      [](const json& a) { return a["code"].get<int>() == 0xA016 && a["active"].get<bool>() && a["source"] == "screw"; },
+      [](const json& a) {
+        return a["code"].get<std::uint32_t>() == alarm_code::kDriveNotOperational && a["active"].get<bool>() &&
+               a["source"] == "screw";
+      },
       20.0))
       << "the daemon did not notice the screw drive left operational";
   EXPECT_TRUE(wait_for_sample(
@@ -237,7 +242,7 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   const auto samples = samples_after(1.5);
   int rejections = 0;
   for (const auto& a : of_topic(samples, "alarm")) {
-    if (a["code"].get<int>() == 0xA020) ++rejections;
+    if (a["code"].get<std::uint32_t>() == alarm_code::kCommandRejected) ++rejections;
   }
   EXPECT_EQ(rejections, 3);
   const auto last = of_topic(samples, "setpoint").back();
@@ -488,7 +493,11 @@ TEST_F(DaemonGone, HungDaemonTheDrivesStopByThemselvesAndStayStoppedWhenItResume
   const double resumed_s = monotonic_s();
   // The resumed daemon finds the drives out of NMT operational and safe-stops instead of driving on.
   EXPECT_TRUE(wait_for_sample(
-      "alarm", [](const json& a) { return a["code"].get<int>() == 0xA016 && a["active"].get<bool>(); }, 20.0))
+      "alarm",
+      [](const json& a) {
+        return a["code"].get<std::uint32_t>() == alarm_code::kDriveNotOperational && a["active"].get<bool>();
+      },
+      20.0))
       << "the daemon did not notice the drives left operational";
   EXPECT_TRUE(wait_for_sample(
       "setpoint", [](const json& s) { return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>(); }, 20.0))
@@ -522,7 +531,7 @@ TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {
   bool bus_off_alarm = false;
   for (const auto& a : of_topic(samples, "alarm")) {
     const std::string message = a["message"];
-    bus_off_alarm |= a["code"].get<int>() == 0xA012 && a["severity"] == "critical" &&
+    bus_off_alarm |= a["code"].get<std::uint32_t>() == alarm_code::kBusState && a["severity"] == "critical" &&
                      message.find("-> bus-off") != std::string::npos;
   }
   EXPECT_TRUE(bus_off_alarm);

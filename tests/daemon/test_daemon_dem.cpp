@@ -17,6 +17,7 @@
 #include <map>
 #include <sstream>
 
+#include "daemon/alarm_codes.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
 #include "tests/support/deadline_skip.hpp"
@@ -27,9 +28,10 @@ using namespace afsd::test;
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr std::uint32_t kDemFailed = 0xA050;
-constexpr std::uint32_t kDemCalibrated = 0xA052;
-constexpr std::uint32_t kDemWorkerLost = 0xA053;
+using afsd::daemon::alarm_code::kDemCalibrated;
+using afsd::daemon::alarm_code::kDemFailed;
+using afsd::daemon::alarm_code::kDemWorkerLost;
+
 // Generous: a DEM point of the reduced case takes seconds, more when other builds share the cores.
 constexpr double kDemWaitS = 300.0;
 
