@@ -6,8 +6,11 @@ add_subdirectory(systemd)
 # afsd_daemon: the real-time loop (feeder_loop.cpp), command validation and the loop's parameters.
 add_library(afsd_daemon
   commands.cpp
+  alarm_book.cpp
   feeder_loop.cpp
+  loop_drive.cpp
   loop_parameters.cpp
+  telemetry.cpp
 )
 target_include_directories(afsd_daemon PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds_bridge afsd_asda_a2 afsd_config)

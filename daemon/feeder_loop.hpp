@@ -22,17 +22,20 @@
 #include <atomic>
 #include <cstdint>
 
+#include "daemon/alarm_book.hpp"
 #include "daemon/alarm_codes.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/control/control_policy.hpp"
 #include "daemon/control/jam_supervisor.hpp"
 #include "daemon/dds/dds_bridge.hpp"
+#include "daemon/loop_drive.hpp"
+#include "daemon/loop_log.hpp"
 #include "daemon/loop_parameters.hpp"
 #include "daemon/rt/latency_stats.hpp"
 #include "daemon/rt/seqlock.hpp"
 #include "daemon/rt/spsc_queue.hpp"
 #include "daemon/rt/triple_buffer.hpp"
-#include "drivers/asda_a2/asda_a2.hpp"
+#include "daemon/telemetry.hpp"
 #include "drivers/canopen/master.hpp"
 
 namespace afsd::daemon {
@@ -68,60 +71,12 @@ struct LoopStatus {
   dds::FixedText<160> failure;      // why the loop failed or safe-stopped
 };
 
-// A line for the daemon's log, written by the main thread (the loop never logs itself).
-struct LogEvent {
-  enum class Level : std::uint8_t { kInfo, kWarning, kError } level = Level::kInfo;
-  dds::FixedText<224> text;
-};
-
 struct LoopOptions {
   double loop_rate_hz = 500.0;
   int rt_priority = 80;
   bool simulated_bus = false;      // reported as bus state "simulated"
   double enable_timeout_s = 10.0;  // boot done to Operation Enabled
   double stop_timeout_s = 10.0;    // SIGTERM to drives disabled, at most
-};
-
-class FeederLoop;
-
-// An ASD-A2 drive whose bus events go to the loop. Handlers run inside Master::poll() on the loop
-// thread.
-class LoopDrive final : public asda_a2::AsdaA2Drive {
- public:
-  LoopDrive(FeederLoop& loop, dds::DriveRole role, canopen::NodeId node, const asda_a2::Profile& profile)
-      : AsdaA2Drive(node, profile), loop_(loop), role_(role) {}
-
-  dds::DriveRole role() const { return role_; }
-  bool boot_done() const { return boot_done_; }
-  bool boot_ok() const { return boot_ok_; }
-  bool heartbeat_ok() const { return !heartbeat_lost_; }
-  // Booted and reporting NMT operational: its PDOs (feedback, targets) flow.
-  bool operational() const { return operational_; }
-  bool in_contact() const { return heartbeat_ok() && operational(); }
-  void reboot_started() { boot_done_ = boot_ok_ = false; }
-  // The jam signature: an overload EMCY since the last fault reset, or AL006/AL023 in 0x603F.
-  bool overloaded() const { return overload_emcy_ || (alarm() != nullptr && alarm()->jam_signature); }
-  void clear_overload_emcy() { overload_emcy_ = false; }
-
-  void on_boot(const canopen::BootResult& result) override;
-  void on_nmt_state(canopen::NmtState state) override;
-  void on_heartbeat_lost(canopen::TimePoint last_seen, canopen::TimePoint now) override;
-  void on_heartbeat_regained(canopen::TimePoint now) override;
-  void on_emcy(const canopen::Emcy& emcy, canopen::TimePoint now) override;
-  void on_bus_state(can::BusState previous, can::BusState current) override;
-
- protected:
-  void on_state_change(ds402::State previous, ds402::State current, canopen::TimePoint now) override;
-  void on_error_code(std::uint16_t previous, std::uint16_t current, canopen::TimePoint now) override;
-
- private:
-  FeederLoop& loop_;
-  dds::DriveRole role_;
-  bool boot_done_ = false;
-  bool boot_ok_ = false;
-  bool heartbeat_lost_ = false;
-  bool operational_ = false;
-  bool overload_emcy_ = false;
 };
 
 class FeederLoop {
@@ -139,7 +94,7 @@ class FeederLoop {
   // measured since the previous cycle, so the jam timers, the ramp limit and the deposited mass count
   // the periods the cycle timer skipped after an overrun. run() calls it after every wake-up; a test
   // may call it on a clock of its own (after booting the master itself).
-  void step(std::int64_t now_ns);
+  void step(std::int64_t now_ns) noexcept;
 
   // Other threads: new parameters in (one writer: the main thread), status and log lines out.
   rt::TripleBuffer<LoopParameters>& parameters_input() { return parameters_input_; }
@@ -149,30 +104,34 @@ class FeederLoop {
   bool push_alarm(const dds::AlarmSample& alarm) { return alarm_input_.try_push(alarm); }
   LoopStatus status() const { return status_.load(); }
   const std::atomic<std::uint64_t>& heartbeat() const { return heartbeat_; }
-  bool pop_log(LogEvent& event) { return log_queue_.try_pop(event); }
+  bool pop_log(LogEvent& event) { return log_.pop(event); }
   // Set once the drives are enabled and the loop runs (systemd READY=1).
   bool ready() const { return ready_.load(std::memory_order_acquire); }
 
-  // Bus events from the drives (loop thread, inside poll()).
-  void drive_booted(LoopDrive& drive, const canopen::BootResult& result);
-  void drive_heartbeat(LoopDrive& drive, bool lost, double silent_ms);
-  void drive_left_operational(LoopDrive& drive, canopen::NmtState state);
-  void drive_emcy(LoopDrive& drive, const canopen::Emcy& emcy);
-  void drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current);
-  void drive_error_code(LoopDrive& drive, std::uint16_t current);
-  void bus_state_changed(can::BusState previous, can::BusState current);
+  // Bus events from the drives (loop thread, inside poll(); daemon/loop_drive.cpp).
+  void drive_booted(LoopDrive& drive, const canopen::BootResult& result) noexcept;
+  void drive_heartbeat(LoopDrive& drive, bool lost, double silent_ms) noexcept;
+  void drive_left_operational(LoopDrive& drive, canopen::NmtState state) noexcept;
+  void drive_emcy(LoopDrive& drive, const canopen::Emcy& emcy) noexcept;
+  void drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current) noexcept;
+  void drive_error_code(LoopDrive& drive, std::uint16_t current) noexcept;
+  void bus_state_changed(can::BusState previous, can::BusState current) noexcept;
 
  private:
-  void cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s);
-  void read(canopen::TimePoint now);
-  void update(double dt_s);
-  void write(canopen::TimePoint now);
+  // The loop hooks: noexcept, like the bus-event handlers; nothing they call throws.
+  void cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) noexcept;
+  void read(canopen::TimePoint now) noexcept;
+  void update(double dt_s) noexcept;
+  void write(canopen::TimePoint now) noexcept;
 
   void handle_command(const dds::CommandSample& command, canopen::TimePoint now);
   void take_parameters(const LoopParameters& next);
   void take_calibration(const ModelCalibration& next);
   void apply_calibration();
   void advance_lifecycle();
+  // The one place the lifecycle changes; a change restarts lifecycle_time_s_, re-entering the
+  // state it is in changes nothing.
+  void enter(Lifecycle next);
   void enter_safe_stop(const char* why);
   // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
   bool disable_drives_once_stopped(bool stopped);
@@ -180,15 +139,12 @@ class FeederLoop {
   void publish_telemetry();
   void publish_health();
   void publish_status();
-  void raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field, const char* format,
-             ...) __attribute__((format(printf, 6, 7)));
-  void emit_alarm(dds::AlarmSample& alarm);  // numbers, publishes, tracks and logs one alarm
-  void clear_alarm(std::uint32_t code, const char* source);
-  void log(LogEvent::Level level, const char* format, ...) __attribute__((format(printf, 3, 4)));
 
   canopen::Master& master_;
   dds::DdsBridge& bridge_;
   LoopOptions options_;
+  LoopLog log_;
+  AlarmBook alarms_;
   LoopDrive screw_;
   LoopDrive traverse_;
 
@@ -212,30 +168,11 @@ class FeederLoop {
   dds::FixedText<160> failure_;
   std::uint64_t jams_ = 0;
 
-  // Digital twin: powder deposited over the run.
-  double deposited_g_ = 0.0;
-  double travel_mm_ = 0.0;
+  DepositedPowder powder_;  // the digital twin's
 
-  // Timing.
-  std::int64_t period_ns_;
+  LoopTiming timing_;
   std::int64_t last_cycle_ns_ = 0;  // 0: no cycle yet (the first counts one period)
-  rt::LatencyHistogram wake_latency_;
-  rt::LatencyHistogram read_time_;
-  rt::LatencyHistogram update_time_;
-  rt::LatencyHistogram write_time_;
-  std::uint64_t cycles_ = 0;
-  std::uint64_t overruns_ = 0;
   std::uint64_t health_every_cycles_ = 250;
-  bool fifo_ = false;
-  bool memory_locked_ = false;
-
-  // Active alarms, for acknowledge (fixed capacity: the oldest is forgotten when full).
-  struct ActiveAlarm {
-    std::uint32_t code = 0;
-    dds::FixedText<32> source;
-  };
-  std::array<ActiveAlarm, 32> active_alarms_{};
-  std::uint64_t next_alarm_id_ = 1;
 
   rt::TripleBuffer<LoopParameters> parameters_input_;
   rt::TripleBuffer<ModelCalibration> calibration_input_;
@@ -243,7 +180,6 @@ class FeederLoop {
   rt::Seqlock<LoopStatus> status_;
   std::atomic<std::uint64_t> heartbeat_{0};
   std::atomic<bool> ready_{false};
-  rt::SpscQueue<LogEvent, 256> log_queue_;
 };
 
 }  // namespace afsd::daemon

@@ -1,0 +1,60 @@
+#include "daemon/alarm_book.hpp"
+
+#include <string_view>
+
+namespace afsd::daemon {
+
+void AlarmBook::raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field,
+                      const char* format, ...) noexcept {
+  dds::AlarmSample a;
+  a.severity = severity;
+  a.code = code;
+  a.source.set(source);
+  a.field.set(field);
+  va_list args;
+  va_start(args, format);
+  a.message.vformat(format, args);
+  va_end(args);
+  emit(a);
+}
+
+void AlarmBook::emit(dds::AlarmSample& a) noexcept {
+  a.alarm_id = next_alarm_id_++;
+  a.active = a.severity != dds::AlarmSeverity::kInfo;
+  bridge_.push_alarm(a);
+  if (a.active) {
+    ActiveAlarm* slot = &active_[a.alarm_id % active_.size()];
+    for (auto& existing : active_) {
+      if (existing.code == a.code && existing.source.view() == a.source.view()) slot = &existing;
+    }
+    slot->code = a.code;
+    slot->source = a.source;
+  }
+  log_.line(a.severity >= dds::AlarmSeverity::kError     ? LogEvent::Level::kError
+            : a.severity == dds::AlarmSeverity::kWarning ? LogEvent::Level::kWarning
+                                                         : LogEvent::Level::kInfo,
+            "alarm 0x%04X [%s] %s", a.code, a.source.data, a.message.data);
+}
+
+void AlarmBook::clear(std::uint32_t code, const char* source) noexcept {
+  for (auto& a : active_) {
+    if (a.code != code || a.source.view() != std::string_view(source)) continue;
+    dds::AlarmSample cleared;
+    cleared.alarm_id = next_alarm_id_++;
+    cleared.severity = dds::AlarmSeverity::kInfo;
+    cleared.code = code;
+    cleared.source = a.source;
+    cleared.message.set("cleared");
+    cleared.active = false;
+    bridge_.push_alarm(cleared);
+    a.code = 0;
+  }
+}
+
+void AlarmBook::acknowledge(std::uint32_t code) noexcept {
+  for (auto& a : active_) {
+    if (a.code != 0 && (code == 0 || a.code == code)) clear(a.code, a.source.data);
+  }
+}
+
+}  // namespace afsd::daemon
