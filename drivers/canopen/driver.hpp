@@ -78,20 +78,23 @@ class Driver {
     return 0;
   }
 
+  // The bus-event handlers below are noexcept, as in Lely's driver interface: they run inside
+  // Master::poll() / sync_and_write() on the loop thread, where nothing may throw.
+
   // A TPDO (number 1..4) from this node arrived.
-  virtual void on_tpdo(std::uint8_t number, const can::Frame& frame, TimePoint now) {
+  virtual void on_tpdo(std::uint8_t number, const can::Frame& frame, TimePoint now) noexcept {
     (void)number, (void)frame, (void)now;
   }
 
-  virtual void on_boot(const BootResult& result) { (void)result; }
+  virtual void on_boot(const BootResult& result) noexcept { (void)result; }
   // Every NMT state the node's heartbeat reports when it differs from the last one.
-  virtual void on_nmt_state(NmtState state) { (void)state; }
+  virtual void on_nmt_state(NmtState state) noexcept { (void)state; }
   // No heartbeat for heartbeat_consumer_timeout: `last_seen` is when the last one arrived.
-  virtual void on_heartbeat_lost(TimePoint last_seen, TimePoint now) { (void)last_seen, (void)now; }
-  virtual void on_heartbeat_regained(TimePoint now) { (void)now; }
-  virtual void on_emcy(const Emcy& emcy, TimePoint now) { (void)emcy, (void)now; }
-  virtual void on_sdo_result(const SdoResult& result) { (void)result; }
-  virtual void on_bus_state(can::BusState previous, can::BusState current) { (void)previous, (void)current; }
+  virtual void on_heartbeat_lost(TimePoint last_seen, TimePoint now) noexcept { (void)last_seen, (void)now; }
+  virtual void on_heartbeat_regained(TimePoint now) noexcept { (void)now; }
+  virtual void on_emcy(const Emcy& emcy, TimePoint now) noexcept { (void)emcy, (void)now; }
+  virtual void on_sdo_result(const SdoResult& result) noexcept { (void)result; }
+  virtual void on_bus_state(can::BusState previous, can::BusState current) noexcept { (void)previous, (void)current; }
 
  private:
   NodeId node_;

@@ -7,14 +7,14 @@
 //   canopen::Master master(bus, drivers::master_config(config));
 //   struct Screw : asda_a2::AsdaA2Drive {                           // one explicit handler per event
 //     using AsdaA2Drive::AsdaA2Drive;
-//     void on_boot(const canopen::BootResult& r) override;           // booted, or why not
-//     void on_heartbeat_lost(TimePoint last_seen, TimePoint now) override;
-//     void on_heartbeat_regained(TimePoint now) override;
-//     void on_emcy(const canopen::Emcy& e, TimePoint now) override;  // asda_a2::find_alarm(e.code)
-//     void on_bus_state(can::BusState previous, can::BusState now) override;
-//     void on_sdo_result(const canopen::SdoResult& r) override;
-//     void on_state_change(ds402::State from, ds402::State to, TimePoint now) override;
-//     void on_error_code(std::uint16_t previous, std::uint16_t now_code, TimePoint now) override;
+//     void on_boot(const canopen::BootResult& r) noexcept override;  // booted, or why not
+//     void on_heartbeat_lost(TimePoint last_seen, TimePoint now) noexcept override;
+//     void on_heartbeat_regained(TimePoint now) noexcept override;
+//     void on_emcy(const canopen::Emcy& e, TimePoint now) noexcept override;  // asda_a2::find_alarm(e.code)
+//     void on_bus_state(can::BusState previous, can::BusState now) noexcept override;
+//     void on_sdo_result(const canopen::SdoResult& r) noexcept override;
+//     void on_state_change(ds402::State from, ds402::State to, TimePoint now) noexcept override;
+//     void on_error_code(std::uint16_t previous, std::uint16_t now_code, TimePoint now) noexcept override;
 //   } screw(1, drivers::screw_profile(config));
 //   master.add_driver(screw);  master.add_driver(traverse);
 //   master.boot(now);                     // starts boot of every node, returns at once

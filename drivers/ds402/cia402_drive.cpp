@@ -35,7 +35,7 @@ std::size_t Cia402Drive::write_rpdos(std::span<can::Frame> out) {
   return count;
 }
 
-void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) {
+void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) noexcept {
   for (const auto& m : layout_.tpdos) {
     if (m.number != number || !m.enabled) continue;
     std::uint32_t values[8] = {};

@@ -58,14 +58,14 @@ class Cia402Drive : public canopen::Driver {
 
   std::vector<canopen::SdoWrite> boot_script() const override;
   std::size_t write_rpdos(std::span<can::Frame> out) final;
-  void on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) final;
+  void on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) noexcept final;
 
  protected:
   // Hooks for the owner; they run inside Master::poll() (real-time: no blocking, no allocation).
-  virtual void on_state_change(State previous, State current, canopen::TimePoint now) {
+  virtual void on_state_change(State previous, State current, canopen::TimePoint now) noexcept {
     (void)previous, (void)current, (void)now;
   }
-  virtual void on_error_code(std::uint16_t previous, std::uint16_t current, canopen::TimePoint now) {
+  virtual void on_error_code(std::uint16_t previous, std::uint16_t current, canopen::TimePoint now) noexcept {
     (void)previous, (void)current, (void)now;
   }
 
