@@ -209,11 +209,15 @@ void Master::handle_sdo(Node& n, const can::Frame& frame, TimePoint now) {
     abort_sdo(n, sdo_abort::kUnknownCommand, now);
     return;
   }
+  const bool same_object = msg->index == n.active.index && msg->sub == n.active.sub;
   if (msg->command == SdoCommand::kAbort) {
+    if (!same_object) {  // a late abort of an earlier transfer (see below)
+      ++stats_.stale_sdo_answers;
+      return;
+    }
     finish_sdo(n, msg->value == 0 ? sdo_abort::kGeneral : msg->value, 0, now);
     return;
   }
-  const bool same_object = msg->index == n.active.index && msg->sub == n.active.sub;
   // A server answers every request it receives: after a request timed out and was sent again, the
   // answer to the first one can arrive during the next transfer. An answer naming another object,
   // or one that does not fit the transfer in progress (a write's answer during the read-back of the

@@ -110,14 +110,29 @@ class Hil : public ::testing::Test {
     const auto end = canopen::Clock::now() + d;
     while (canopen::Clock::now() < end) cycle();
   }
+  // Sends one fault command from a bound socket and waits for the simulated drives' "ok", which
+  // they send once the command has taken effect: a stalled guest cannot let the test run ahead.
   void command(const std::string& text) {
     const int fd = ::socket(AF_UNIX, SOCK_DGRAM, 0);
+    const std::string reply_path = control_path_ + ".reply";
+    sockaddr_un self{};
+    self.sun_family = AF_UNIX;
+    std::strncpy(self.sun_path, reply_path.c_str(), sizeof(self.sun_path) - 1);
+    ::unlink(reply_path.c_str());
+    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&self), sizeof(self)), 0) << reply_path;
     sockaddr_un addr{};
     addr.sun_family = AF_UNIX;
     std::strncpy(addr.sun_path, control_path_.c_str(), sizeof(addr.sun_path) - 1);
     const ssize_t n = ::sendto(fd, text.data(), text.size(), 0, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+    timeval timeout{30, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+    char answer[256] = {};
+    const ssize_t got = n == static_cast<ssize_t>(text.size()) ? ::recv(fd, answer, sizeof(answer) - 1, 0) : -1;
     ::close(fd);
+    ::unlink(reply_path.c_str());
     ASSERT_EQ(n, static_cast<ssize_t>(text.size())) << text;
+    ASSERT_GT(got, 0) << "no answer to '" << text << "' within 30 s";
+    ASSERT_EQ(std::string(answer, static_cast<std::size_t>(got)), "ok") << text;
   }
   void boot() {
     master_->boot(canopen::Clock::now());
@@ -225,7 +240,6 @@ TEST_F(Hil, EmcyDecodedToDeltaAlarmName) {
 TEST_F(Hil, SdoTimeoutAndAbortHandling) {
   boot();
   command("sdo 1 off");
-  run_for(20ms);
   const auto& r = sdo([&] { return master_->sdo_upload(1, 0x6041, 0); }, *screw_);
   EXPECT_EQ(r.abort_code, canopen::sdo_abort::kTimeout) << canopen::sdo_abort_text(r.abort_code);
   EXPECT_EQ(r.attempts, 1 + master_->config().sdo_retries);

@@ -86,6 +86,8 @@ class Daemon : public ::testing::Test {
       // and a longer heartbeat timeout keep the guest's load and the test's verdicts apart.
       heartbeat_timeout_ms_ = 1000.0;
       loop_period_ms_ = 10.0;
+      // DDS discovery between two participants in the guest takes seconds when it is slow.
+      command_timeout_s_ = 60;
       replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
       replace("  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0");
       replace("  sync_period_us: 2000 ", "  sync_period_us: 10000 ");
@@ -146,7 +148,8 @@ class Daemon : public ::testing::Test {
   }
 
   afsd::test::ProcessResult cmd(std::vector<std::string> args) {
-    args.insert(args.begin(), {kBin + "/afsd-cmd", "--config", config(), "--timeout-s", "10"});
+    args.insert(args.begin(),
+                {kBin + "/afsd-cmd", "--config", config(), "--timeout-s", std::to_string(command_timeout_s_)});
     return run_process(args);
   }
 
@@ -249,6 +252,7 @@ class Daemon : public ::testing::Test {
   std::vector<json> monitor_samples_;
   double heartbeat_timeout_ms_ = 250.0;  // canopen.heartbeat_consumer_timeout_ms of the test config
   double loop_period_ms_ = 2.0;          // 1 / control.loop_rate_hz
+  int command_timeout_s_ = 10;           // afsd-cmd --timeout-s: discovery and the reply
   std::unique_ptr<BackgroundProcess> sim_drive_;
   std::unique_ptr<BackgroundProcess> daemon_;
   std::unique_ptr<BackgroundProcess> monitor_;
