@@ -63,7 +63,8 @@ static long set_xstate_with_host_size(pid_t pid, const struct iovec* uml_iov) {
   if (host_xstate_bytes == 0) {
     host_xstate_bytes = read_host_xstate_bytes(pid);
     if (host_xstate_bytes == 0) return -1;  // errno from the probe
-    host_sized_buffer = malloc(host_xstate_bytes);
+    // Zeroed once: only the head UML passes is copied in on each call, the tail stays zero.
+    host_sized_buffer = calloc(1, host_xstate_bytes);
     if (host_sized_buffer == NULL) {
       host_xstate_bytes = 0;
       errno = ENOMEM;
@@ -73,10 +74,17 @@ static long set_xstate_with_host_size(pid_t pid, const struct iovec* uml_iov) {
   if (uml_iov->iov_len >= host_xstate_bytes || uml_iov->iov_len < xsave_header_offset + 8)
     return glibc_ptrace(PTRACE_SETREGSET, pid, (void*)(uintptr_t)NT_X86_XSTATE, (void*)uml_iov);
   memcpy(host_sized_buffer, uml_iov->iov_base, uml_iov->iov_len);
-  memset(host_sized_buffer + uml_iov->iov_len, 0, host_xstate_bytes - uml_iov->iov_len);
   uint64_t xstate_bv;
   memcpy(&xstate_bv, host_sized_buffer + xsave_header_offset, sizeof xstate_bv);
-  xstate_bv &= ~components_beyond(uml_iov->iov_len);
+  // CPUID traps to the hypervisor in a virtual machine, and UML sets the FP state on every switch
+  // into a guest process: the mask is worked out once per buffer size, not on every call.
+  static size_t masked_for_bytes;
+  static uint64_t beyond_mask;
+  if (masked_for_bytes != uml_iov->iov_len) {
+    beyond_mask = components_beyond(uml_iov->iov_len);
+    masked_for_bytes = uml_iov->iov_len;
+  }
+  xstate_bv &= ~beyond_mask;
   memcpy(host_sized_buffer + xsave_header_offset, &xstate_bv, sizeof xstate_bv);
   struct iovec host_iov = {host_sized_buffer, host_xstate_bytes};
   return glibc_ptrace(PTRACE_SETREGSET, pid, (void*)(uintptr_t)NT_X86_XSTATE, &host_iov);

@@ -45,6 +45,9 @@ class Hil : public ::testing::Test {
     // them quick-stop in the middle of a test about something else.
     config_.canopen.screw_consumer_timeout_ms = 1000;
     config_.canopen.traverse_consumer_timeout_ms = 1200;
+    // Every system call in the guest is a ptrace round trip (tens of microseconds): a simulated
+    // drive's SDO answer can take longer than the rig's 100 ms.
+    config_.canopen.sdo_timeout_ms = 500;
     control_path_ = "/tmp/afsd-sim-drive-" + std::to_string(::getpid()) + ".sock";
     const std::string sim = std::string(AFSD_BIN_DIR) + "/afsd-sim-drive";
     std::vector<std::string> args = {sim,          "--interface", "vcan0", "--node",    "1:screw",    "--node",
