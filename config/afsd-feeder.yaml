@@ -84,7 +84,7 @@ simulation:
   # control_socket: /run/afsd-feeder/sim.sock   # fault commands (see drivers/sim/sim_control.hpp); off when absent
 
 # Jam detection and clearing (optional section; these are the defaults). A jam is screw torque above
-# torque_limit_percent for torque_hold_ms, or rising faster than torque_slope_percent_s, or the
+# torque_limit_percent for torque_hold_ms, or rising faster than torque_slope_percent_s as long, or the
 # drive's overload alarm (AL006). Then: stop, reverse by reverse_angle_deg, forward by
 # forward_angle_deg, resume at resume_factor of the speed at the jam; after max_tries jams without
 # clean_interval_s of clean feeding in between, a safe stop that waits for the operator's clear-jam.

@@ -46,6 +46,7 @@ void JamSupervisor::declare_jam(const JamInputs& in, const char* cause) {
   phase_ = tries_ > parameters_.max_tries ? JamPhase::kLockedOut : JamPhase::kStopping;
   phase_time_s_ = 0.0;
   above_limit_s_ = 0.0;
+  rising_s_ = 0.0;
   history_count_ = 0;
 }
 
@@ -56,6 +57,7 @@ void JamSupervisor::operator_clear() {
   omega_cap_rpm_ = 1e300;
   phase_time_s_ = 0.0;
   above_limit_s_ = 0.0;
+  rising_s_ = 0.0;
   history_count_ = 0;
   if (was_locked) cause_ = "";
 }
@@ -82,6 +84,11 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
         if (age_s > 0.0) slope_percent_s = (in.screw_torque_percent - torque_history_[idx]) / age_s;
       }
       above_limit_s_ = in.screw_torque_percent > parameters_.torque_limit_percent ? above_limit_s_ + dt_s : 0.0;
+      // The slope, like the level, must hold for torque_hold_ms: a jam is consistent evidence, not
+      // one fast step (a transient of the plant, a late or corrupted sample).
+      const bool rising = in.feeding && slope_percent_s > parameters_.torque_slope_percent_s &&
+                          in.screw_torque_percent > 0.5 * parameters_.torque_limit_percent;
+      rising_s_ = rising ? rising_s_ + dt_s : 0.0;
 
       if (in.feeding) {
         feeding_clean_s_ += dt_s;
@@ -92,8 +99,7 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
         cause = "drive overload alarm";
       } else if (above_limit_s_ * 1000.0 >= parameters_.torque_hold_ms) {
         cause = "torque above limit";
-      } else if (in.feeding && slope_percent_s > parameters_.torque_slope_percent_s &&
-                 in.screw_torque_percent > 0.5 * parameters_.torque_limit_percent) {
+      } else if (rising_s_ * 1000.0 >= parameters_.torque_hold_ms) {
         cause = "torque rising too fast";
       }
       if (cause == nullptr) return output(JamEvent::kNone);

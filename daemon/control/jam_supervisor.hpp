@@ -84,6 +84,7 @@ class JamSupervisor {
   JamParameters parameters_;
   JamPhase phase_ = JamPhase::kMonitoring;
   double above_limit_s_ = 0.0;
+  double rising_s_ = 0.0;  // how long the torque has kept rising faster than the slope limit
   double phase_time_s_ = 0.0;
   double angle_deg_ = 0.0;
   double feeding_clean_s_ = 0.0;

@@ -58,7 +58,9 @@ TEST(JamSupervisor, ShortSpikeBelowHoldTimeIsNoJam) {
   for (int i = 0; i < 500; ++i) EXPECT_EQ(jam.update(feeding(40.0), kDt).event, JamEvent::kNone);
 }
 
-TEST(JamSupervisor, FastRiseIsAJamBeforeTheLevel) {
+// A rise faster than the slope limit that goes on for the hold time is a jam, caught by the slope
+// before the level (above the limit for the same hold time) would be.
+TEST(JamSupervisor, FastRiseThatGoesOnIsAJamBeforeTheLevel) {
   JamSupervisor jam(parameters());
   for (int i = 0; i < 100; ++i) jam.update(feeding(30.0), kDt);
   JamOutputs out;
@@ -68,10 +70,20 @@ TEST(JamSupervisor, FastRiseIsAJamBeforeTheLevel) {
     torque += 2000.0 * kDt;  // 2000 %/s
     out = jam.update(feeding(torque), kDt);
     ++cycles;
-  } while (out.event == JamEvent::kNone && cycles < 100);
+  } while (out.event == JamEvent::kNone && cycles < 200);
   EXPECT_EQ(out.event, JamEvent::kDetected);
   EXPECT_STREQ(out.cause, "torque rising too fast");
-  EXPECT_LT(torque, 80.0);
+  // Rising fast from 20 ms on (slope window filled past 800 %/s, torque above half the limit),
+  // so the slope's hold ends at about 120 ms; the level's, above 80 % from 25 ms, would at 125 ms.
+  EXPECT_LE(cycles * kDt, 0.125);
+}
+
+// One fast step that then stays (below the level) is no jam: the slope holds for less than the
+// hold time before the step leaves the slope window.
+TEST(JamSupervisor, OneFastStepIsNoJam) {
+  JamSupervisor jam(parameters());
+  for (int i = 0; i < 100; ++i) jam.update(feeding(30.0), kDt);
+  for (int i = 0; i < 500; ++i) EXPECT_EQ(jam.update(feeding(75.0), kDt).event, JamEvent::kNone) << i;
 }
 
 TEST(JamSupervisor, OverloadAlarmIsAJam) {
