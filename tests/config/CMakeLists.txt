@@ -12,3 +12,6 @@ afsd_add_gtest(test_csv_table LABEL unit
   LIBS afsd_config)
 # docs/configuration.md's key table against the shipped config/afsd-feeder.yaml.
 afsd_add_gtest(test_config_docs LABEL unit SOURCES test_config_docs.cpp)
+# GCC 12's <regex> warns maybe-uninitialized inside libstdc++ (std::function in _NFA) under the
+# sanitizer build's optimisation: a false positive in the library, not in this test.
+target_compile_options(test_config_docs PRIVATE -Wno-maybe-uninitialized)
