@@ -193,9 +193,10 @@ TEST_F(Daemon, DriveThatMissesTheDaemonsHeartbeatStopsByItselfAndIsBootedAgainOn
   ok({"enable"});
   ok({"set", "--omega-rpm", "50", "--u-mm-s", "10"});
   ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(50.0), 20.0)) << "the screw never reached 50 rpm";
+  const std::size_t before_silence = monitor_samples().size();
   sim("master-heartbeat 1 off");
-  EXPECT_TRUE(wait_for_sample(
-      "alarm",
+  EXPECT_TRUE(wait_for_sample_from(
+      before_silence, "alarm",
       [](const json& a) {
         return a["code"].get<std::uint32_t>() == alarm_code::kDriveNotOperational && a["active"].get<bool>() &&
                a["source"] == "screw";
@@ -487,20 +488,23 @@ TEST_F(DaemonGone, HungDaemonTheDrivesStopByThemselvesAndStayStoppedWhenItResume
   const double hung_s = monotonic_s();
   daemon_->signal(SIGSTOP);
   const auto stops = wait_for_self_stop(hung_s, 30.0);
+  // The resumed daemon may publish what follows before the checks below get to wait for it.
+  const std::size_t before_resume = monitor_samples().size();
+  const double resumed_s = monotonic_s();
   daemon_->signal(SIGCONT);
   ASSERT_TRUE(stops) << "the drives did not stop by themselves";
   expect_self_stop(stops->first, stops->second, hung_s, "SIGSTOP");
-  const double resumed_s = monotonic_s();
   // The resumed daemon finds the drives out of NMT operational and safe-stops instead of driving on.
-  EXPECT_TRUE(wait_for_sample(
-      "alarm",
+  EXPECT_TRUE(wait_for_sample_from(
+      before_resume, "alarm",
       [](const json& a) {
         return a["code"].get<std::uint32_t>() == alarm_code::kDriveNotOperational && a["active"].get<bool>();
       },
       20.0))
       << "the daemon did not notice the drives left operational";
-  EXPECT_TRUE(wait_for_sample(
-      "setpoint", [](const json& s) { return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>(); }, 20.0))
+  EXPECT_TRUE(wait_for_sample_from(
+      before_resume, "setpoint",
+      [](const json& s) { return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>(); }, 20.0))
       << "no safe stop";
   expect_nothing_moved_since(resumed_s);
   // The operator's enable boots them again, and they run.

@@ -213,7 +213,13 @@ class Daemon : public ::testing::Test {
 
   // Waits for a sample of `topic`, written after this call begins, for which `reached` holds.
   bool wait_for_sample(const std::string& topic, const std::function<bool(const json&)>& reached, double timeout_s) {
-    const std::size_t from = monitor_samples().size();
+    return wait_for_sample_from(monitor_samples().size(), topic, reached, timeout_s);
+  }
+
+  // The same, counting samples from index `from` of monitor_samples(): for a state the daemon may
+  // publish before the test gets to wait for it (right after SIGCONT, say).
+  bool wait_for_sample_from(std::size_t from, const std::string& topic, const std::function<bool(const json&)>& reached,
+                            double timeout_s) {
     return wait_for(
         [&](const std::vector<json>& samples) {
           return std::any_of(samples.begin() + static_cast<std::ptrdiff_t>(from), samples.end(),
