@@ -13,7 +13,8 @@
 #        OUT=docs/figures/feeder, COLLECT_ONLY=1 (write the CSVs from the points done so far)
 #
 # Writes $OUT/dem-sweep-points.csv (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed: `afsd-model calibrate
-# --points`), $OUT/dem-sweep-jam.csv (u_mm_s,omega_rpm,gap_mm,jammed: `afsd-model fit --csv`),
+# --points`) and $OUT/dem-sweep-jam.csv (u_mm_s,omega_rpm,gap_mm,jammed: `afsd-model fit --csv`), both
+# by `afsd-dem sweep --collect` (the same layout as a Slurm sweep's, tools/afsd-dem/sweep.hpp),
 # $OUT/dem-sweep-details.csv (every probe of every point), the paper's figures from the points done
 # (afsd-plot, each with its CSV beside it: dem-fig12-base-force-vs-time, dem-fig13-cell1-vs-gap,
 # dem-fig14-q-screw-vs-q-gap, dem-fig18a-mfr-vs-omega, dem-fig18b-mfr-vs-gap, dem-fig19-cell2-vs-omega)
@@ -59,6 +60,8 @@ if [ "${COLLECT_ONLY:-0}" != 1 ]; then
   tail -n +2 "$GRID" | tr -d '\r' | grep -v '^$' | xargs -P "$JOBS" -I{} bash -c 'run_point "$@"' _ {}
 fi
 
+# The two points CSVs through afsd-dem's collector (exit 3: some points have no result yet).
+"$DEM" sweep --collect "$WORK" --grid "$GRID" --out-dir "$OUT" || [ $? = 3 ]
 python3 - "$GRID" "$WORK" "$OUT" "$ROOT/bench" "$CONFIG" <<'PY'
 import csv, json, math, os, sys
 grid, work, out = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -77,8 +80,6 @@ for line in open(grid).read().splitlines()[1:]:
     row = json.load(open(path))
     row["name"] = name
     rows.append(row)
-write_csv(os.path.join(out, "dem-sweep-points.csv"), ["u_mm_s", "omega_rpm", "gap_mm", "mfr_g_s", "jammed"], rows)
-write_csv(os.path.join(out, "dem-sweep-jam.csv"), ["u_mm_s", "omega_rpm", "gap_mm", "jammed"], rows)
 cols = ["u_mm_s", "omega_rpm", "gap_mm", "mfr_g_s", "mfr_eq12_g_s", "jammed", "phi_cell1_mean", "phi_cell1_min",
         "phi_cell1_max", "phi_cell2_mean", "phi_cell2_free_mean", "base_force_ratio_mean", "base_force_ratio_max",
         "base_force_n_mean", "screw_torque_n_m_mean", "loaded_particles_mean", "stopped_by", "averaged_from_s",

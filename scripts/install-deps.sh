@@ -15,6 +15,8 @@ packages=(
   can-utils iproute2 user-mode-linux kmod
   # measurement peers: cyclictest (rt-tests) and LIGGGHTS; systemd-analyze for the unit check
   rt-tests liggghts systemd
+  # a one-node Slurm for afsd-dem sweep's test (scripts/slurm-one-node.sh)
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

@@ -11,3 +11,7 @@ afsd_add_gtest(dem_feeder_bed_setup LABEL integration SOURCES feeder_bed_setup_t
 afsd_add_gtest(dem_feeder_run_test LABEL integration SOURCES feeder_run_test.cpp
   LIBS afsd_dem_io afsd_config nlohmann_json::nlohmann_json PROPERTIES FIXTURES_REQUIRED dem_settled_bed)
 add_dependencies(dem_feeder_run_test afsd-dem afsd-model afsd-plot)
+# afsd-dem sweep on a real one-node Slurm (scripts/slurm-one-node.sh), the reduced case.
+afsd_add_gtest(dem_sweep_slurm_test LABEL integration SOURCES sweep_slurm_test.cpp
+  LIBS afsd_config PROPERTIES FIXTURES_REQUIRED dem_settled_bed TIMEOUT 1500)
+add_dependencies(dem_sweep_slurm_test afsd-dem)

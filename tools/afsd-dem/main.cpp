@@ -5,6 +5,7 @@
 //   afsd-dem feeder --gap-mm 3 ...      one operating point of the screw feeder (paper section 3)
 //   afsd-dem export-stl --part screw    the feeder's geometry for LIGGGHTS or ParaView
 //   afsd-dem worker --config FILE       serve the daemon's dem.mode remote (worker.cpp)
+//   afsd-dem sweep --slurm | --collect  a grid of points on Slurm, and its points CSV (sweep.cpp)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -25,6 +26,7 @@
 #include "tools/afsd-dem/feeder.hpp"
 #include "tools/afsd-dem/progress.hpp"
 #include "tools/afsd-dem/run_case.hpp"
+#include "tools/afsd-dem/sweep.hpp"
 #include "tools/afsd-dem/worker.hpp"
 
 namespace {
@@ -240,6 +242,23 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--units", export_opt.units, "length unit of the file")->check(CLI::IsMember({"mm", "m"}));
   export_cmd->add_flag("--ascii", export_opt.ascii, "ASCII STL (default binary)");
 
+  cli::SweepOptions sweep;
+  auto* sweep_cmd = app.add_subcommand("sweep", "a grid of feeder points as a Slurm job array, and their points CSV");
+  auto* slurm = sweep_cmd->add_flag("--slurm", sweep.slurm, "submit the grid (or what is missing of it) to Slurm");
+  sweep_cmd->add_option("--collect", sweep.collect_dir, "write the points CSVs of the sweep in DIR")->excludes(slurm);
+  sweep_cmd->add_option("--grid", sweep.grid,
+                        "rows u_mm_s,omega_rpm,gap_mm (a new sweep; --collect: default DIR/grid.csv)");
+  sweep_cmd->add_option("--dir", sweep.dir, "the sweep's shared directory (every node sees it at this path)");
+  sweep_cmd->add_option("--config", sweep.config_path, "feeder config the points run (default: the shipped one)");
+  sweep_cmd->add_option("--cache-dir", sweep.cache_dir, "settled beds, seen by every node (default: DIR/cache)");
+  sweep_cmd->add_option("--cpus-per-task", sweep.cpus_per_task, "engine threads per point")->check(CLI::Range(1, 1024));
+  sweep_cmd->add_option("--partition", sweep.partition, "Slurm partition (default: the cluster's)");
+  sweep_cmd->add_option("--time-limit-min", sweep.time_limit_min, "wall-time limit per task (default: the partition's)")
+      ->check(CLI::Range(1, 100000));
+  sweep_cmd->add_flag("--missing", sweep.missing, "resubmit only the points without a result");
+  sweep_cmd->add_option("--only", sweep.only, "resubmit these points (uU-wOMEGA-gGAP)")->delimiter(',');
+  sweep_cmd->add_option("--out-dir", sweep.out_dir, "--collect: where the CSVs go (default: DIR)");
+
   cli::WorkerOptions worker_opt;
   auto* worker_cmd = cli::add_worker_command(app, worker_opt);
 
@@ -251,6 +270,7 @@ int main(int argc, char** argv) {
     if (*feeder_cmd) return cli::run_feeder(feeder);
     if (*export_cmd) return cli::export_stl(export_opt);
     if (*worker_cmd) return cli::run_worker(worker_opt);
+    if (*sweep_cmd) return cli::run_sweep(sweep);
   } catch (const afsd::config::ConfigError& e) {
     std::fprintf(stderr, "afsd-dem: %s\n", e.what());
     return 2;
