@@ -1,4 +1,8 @@
 # Command-line programs for engineers at the rig.
+# afsd_plot: the cairo drawing helpers (axes, frame, legend, PNG/SVG/PDF output) of afsd-plot.
+add_library(afsd_plot plot/axis.cpp plot/canvas.cpp)
+target_include_directories(afsd_plot PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_plot PUBLIC PkgConfig::CAIRO)
 add_executable(afsd-model afsd_model.cpp)
 target_link_libraries(afsd-model PRIVATE afsd_models afsd_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(afsd-monitor afsd_monitor.cpp monitor_json.cpp)
@@ -10,4 +14,4 @@ target_link_libraries(afsd-dem PRIVATE afsd_dem_io afsd_dem_service CLI11::CLI11
 add_executable(afsd-sim-drive afsd_sim_drive.cpp)
 target_link_libraries(afsd-sim-drive PRIVATE afsd_sim_drives CLI11::CLI11)
 add_executable(afsd-plot afsd_plot.cpp)
-target_link_libraries(afsd-plot PRIVATE afsd_config PkgConfig::CAIRO CLI11::CLI11)
+target_link_libraries(afsd-plot PRIVATE afsd_config afsd_plot CLI11::CLI11)
