@@ -1,10 +1,14 @@
 # Command-line programs for engineers at the rig.
-# afsd_plot: the cairo drawing helpers (axes, frame, legend, PNG/SVG/PDF output) of afsd-plot.
+# afsd_plot: the cairo drawing helpers (axes, frame, legend, PNG/SVG/PDF output) of afsd-plot and
+# afsd-model's figures; afsd_feeder_figures: the operating map and the MFR curves, drawn from the model.
 add_library(afsd_plot plot/axis.cpp plot/canvas.cpp)
 target_include_directories(afsd_plot PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_plot PUBLIC PkgConfig::CAIRO)
+add_library(afsd_feeder_figures plot/feeder_figures.cpp)
+target_link_libraries(afsd_feeder_figures PUBLIC afsd_plot afsd_models)
 add_executable(afsd-model afsd_model.cpp)
-target_link_libraries(afsd-model PRIVATE afsd_models afsd_config CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(afsd-model PRIVATE afsd_models afsd_config afsd_feeder_figures CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
 add_executable(afsd-monitor afsd_monitor.cpp monitor_json.cpp)
 target_link_libraries(afsd-monitor PRIVATE afsd_dds afsd_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(afsd-cmd afsd_cmd.cpp)

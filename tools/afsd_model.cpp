@@ -1,12 +1,14 @@
 // afsd-model: the reduced-order feeder model at the command line (jam check, operating window,
 // inversion of a target mass flow, RF_crit fit from labelled observations, calibration of the MFR
-// coefficients from measured points as the daemon's DEM thread does it).
+// coefficients from measured points as the daemon's DEM thread does it, and the model as pictures:
+// the operating map and the MFR curves, drawn by tools/plot/feeder_figures.hpp).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -14,12 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "config/csv_table.hpp"
 #include "config/feeder_config.hpp"
 #include "config/measured_points.hpp"
 #include "models/feeder/calibration.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "models/feeder/rf_fit.hpp"
 #include "models/yaml/yaml_reader.hpp"
+#include "tools/plot/feeder_figures.hpp"
 
 namespace {
 
@@ -42,6 +46,10 @@ struct Options {
   double mfr_g_s = 0.0;
   std::string csv_path;
   bool json = false;
+  std::vector<double> u_list_mm_s;  // curves: one curve per U
+  std::string out_path;
+  int width_px = 900;
+  int height_px = 600;
 };
 
 std::string fmt(double v, int precision = 4) {
@@ -305,11 +313,178 @@ int run_calibrate(const Options& opt) {
   return 0;
 }
 
+// ---- the figures ---------------------------------------------------------------------------------
+
+using afsd::plot::ObservedPoint;
+
+// The picture's format from --out's extension, checked before any work so a bad name writes nothing.
+afsd::plot::Format out_format(const Options& opt) {
+  if (const auto f = afsd::plot::format_of(opt.out_path)) return *f;
+  throw UsageError("--out: " + opt.out_path + ": the format comes from the extension, one of .png, .svg, .pdf");
+}
+
+// The points of a --points file split by the figure's gap: those within kSameGapToleranceMm of it are
+// drawn, the rest are only counted.
+struct FigurePoints {
+  std::vector<ObservedPoint> at_gap;
+  std::size_t other_gap = 0;
+};
+
+// A measured-points file (calibrate; the DEM sweep's points) or a jam observations file (fit; the DEM
+// sweep's jam file), told apart by the header and read by its own validating reader.
+FigurePoints load_figure_points(const std::string& path, const Setup& s) {
+  FigurePoints out;
+  if (path.empty()) return out;
+  const double d50_mm = s.powder.physics.particle_size_mm;
+  auto keep = [&](const OperatingPoint& p, std::optional<double> mfr_g_s, bool jammed) {
+    if (std::abs(p.gap_mm - s.gap_mm) <= afsd::plot::kSameGapToleranceMm) {
+      out.at_gap.push_back({p.u_mm_s, p.omega_rpm, mfr_g_s, jammed});
+    } else {
+      ++out.other_gap;
+    }
+  };
+  named_by_option("--points", [&] {
+    const auto table = afsd::config::CsvTable::read(path, "points file");
+    std::string header;
+    for (const auto& h : table.header()) header += (header.empty() ? "" : ",") + h;
+    if (header == afsd::config::kMeasuredPointsHeader) {
+      for (const auto& m : afsd::config::load_measured_points(path, d50_mm)) keep(m.point, m.mfr_g_s, m.jammed);
+    } else if (header == afsd::config::kJamObservationsHeader) {
+      for (const auto& o : afsd::config::load_jam_observations(path, d50_mm)) keep(o.point, std::nullopt, o.jammed);
+    } else {
+      throw UsageError("--points: " + path + ": header '" + header + "' is neither " +
+                       afsd::config::kMeasuredPointsHeader + " (measured points) nor " +
+                       afsd::config::kJamObservationsHeader + " (jam observations)");
+    }
+    return 0;
+  });
+  return out;
+}
+
+afsd::plot::FigureInput figure_input(const Options& opt, const Setup& s, std::vector<ObservedPoint> points) {
+  const auto& c = s.config.control;
+  return {s.model(),     s.powder.name, s.gap_mm, {c.jam_margin_fraction, c.omega_max_rpm, c.u_max_mm_s},
+          std::move(points), opt.width_px, opt.height_px};
+}
+
+void write_figure(const Options& opt, afsd::plot::Format format, const std::function<void(cairo_t*)>& draw) {
+  try {
+    afsd::plot::write_picture(opt.out_path, format, opt.width_px, opt.height_px, draw);
+  } catch (const afsd::plot::WriteError& e) {
+    throw UsageError(std::string("--out: ") + e.what());
+  }
+}
+
+// What --json says of every figure: the file, and where values lie in it (tools/plot/feeder_figures.hpp).
+nlohmann::json placement_json(const Options& opt, const Setup& s, const afsd::plot::Placement& p) {
+  auto axis = [](const afsd::plot::AxisPlacement& a) {
+    return nlohmann::json{{"quantity", a.quantity}, {"min", a.min}, {"max", a.max}, {"scale", "linear"}};
+  };
+  return {{"out", opt.out_path},
+          {"width_px", opt.width_px},
+          {"height_px", opt.height_px},
+          {"plot_area_px",
+           {{"left", p.plot_area_px.x0}, {"top", p.plot_area_px.y0}, {"right", p.plot_area_px.x1},
+            {"bottom", p.plot_area_px.y1}}},
+          {"x", axis(p.x)},
+          {"y", axis(p.y)},
+          {"powder", s.powder.name},
+          {"gap_mm", s.gap_mm},
+          {"rf_crit", s.powder.physics.rf_crit}};
+}
+
+int run_map(const Options& opt) {
+  const auto format = out_format(opt);
+  const Setup s = load(opt);
+  FigurePoints points = load_figure_points(opt.csv_path, s);
+  const std::size_t drawn = points.at_gap.size();
+  const afsd::plot::OperatingMap map(figure_input(opt, s, std::move(points.at_gap)));
+  write_figure(opt, format, [&](cairo_t* cr) { map.draw(cr); });
+  if (opt.json) {
+    nlohmann::json j = placement_json(opt, s, map.placement());
+    j["jam_margin_fraction"] = s.config.control.jam_margin_fraction;
+    j["omega_max_rpm"] = s.config.control.omega_max_rpm;
+    j["u_max_mm_s"] = s.config.control.u_max_mm_s;
+    j["mfr_contours_g_s"] = map.mfr_levels_g_s();
+    j["points"] = drawn;
+    j["points_wrong_side"] = map.wrong_side_points();
+    j["points_other_gap"] = points.other_gap;
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "wrote " << opt.out_path << ": operating map of powder " << s.powder.name << " at gap "
+            << fmt(s.gap_mm) << " mm (RF_crit " << fmt(s.powder.physics.rf_crit) << ", jam margin "
+            << fmt(100.0 * s.config.control.jam_margin_fraction, 3) << " %)";
+  if (!opt.csv_path.empty()) {
+    std::cout << "; " << drawn << " points, " << map.wrong_side_points() << " on the wrong side of the boundary";
+    if (points.other_gap > 0) std::cout << ", " << points.other_gap << " at other gaps not drawn";
+  }
+  std::cout << "\n";
+  return 0;
+}
+
+int run_curves(const Options& opt) {
+  const auto format = out_format(opt);
+  for (const double u : opt.u_list_mm_s) {
+    if (!std::isfinite(u) || u <= 0.0 || u > 1000.0) {
+      throw UsageError("--u-mm-s: " + fmt(u) + " mm/s must be > 0 and at most 1000");
+    }
+  }
+  const Setup s = load(opt);
+  FigurePoints points = load_figure_points(opt.csv_path, s);
+  std::vector<double> u_list = opt.u_list_mm_s;
+  if (u_list.empty()) {  // one curve per U of the points that carry an MFR, in file order
+    for (const auto& p : points.at_gap) {
+      const bool known = std::any_of(u_list.begin(), u_list.end(), [&](double u) {
+        return std::abs(u - p.u_mm_s) <= afsd::plot::kSameUToleranceMmS;
+      });
+      if (p.mfr_g_s && p.u_mm_s > 0.0 && !known) u_list.push_back(p.u_mm_s);
+    }
+  }
+  if (u_list.empty()) {
+    throw UsageError("--u-mm-s: no traverse speed to draw: give --u-mm-s U[,U...] (mm/s, > 0 and at most 1000), or "
+                     "--points with MFR values at gap " + fmt(s.gap_mm) + " mm");
+  }
+  const std::size_t in_file = points.at_gap.size() + points.other_gap;
+  const afsd::plot::MfrCurves curves(figure_input(opt, s, std::move(points.at_gap)), u_list);
+  write_figure(opt, format, [&](cairo_t* cr) { curves.draw(cr); });
+  const std::size_t drawn = curves.drawn_points();
+  if (opt.json) {
+    nlohmann::json j = placement_json(opt, s, curves.placement());
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& c : curves.curves()) {
+      list.push_back({{"u_mm_s", c.u_mm_s},
+                      {"omega_knee_rpm", c.omega_knee_rpm},
+                      {"mfr_knee_g_s", c.mfr_knee_g_s},
+                      {"omega_jam_rpm", c.omega_jam_rpm},
+                      {"mfr_jam_g_s", c.mfr_jam_g_s}});
+    }
+    j["curves"] = list;
+    j["omega_max_rpm"] = s.config.control.omega_max_rpm;
+    j["points"] = drawn;
+    j["points_not_drawn"] = in_file - drawn;
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "wrote " << opt.out_path << ": MFR against omega for powder " << s.powder.name << " at gap "
+            << fmt(s.gap_mm) << " mm\n";
+  for (const auto& c : curves.curves()) {
+    std::cout << "  U " << fmt(c.u_mm_s) << " mm/s: knee " << fmt(c.omega_knee_rpm) << " rpm (" << fmt(c.mfr_knee_g_s)
+              << " g/s), jam speed " << fmt(c.omega_jam_rpm) << " rpm (" << fmt(c.mfr_jam_g_s) << " g/s)\n";
+  }
+  if (!opt.csv_path.empty()) {
+    std::cout << "  " << drawn << " of " << in_file
+              << " points drawn (the others are at another gap, another U or carry no MFR)\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "afsd-model: the reduced-order screw feeder model (jam boundary, MFR, inversion, RF_crit fit, calibration)"};
+      "afsd-model: the reduced-order screw feeder model (jam boundary, MFR, inversion, RF_crit fit, calibration, "
+      "operating map and MFR curves)"};
   app.require_subcommand(1);
   // Options of the app itself are taken before or after the subcommand (set before adding them).
   app.fallthrough();
@@ -343,6 +518,29 @@ int main(int argc, char** argv) {
   calibrate->add_option("--points", opt.csv_path, "measured points CSV (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed)")
       ->required();
 
+  auto add_picture = [&](CLI::App* sub) {
+    sub->add_option("--out", opt.out_path, "output picture: FILE.png, FILE.svg or FILE.pdf")->required();
+    sub->add_option("--width-px", opt.width_px, "picture width, pixels")
+        ->capture_default_str()
+        ->check(CLI::Range(400, 10000));
+    sub->add_option("--height-px", opt.height_px, "picture height, pixels")
+        ->capture_default_str()
+        ->check(CLI::Range(300, 10000));
+  };
+  CLI::App* map = app.add_subcommand(
+      "map", "picture of the omega-U plane: jam region, margin line, knee, MFR contours, drive limits, points");
+  add_common(map);
+  add_picture(map);
+  map->add_option("--points", opt.csv_path,
+                  "points to mark jammed or free: a calibrate (measured points) or fit (jam observations) CSV");
+  CLI::App* curves_cmd = app.add_subcommand(
+      "curves", "picture of MFR against omega for each U, with the knee and the jam speed, and measured points");
+  add_common(curves_cmd);
+  add_picture(curves_cmd);
+  curves_cmd->add_option("--u-mm-s", opt.u_list_mm_s, "traverse speeds U, mm/s, comma-separated; default: the points'")
+      ->delimiter(',');
+  curves_cmd->add_option("--points", opt.csv_path, "measured points CSV (u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -358,6 +556,8 @@ int main(int argc, char** argv) {
     if (window->parsed()) return run_window(opt);
     if (invert->parsed()) return run_invert(opt);
     if (calibrate->parsed()) return run_calibrate(opt);
+    if (map->parsed()) return run_map(opt);
+    if (curves_cmd->parsed()) return run_curves(opt);
     return run_fit(opt);
   } catch (const UsageError& e) {
     std::cerr << "afsd-model: " << e.what() << "\n";

@@ -13,45 +13,23 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/png_image.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using afsd::test::Image;
+using afsd::test::load_png;
 using afsd::test::run_process;
 
 const std::string kTool = std::string(AFSD_BIN_DIR) + "/afsd-plot";
 
-// The first palette colours of tools/afsd_plot.cpp (Tableau 10) and its reference-line grey.
+// The first palette colours of tools/plot/canvas.hpp (Tableau 10) and afsd-plot's reference-line grey.
 constexpr std::uint32_t kBlue = 0x1f77b4;
 constexpr std::uint32_t kOrange = 0xff7f0e;
 constexpr std::uint32_t kGreen = 0x2ca02c;
 constexpr std::uint32_t kRefGrey = 0x404040;
-
-struct Image {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint32_t> rgb;  // row-major 0xRRGGBB
-  std::uint32_t at(int x, int y) const { return rgb[static_cast<std::size_t>(y * width + x)]; }
-};
-
-Image load_png(const fs::path& path) {
-  cairo_surface_t* s = cairo_image_surface_create_from_png(path.c_str());
-  Image img;
-  if (cairo_surface_status(s) == CAIRO_STATUS_SUCCESS) {
-    cairo_surface_flush(s);
-    img.width = cairo_image_surface_get_width(s);
-    img.height = cairo_image_surface_get_height(s);
-    const int stride = cairo_image_surface_get_stride(s);
-    const unsigned char* data = cairo_image_surface_get_data(s);
-    for (int y = 0; y < img.height; ++y) {
-      const auto* row = reinterpret_cast<const std::uint32_t*>(data + y * stride);
-      for (int x = 0; x < img.width; ++x) img.rgb.push_back(row[x] & 0xffffffu);
-    }
-  }
-  cairo_surface_destroy(s);
-  return img;
-}
 
 std::size_t count(const Image& img, std::uint32_t colour) {
   return static_cast<std::size_t>(std::count(img.rgb.begin(), img.rgb.end(), colour));

@@ -1,5 +1,5 @@
 // Linear and logarithmic chart axes: the value range, 1-2-5 ticks and their labels. Shared by
-// afsd-plot and afsd-model's figures (tools/plot/figures.hpp).
+// afsd-plot and afsd-model's figures (tools/plot/feeder_figures.hpp).
 #pragma once
 
 #include <string>
