@@ -356,7 +356,6 @@ FigurePoints load_figure_points(const std::string& path, const Setup& s) {
                        afsd::config::kMeasuredPointsHeader + " (measured points) nor " +
                        afsd::config::kJamObservationsHeader + " (jam observations)");
     }
-    return 0;
   });
   return out;
 }
@@ -416,8 +415,8 @@ int run_map(const Options& opt) {
             << fmt(s.gap_mm) << " mm (RF_crit " << fmt(s.powder.physics.rf_crit) << ", jam margin "
             << fmt(100.0 * s.config.control.jam_margin_fraction, 3) << " %)";
   if (!opt.csv_path.empty()) {
-    std::cout << "; " << drawn << " points, " << map.wrong_side_points() << " on the wrong side of the boundary";
-    if (points.other_gap > 0) std::cout << ", " << points.other_gap << " at other gaps not drawn";
+    std::cout << "; points drawn " << drawn << ", on the wrong side of the boundary " << map.wrong_side_points()
+              << ", at other gaps (not drawn) " << points.other_gap;
   }
   std::cout << "\n";
   return 0;
