@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -22,7 +23,7 @@
 #include "config/feeder_config.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/config_files.hpp"
-#include "tests/support/png_image.hpp"
+#include "tests/support/picture_files.hpp"
 #include "tests/support/process.hpp"
 #include "tools/plot/feeder_figures.hpp"
 
@@ -40,6 +41,7 @@ const std::string kTool = std::string(AFSD_BIN_DIR) + "/afsd-model";
 constexpr std::uint32_t kJamFill = afsd::plot::kJamFillHex;
 constexpr std::uint32_t kMargin = afsd::plot::kMarginLineHex;
 constexpr std::uint32_t kKnee = afsd::plot::kKneeLineHex;
+constexpr std::uint32_t kContour = afsd::plot::kContourHex;
 constexpr std::uint32_t kFree = afsd::plot::kFreePointHex;
 constexpr std::uint32_t kJammed = afsd::plot::kJammedPointHex;
 constexpr std::uint32_t kRing = afsd::plot::kWrongSideHex;
@@ -88,6 +90,29 @@ int share(const Image& img, double x, double y, int radius, std::uint32_t colour
   return it == p.end() ? 0 : it->second;
 }
 
+// Some pixel within `radius` is `colour` laid over white at 30 % or more, as the pixels of a thin
+// antialiased line are: every channel the same share of the way from 255 to the colour's.
+bool tinted(const Image& img, double x, double y, int radius, std::uint32_t colour) {
+  auto channel = [](std::uint32_t c, int shift) { return static_cast<double>((c >> shift) & 0xffu); };
+  for (const auto& [p, n] : patch(img, x, y, radius)) {
+    double share_lo = 1.0e9;
+    double share_hi = -1.0e9;
+    bool white_where_the_colour_is = true;
+    for (const int shift : {16, 8, 0}) {
+      const double span = 255.0 - channel(colour, shift);
+      const double drop = 255.0 - channel(p, shift);
+      if (span < 40.0) {
+        white_where_the_colour_is = white_where_the_colour_is && drop < 40.0;
+        continue;
+      }
+      share_lo = std::min(share_lo, drop / span);
+      share_hi = std::max(share_hi, drop / span);
+    }
+    if (white_where_the_colour_is && share_hi - share_lo < 0.15 && share_lo >= 0.3) return true;
+  }
+  return false;
+}
+
 std::string hex(std::uint32_t c) {
   char t[16];
   std::snprintf(t, sizeof t, "%06x", c);
@@ -126,6 +151,33 @@ class ModelFigures : public afsd::test::ConfigFiles {
     EXPECT_TRUE(r.err.empty()) << r.err;
     return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json{};
   }
+  // The command drawn as a width x height PNG: its JSON, the picture read back (its size checked)
+  // and the mapping, whose axes must carry these quantities; none when the command failed.
+  struct Drawn {
+    nlohmann::json json;
+    Image image;
+    Mapping mapping;
+  };
+  std::optional<Drawn> draw_png(std::vector<std::string> args, const fs::path& out, int width, int height,
+                                const std::string& x_quantity, const std::string& y_quantity) const {
+    args.insert(args.end(), {"--width-px", std::to_string(width), "--height-px", std::to_string(height)});
+    const auto j = draw(args, out);
+    if (j.empty()) return std::nullopt;
+    Drawn d{j, load_png(out), Mapping(j)};
+    EXPECT_EQ(d.image.width, width);
+    EXPECT_EQ(d.image.height, height);
+    EXPECT_EQ(d.mapping.x_quantity, x_quantity);
+    EXPECT_EQ(d.mapping.y_quantity, y_quantity);
+    EXPECT_EQ(j["x"]["scale"], "linear");
+    EXPECT_EQ(j["y"]["scale"], "linear");
+    EXPECT_EQ(d.mapping.x_min, 0.0);
+    EXPECT_EQ(d.mapping.y_min, 0.0);
+    EXPECT_GT(d.mapping.left, 0.0);
+    EXPECT_GT(d.mapping.top, 0.0);
+    EXPECT_LT(d.mapping.right, width);
+    EXPECT_LT(d.mapping.bottom, height);
+    return d;
+  }
   afsd::feeder::FeederModel feeder_model() const {
     return afsd::config::with_powder(afsd::config::load_feeder_config(config()), "A").model();
   }
@@ -135,33 +187,18 @@ class ModelFigures : public afsd::test::ConfigFiles {
     std::ofstream(p) << text;
     return p;
   }
-  std::set<std::string> listing() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(out_dir_)) names.insert(e.path().filename().string());
-    return names;
-  }
+  std::set<std::string> listing() const { return afsd::test::file_names(out_dir_); }
 
   fs::path out_dir_;
 };
 
 TEST_F(ModelFigures, MapShadesTheJamRegionAndDrawsTheMarginAndKneeWhereTheModelPutsThem) {
-  const fs::path out = out_dir_ / "map.png";
-  const auto j = draw({"map", "--powder", "A", "--gap-mm", "3", "--width-px", "1000", "--height-px", "700"}, out);
-  ASSERT_FALSE(j.empty());
-  const Image img = load_png(out);
-  EXPECT_EQ(img.width, 1000);
-  EXPECT_EQ(img.height, 700);
-  const Mapping m(j);
-  EXPECT_EQ(m.x_quantity, "u_mm_s");
-  EXPECT_EQ(m.y_quantity, "omega_rpm");
-  EXPECT_EQ(j["x"]["scale"], "linear");
-  EXPECT_EQ(m.x_min, 0.0);
-  EXPECT_EQ(m.y_min, 0.0);
+  const auto d = draw_png({"map", "--powder", "A", "--gap-mm", "3"}, out_dir_ / "map.png", 1000, 700, "u_mm_s",
+                          "omega_rpm");
+  ASSERT_TRUE(d);
+  const auto& [j, img, m] = *d;
   EXPECT_GE(m.x_max, 30.0) << "the drive's u_max_mm_s is in view";
   EXPECT_GE(m.y_max, 120.0) << "the drive's omega_max_rpm is in view";
-  EXPECT_GT(m.left, 0.0);
-  EXPECT_LT(m.right, 1000.0);
-  EXPECT_LT(m.bottom, 700.0);
 
   const auto model = feeder_model();
   const double gap = 3.0;
@@ -192,9 +229,27 @@ TEST_F(ModelFigures, MapShadesTheJamRegionAndDrawsTheMarginAndKneeWhereTheModelP
   for (const double u : {10.0, 20.0}) {
     EXPECT_GT(share(img, m.px_x(u), m.px_y(model.omega_knee_rpm(u, gap)), 2, kKnee), 0) << "U " << u << ": knee";
   }
-  // Contours in 1-2-5 steps of g/s, each below the largest MFR in view.
-  ASSERT_FALSE(j["mfr_contours_g_s"].empty());
-  for (const auto& level : j["mfr_contours_g_s"]) EXPECT_GT(level.get<double>(), 0.0);
+  // MFR contours where the model's MFR has the level, in the free region: looked for at a third and
+  // two thirds of the U over which the level is reachable in view (a label's white box may hide the
+  // line at one of them).
+  ASSERT_GE(j["mfr_contours_g_s"].size(), 2u);
+  for (const auto& level : j["mfr_contours_g_s"]) {
+    std::vector<std::pair<double, double>> on_contour;  // (U, omega)
+    for (int i = 1; i < 60; ++i) {
+      const double u = m.x_max * i / 60.0;
+      const auto inv = model.invert(level.get<double>(), u, gap, model.omega_jam_rpm(u, gap));
+      if (inv.status == afsd::feeder::InversionStatus::kOk && inv.omega_rpm < m.y_max) {
+        on_contour.emplace_back(u, inv.omega_rpm);
+      }
+    }
+    ASSERT_GE(on_contour.size(), 3u) << level << " g/s";
+    int seen = 0;
+    for (const auto& [u, omega] : {on_contour[on_contour.size() / 3], on_contour[2 * on_contour.size() / 3]}) {
+      seen += tinted(img, m.px_x(u), m.px_y(omega), 2, kContour) ? 1 : 0;
+    }
+    EXPECT_GE(seen, 1) << level << " g/s";
+  }
+  EXPECT_FALSE(tinted(img, m.px_x(27.0), m.px_y(30.0), 3, kContour)) << "no contour where none is";
 }
 
 TEST_F(ModelFigures, MapMarginLineFollowsTheConfiguredMargin) {
@@ -288,17 +343,10 @@ TEST_F(ModelFigures, CurvesRunToTheJamSpeedWithTheKneeAndJamSpeedMarked) {
       "10,30,3,0.7,0\n"
       "20,60,3,1.3,0\n"
       "15,60,3,1.0,0\n");  // a U with no curve: not drawn
-  const fs::path out = out_dir_ / "mfr.png";
-  const auto j = draw({"curves", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10,20", "--points", points.string(),
-                       "--width-px", "800", "--height-px", "500"},
-                      out);
-  ASSERT_FALSE(j.empty());
-  const Image img = load_png(out);
-  EXPECT_EQ(img.width, 800);
-  EXPECT_EQ(img.height, 500);
-  const Mapping m(j);
-  EXPECT_EQ(m.x_quantity, "omega_rpm");
-  EXPECT_EQ(m.y_quantity, "mfr_g_s");
+  const auto d = draw_png({"curves", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10,20", "--points", points.string()},
+                          out_dir_ / "mfr.png", 800, 500, "omega_rpm", "mfr_g_s");
+  ASSERT_TRUE(d);
+  const auto& [j, img, m] = *d;
   EXPECT_EQ(j["points"], 2);
   EXPECT_EQ(j["points_not_drawn"], 1);
   const auto model = feeder_model();

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/support/png_image.hpp"
+#include "tests/support/picture_files.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
@@ -112,11 +112,7 @@ class PlotCli : public ::testing::Test {
     args.insert(args.begin(), kTool);
     return run_process(args);
   }
-  std::set<std::string> listing() const {
-    std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.insert(e.path().filename().string());
-    return names;
-  }
+  std::set<std::string> listing() const { return afsd::test::file_names(dir_); }
 
   fs::path dir_;
 };

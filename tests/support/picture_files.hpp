@@ -1,10 +1,13 @@
-// A PNG read back with cairo as 0xRRGGBB pixels, for tests of the tools that draw pictures.
+// For tests of the tools that draw pictures: a PNG read back with cairo as 0xRRGGBB pixels, and the
+// names of the files in a folder (a failed run writes nothing, not even a temporary file).
 #pragma once
 
 #include <cairo.h>
 
 #include <cstdint>
 #include <filesystem>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace afsd::test {
@@ -32,6 +35,12 @@ inline Image load_png(const std::filesystem::path& path) {
   }
   cairo_surface_destroy(s);
   return img;
+}
+
+inline std::set<std::string> file_names(const std::filesystem::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
 }
 
 }  // namespace afsd::test
