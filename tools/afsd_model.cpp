@@ -362,8 +362,13 @@ FigurePoints load_figure_points(const std::string& path, const Setup& s) {
 
 afsd::plot::FigureInput figure_input(const Options& opt, const Setup& s, std::vector<ObservedPoint> points) {
   const auto& c = s.config.control;
-  return {s.model(),     s.powder.name, s.gap_mm, {c.jam_margin_fraction, c.omega_max_rpm, c.u_max_mm_s},
-          std::move(points), opt.width_px, opt.height_px};
+  return {.model = s.model(),
+          .powder_name = s.powder.name,
+          .gap_mm = s.gap_mm,
+          .limits = {c.jam_margin_fraction, c.omega_max_rpm, c.u_max_mm_s},
+          .points = std::move(points),
+          .width_px = opt.width_px,
+          .height_px = opt.height_px};
 }
 
 void write_figure(const Options& opt, afsd::plot::Format format, const std::function<void(cairo_t*)>& draw) {
@@ -383,7 +388,9 @@ nlohmann::json placement_json(const Options& opt, const Setup& s, const afsd::pl
           {"width_px", opt.width_px},
           {"height_px", opt.height_px},
           {"plot_area_px",
-           {{"left", p.plot_area_px.x0}, {"top", p.plot_area_px.y0}, {"right", p.plot_area_px.x1},
+           {{"left", p.plot_area_px.x0},
+            {"top", p.plot_area_px.y0},
+            {"right", p.plot_area_px.x1},
             {"bottom", p.plot_area_px.y1}}},
           {"x", axis(p.x)},
           {"y", axis(p.y)},
@@ -411,8 +418,8 @@ int run_map(const Options& opt) {
     std::cout << j.dump() << "\n";
     return 0;
   }
-  std::cout << "wrote " << opt.out_path << ": operating map of powder " << s.powder.name << " at gap "
-            << fmt(s.gap_mm) << " mm (RF_crit " << fmt(s.powder.physics.rf_crit) << ", jam margin "
+  std::cout << "wrote " << opt.out_path << ": operating map of powder " << s.powder.name << " at gap " << fmt(s.gap_mm)
+            << " mm (RF_crit " << fmt(s.powder.physics.rf_crit) << ", jam margin "
             << fmt(100.0 * s.config.control.jam_margin_fraction, 3) << " %)";
   if (!opt.csv_path.empty()) {
     std::cout << "; points drawn " << drawn << ", on the wrong side of the boundary " << map.wrong_side_points()
@@ -441,8 +448,10 @@ int run_curves(const Options& opt) {
     }
   }
   if (u_list.empty()) {
-    throw UsageError("--u-mm-s: no traverse speed to draw: give --u-mm-s U[,U...] (mm/s, > 0 and at most 1000), or "
-                     "--points with MFR values at gap " + fmt(s.gap_mm) + " mm");
+    throw UsageError(
+        "--u-mm-s: no traverse speed to draw: give --u-mm-s U[,U...] (mm/s, > 0 and at most 1000), or "
+        "--points with MFR values at gap " +
+        fmt(s.gap_mm) + " mm");
   }
   const std::size_t in_file = points.at_gap.size() + points.other_gap;
   const afsd::plot::MfrCurves curves(figure_input(opt, s, std::move(points.at_gap)), u_list);

@@ -197,7 +197,8 @@ class Chart {
       cairo_line_to(cr, f.area.x1, y);
       cairo_stroke(cr);
       cairo_set_dash(cr, nullptr, 0, 0.0);
-      if (!r.label.empty()) afsd::plot::text(cr, r.label, f.area.x1 - kGapPx, y - 2.0, afsd::plot::kTickFontPx, 1.0, 1.0);
+      if (!r.label.empty())
+        afsd::plot::text(cr, r.label, f.area.x1 - kGapPx, y - 2.0, afsd::plot::kTickFontPx, 1.0, 1.0);
     }
   }
 

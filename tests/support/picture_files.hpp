@@ -13,7 +13,7 @@
 namespace afsd::test {
 
 struct Image {
-  int width = 0;   // 0 when the file is no PNG cairo can read
+  int width = 0;  // 0 when the file is no PNG cairo can read
   int height = 0;
   std::vector<std::uint32_t> rgb;  // row-major 0xRRGGBB
   std::uint32_t at(int x, int y) const { return rgb[static_cast<std::size_t>(y * width + x)]; }

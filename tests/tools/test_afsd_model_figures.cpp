@@ -8,8 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -193,8 +193,8 @@ class ModelFigures : public afsd::test::ConfigFiles {
 };
 
 TEST_F(ModelFigures, MapShadesTheJamRegionAndDrawsTheMarginAndKneeWhereTheModelPutsThem) {
-  const auto d = draw_png({"map", "--powder", "A", "--gap-mm", "3"}, out_dir_ / "map.png", 1000, 700, "u_mm_s",
-                          "omega_rpm");
+  const auto d =
+      draw_png({"map", "--powder", "A", "--gap-mm", "3"}, out_dir_ / "map.png", 1000, 700, "u_mm_s", "omega_rpm");
   ASSERT_TRUE(d);
   const auto& [j, img, m] = *d;
   EXPECT_GE(m.x_max, 30.0) << "the drive's u_max_mm_s is in view";
@@ -216,7 +216,8 @@ TEST_F(ModelFigures, MapShadesTheJamRegionAndDrawsTheMarginAndKneeWhereTheModelP
   // Deep inside each region.
   EXPECT_GE(share(img, m.px_x(3.0), m.px_y(0.9 * m.y_max), 3, kJamFill), 40);
   EXPECT_EQ(share(img, m.px_x(25.0), m.px_y(20.0), 3, kJamFill), 0);
-  EXPECT_GT(share(img, m.px_x(27.0), m.px_y(30.0), 3, 0xffffff), 40) << "the free region is white, away from grid lines";
+  EXPECT_GT(share(img, m.px_x(27.0), m.px_y(30.0), 3, 0xffffff), 40)
+      << "the free region is white, away from grid lines";
 
   // The margin line the daemon enforces, (1 - margin) omega_jam(U), and the knee omega_c(U).
   const double keep = 1.0 - margin();
@@ -274,9 +275,9 @@ TEST_F(ModelFigures, MapMarksPointsAndRingsThoseOnTheWrongSide) {
   // Observed: two where the model agrees, two where it does not, one at another gap.
   const auto points = write_points(
       "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n"
-      "25,40,3,1.5,0\n"  // free, model free
-      "5,100,3,0,1\n"    // jammed, model jammed
-      "20,30,3,0,1\n"    // jammed where the model says free
+      "25,40,3,1.5,0\n"   // free, model free
+      "5,100,3,0,1\n"     // jammed, model jammed
+      "20,30,3,0,1\n"     // jammed where the model says free
       "5,60,3.0,0.4,0\n"  // free where the model says jammed
       "10,50,1,0.3,0\n");
   ASSERT_FALSE(model.evaluate({25, 40, 3}).jammed);
@@ -343,8 +344,9 @@ TEST_F(ModelFigures, CurvesRunToTheJamSpeedWithTheKneeAndJamSpeedMarked) {
       "10,30,3,0.7,0\n"
       "20,60,3,1.3,0\n"
       "15,60,3,1.0,0\n");  // a U with no curve: not drawn
-  const auto d = draw_png({"curves", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10,20", "--points", points.string()},
-                          out_dir_ / "mfr.png", 800, 500, "omega_rpm", "mfr_g_s");
+  const auto d =
+      draw_png({"curves", "--powder", "A", "--gap-mm", "3", "--u-mm-s", "10,20", "--points", points.string()},
+               out_dir_ / "mfr.png", 800, 500, "omega_rpm", "mfr_g_s");
   ASSERT_TRUE(d);
   const auto& [j, img, m] = *d;
   EXPECT_EQ(j["points"], 2);
@@ -365,9 +367,9 @@ TEST_F(ModelFigures, CurvesRunToTheJamSpeedWithTheKneeAndJamSpeedMarked) {
       EXPECT_GT(share(img, m.px_x(omega), m.px_y(model.mfr_g_s({u, omega, 3.0})), 2, colours[i]), 0)
           << "U " << u << " at omega " << omega;
     }
-    EXPECT_EQ(share(img, m.px_x(0.5 * (knee + jam)), m.px_y(model.mfr_g_s({u, 0.5 * (knee + jam), 3.0})) - 25, 2,
-                    colours[i]),
-              0)
+    EXPECT_EQ(
+        share(img, m.px_x(0.5 * (knee + jam)), m.px_y(model.mfr_g_s({u, 0.5 * (knee + jam), 3.0})) - 25, 2, colours[i]),
+        0)
         << "U " << u << ": nothing of the curve 25 px above it";
     // Past the jam speed the curve stops.
     const double past = jam + 0.5 * (m.x_max - jam);
@@ -382,7 +384,8 @@ TEST_F(ModelFigures, CurvesRunToTheJamSpeedWithTheKneeAndJamSpeedMarked) {
 }
 
 TEST_F(ModelFigures, CurvesDefaultToTheUsOfThePoints) {
-  const auto points = write_points("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n20,60,3,1.3,0\n5,30,3,0.3,0\n20,90,3,1.8,0\n");
+  const auto points =
+      write_points("u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n20,60,3,1.3,0\n5,30,3,0.3,0\n20,90,3,1.8,0\n");
   const auto j = draw({"curves", "--powder", "A", "--gap-mm", "3", "--points", points.string()}, out_dir_ / "m.png");
   ASSERT_EQ(j["curves"].size(), 2u);
   EXPECT_EQ(j["curves"][0]["u_mm_s"], 20.0);
@@ -443,8 +446,9 @@ TEST_F(ModelFigures, BadArgumentsExitTwoNamingTheOptionAndWriteNothing) {
   }
   // The format comes from --out's extension; a directory that is not there cannot be written.
   for (const auto& [target, needle] :
-       {std::pair{(out_dir_ / "map.jpg").string(), std::string("--out: ") + (out_dir_ / "map.jpg").string() +
-                                                       ": the format comes from the extension, one of .png, .svg, .pdf"},
+       {std::pair{(out_dir_ / "map.jpg").string(),
+                  std::string("--out: ") + (out_dir_ / "map.jpg").string() +
+                      ": the format comes from the extension, one of .png, .svg, .pdf"},
         std::pair{(out_dir_ / "no-such-dir" / "map.svg").string(), std::string("--out: cannot write")}}) {
     const auto r = model({"map", "--config", config().string(), "--out", target});
     EXPECT_EQ(r.exit_code, 2) << r.err;

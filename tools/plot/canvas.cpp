@@ -46,7 +46,8 @@ void begin_picture(cairo_t* cr) {
 Rect plot_area(cairo_t* cr, const Axis& y, double width_px, double height_px, bool with_title, bool with_ylabel,
                double right_px) {
   double widest_tick_px = 0.0;
-  for (const double t : y.ticks) widest_tick_px = std::max(widest_tick_px, text_width(cr, tick_label(y, t), kTickFontPx));
+  for (const double t : y.ticks)
+    widest_tick_px = std::max(widest_tick_px, text_width(cr, tick_label(y, t), kTickFontPx));
   const double left = kGapPx + (with_ylabel ? kLabelFontPx + 2 * kGapPx : 0.0) + widest_tick_px + kGapPx;
   const double top = with_title ? kTitleFontPx + 3 * kGapPx : 2 * kGapPx;
   const double bottom = kTickFontPx + 2 * kGapPx + kLabelFontPx + 2 * kGapPx;

@@ -15,7 +15,7 @@ using feeder::FeederModel;
 using feeder::InversionStatus;
 
 constexpr unsigned kContourLabelHex = 0x0e737c;  // the contour colour, darker: readable as text
-constexpr unsigned kPointLegendHex = 0x7f7f7f;   // the curves' point markers in the legend (their colour is the curve's)
+constexpr unsigned kPointLegendHex = 0x7f7f7f;  // the curves' point markers in the legend (their colour is the curve's)
 constexpr double kBoundaryWidthPx = 1.5;
 constexpr double kMarginWidthPx = 3.0;  // wide enough that some pixels of it are fully covered at any angle
 constexpr double kKneeWidthPx = 2.0;
@@ -24,11 +24,11 @@ constexpr double kCurveWidthPx = 2.5;
 constexpr double kPointRadiusPx = 4.5;
 constexpr double kWrongSideRadiusPx = 8.5;
 constexpr double kWrongSideWidthPx = 2.5;
-constexpr double kMarkHalfPx = 6.0;         // knee diamond and jam cross, centre to tip
+constexpr double kMarkHalfPx = 6.0;  // knee diamond and jam cross, centre to tip
 constexpr double kContourFontPx = 11.0;
-constexpr double kHeadroom = 1.1;           // axes reach this far past the largest value drawn
-constexpr int kMaxSampleGrid = 60;          // the MFR maximum is searched on this grid of the free region
-constexpr int kBisections = 40;
+constexpr double kHeadroom = 1.1;   // axes reach this far past the largest value drawn
+constexpr int kMaxSampleGrid = 60;  // the MFR maximum is searched on this grid of the free region
+constexpr int kBisections = 40;     // halvings of a pixel column where a contour ends: far below a pixel
 
 std::string number_text(double v) {
   char text[32];
@@ -207,7 +207,8 @@ std::vector<LegendEntry> OperatingMap::legend() const {
     };
     entries.push_back({"point, flowed", point(false)});
     entries.push_back({"point, jammed", point(true)});
-    entries.push_back({"model says otherwise", [](cairo_t* cr, double x, double y) { ring(cr, x + 0.5 * kSwatchPx, y); }});
+    entries.push_back(
+        {"model says otherwise", [](cairo_t* cr, double x, double y) { ring(cr, x + 0.5 * kSwatchPx, y); }});
   }
   return entries;
 }
@@ -288,7 +289,8 @@ void OperatingMap::draw(cairo_t* cr) const {
 
   // The knee, the boundary and the margin line the daemon holds omega under.
   cairo_new_path(cr);
-  path_of(cr, f, [&](double u) { return m.omega_knee_rpm(u, gap); }, f.x.hi);
+  path_of(
+      cr, f, [&](double u) { return m.omega_knee_rpm(u, gap); }, f.x.hi);
   set_colour(cr, from_hex(kKneeLineHex));
   cairo_set_line_width(cr, kKneeWidthPx);
   cairo_stroke(cr);
@@ -296,7 +298,8 @@ void OperatingMap::draw(cairo_t* cr) const {
   set_colour(cr, from_hex(kJamBoundaryHex));
   cairo_set_line_width(cr, kBoundaryWidthPx);
   cairo_stroke(cr);
-  path_of(cr, f, [&](double u) { return (1.0 - in_.limits.jam_margin_fraction) * omega_jam(u); }, f.x.hi);
+  path_of(
+      cr, f, [&](double u) { return (1.0 - in_.limits.jam_margin_fraction) * omega_jam(u); }, f.x.hi);
   set_colour(cr, from_hex(kMarginLineHex));
   cairo_set_line_width(cr, kMarginWidthPx);
   cairo_stroke(cr);
@@ -310,8 +313,8 @@ void OperatingMap::draw(cairo_t* cr) const {
   dashed(cr, false);
   text(cr, "ω_max " + number_text(in_.limits.omega_max_rpm) + " rpm", f.area.x1 - kGapPx, omega_max_px - 2.0,
        kTickFontPx, 1.0, 1.0);
-  text(cr, "U_max " + number_text(in_.limits.u_max_mm_s) + " mm/s", u_max_px - kGapPx, f.area.y1 - kGapPx,
-       kTickFontPx, 1.0, 1.0);
+  text(cr, "U_max " + number_text(in_.limits.u_max_mm_s) + " mm/s", u_max_px - kGapPx, f.area.y1 - kGapPx, kTickFontPx,
+       1.0, 1.0);
 
   // Points on top; a ring around each one the model puts on the other side of the boundary.
   for (const auto& p : in_.points) {
@@ -323,8 +326,7 @@ void OperatingMap::draw(cairo_t* cr) const {
   cairo_restore(cr);
 
   f.draw_border(cr);
-  f.draw_labels(cr, in_.height_px, title_of(in_, "Operating map"), "traverse speed U (mm/s)",
-                "screw speed ω (rpm)");
+  f.draw_labels(cr, in_.height_px, title_of(in_, "Operating map"), "traverse speed U (mm/s)", "screw speed ω (rpm)");
   draw_legend(cr, f.area.x1 + 2 * kGapPx, f.area.y0, legend());
 }
 
@@ -362,9 +364,8 @@ std::optional<std::size_t> MfrCurves::curve_of(const ObservedPoint& p) const {
 }
 
 std::size_t MfrCurves::drawn_points() const {
-  return static_cast<std::size_t>(std::count_if(in_.points.begin(), in_.points.end(), [&](const ObservedPoint& p) {
-    return p.mfr_g_s && curve_of(p);
-  }));
+  return static_cast<std::size_t>(std::count_if(in_.points.begin(), in_.points.end(),
+                                                [&](const ObservedPoint& p) { return p.mfr_g_s && curve_of(p); }));
 }
 
 std::vector<LegendEntry> MfrCurves::legend() const {
@@ -414,7 +415,12 @@ void MfrCurves::draw(cairo_t* cr) const {
   for (std::size_t i = 0; i < curves_.size(); ++i) {
     const MfrCurve& c = curves_[i];
     // The model's MFR from omega 0 up to the jam speed; past it the feeder jams and there is no flow to draw.
-    path_of(cr, f, [&](double omega) { return m.mfr_g_s({c.u_mm_s, omega, gap}); }, c.omega_jam_rpm);
+    path_of(
+        cr, f,
+        [&](double omega) {
+          return m.mfr_g_s({c.u_mm_s, omega, gap});
+        },
+        c.omega_jam_rpm);
     set_colour(cr, kPalette[i % kPalette.size()]);
     cairo_set_line_width(cr, kCurveWidthPx);
     cairo_stroke(cr);

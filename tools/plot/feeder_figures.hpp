@@ -23,16 +23,16 @@
 namespace afsd::plot {
 
 // The figures' colours (0xRRGGBB), as their legends show them.
-inline constexpr unsigned kJamFillHex = 0xf7d4d0;       // the jam region, RF > RF_crit
-inline constexpr unsigned kJamBoundaryHex = 0xd62728;   // omega_jam(U); the jam speed mark of a curve
-inline constexpr unsigned kMarginLineHex = 0xff7f0e;    // (1 - jam_margin_fraction) * omega_jam(U)
-inline constexpr unsigned kKneeLineHex = 0x2ca02c;      // omega_c(U)
-inline constexpr unsigned kContourHex = 0x17becf;       // MFR contours
-inline constexpr unsigned kDriveLimitHex = 0x555555;    // omega_max_rpm, u_max_mm_s (dashed)
-inline constexpr unsigned kFreePointHex = 0x1f77b4;     // a point that flowed (disc)
-inline constexpr unsigned kJammedPointHex = 0x5a1010;   // a point that jammed (square)
-inline constexpr unsigned kWrongSideHex = 0xcc00cc;     // ring around a point the model puts on the other side
-inline constexpr unsigned kKneeMarkHex = 0x000000;      // a curve's knee (diamond)
+inline constexpr unsigned kJamFillHex = 0xf7d4d0;      // the jam region, RF > RF_crit
+inline constexpr unsigned kJamBoundaryHex = 0xd62728;  // omega_jam(U); the jam speed mark of a curve
+inline constexpr unsigned kMarginLineHex = 0xff7f0e;   // (1 - jam_margin_fraction) * omega_jam(U)
+inline constexpr unsigned kKneeLineHex = 0x2ca02c;     // omega_c(U)
+inline constexpr unsigned kContourHex = 0x17becf;      // MFR contours
+inline constexpr unsigned kDriveLimitHex = 0x555555;   // omega_max_rpm, u_max_mm_s (dashed)
+inline constexpr unsigned kFreePointHex = 0x1f77b4;    // a point that flowed (disc)
+inline constexpr unsigned kJammedPointHex = 0x5a1010;  // a point that jammed (square)
+inline constexpr unsigned kWrongSideHex = 0xcc00cc;    // ring around a point the model puts on the other side
+inline constexpr unsigned kKneeMarkHex = 0x000000;     // a curve's knee (diamond)
 
 // A measured or simulated point at the figure's gap.
 struct ObservedPoint {
