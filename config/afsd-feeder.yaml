@@ -83,6 +83,19 @@ simulation:
   traverse_friction_torque_percent: 10.0
   # control_socket: /run/afsd-feeder/sim.sock   # fault commands (see drivers/sim/sim_control.hpp); off when absent
 
+# The flight recorder and the event log (optional section; these are the defaults; docs/recorder.md).
+# The loop keeps the last window_s of CAN frames and of its own samples; on a jam, a drive fault, a safe
+# stop, SIGTERM after an alarm or `afsd-cmd dump` they are written to <state_dir>/recordings/. Every
+# alarm, command, lifecycle change and calibration goes to <state_dir>/events.jsonl.
+recorder:
+  # state_dir: /var/lib/afsd-feeder   # default $STATE_DIRECTORY (the unit's StateDirectory=), $XDG_STATE_HOME/afsd-feeder, ~/.local/state/afsd-feeder
+  window_s: 30.0                   # seconds of history in each recording, 1..600
+  max_recordings: 20               # recordings kept, 1..10000; the oldest are deleted first
+  max_recordings_mb: 512           # and all recordings together at most this size, 1..1000000
+  event_fsync_interval_ms: 100     # events are written and fsync'ed in batches this often: a crash loses at most this much
+  event_log_rotate_mb: 16          # events.jsonl is rotated to events.1.jsonl at this size, 1..100000
+  event_log_files: 5               # rotated event logs kept, 1..1000; the oldest is deleted
+
 # Jam detection and clearing (optional section; these are the defaults). A jam is screw torque above
 # torque_limit_percent for torque_hold_ms, or rising faster than torque_slope_percent_s as long, or the
 # drive's overload alarm (AL006). Then: stop, reverse by reverse_angle_deg, forward by

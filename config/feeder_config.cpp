@@ -1,6 +1,8 @@
 #include "config/feeder_config.hpp"
 
+#include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 
 #include "models/yaml/yaml_reader.hpp"
 
@@ -172,7 +174,41 @@ SimulationConfig read_simulation(YamlMap& root) {
   return c;
 }
 
+RecorderConfig read_recorder(YamlMap& root, const std::filesystem::path& config_file) {
+  RecorderConfig c;
+  if (!root.has("recorder")) return c;
+  YamlMap m = root.map("recorder");
+  if (m.has("state_dir")) {
+    const std::filesystem::path p(m.text("state_dir"));  // relative to the config file, like dem.cache_dir
+    c.state_dir = (p.is_absolute() ? p : config_file.parent_path() / p).lexically_normal().string();
+  }
+  c.window_s = optional_number(m, "window_s", {1.0, 600.0, "s"}, c.window_s);
+  c.max_recordings = optional_integer(m, "max_recordings", 1, 10000, c.max_recordings);
+  c.max_recordings_mb = optional_integer(m, "max_recordings_mb", 1, 1000000, c.max_recordings_mb);
+  c.event_fsync_interval_ms = optional_integer(m, "event_fsync_interval_ms", 1, 10000, c.event_fsync_interval_ms);
+  c.event_log_rotate_mb = optional_integer(m, "event_log_rotate_mb", 1, 100000, c.event_log_rotate_mb);
+  c.event_log_files = optional_integer(m, "event_log_files", 1, 1000, c.event_log_files);
+  m.finish();
+  return c;
+}
+
 }  // namespace
+
+std::filesystem::path state_dir(const RecorderConfig& recorder) {
+  if (!recorder.state_dir.empty()) return recorder.state_dir;
+  if (const char* d = std::getenv("STATE_DIRECTORY"); d != nullptr && *d != '\0') {
+    // systemd passes a colon-separated list when StateDirectory= names several; ours is the first.
+    const std::string dirs(d);
+    return dirs.substr(0, dirs.find(':'));
+  }
+  if (const char* d = std::getenv("XDG_STATE_HOME"); d != nullptr && *d != '\0') {
+    return std::filesystem::path(d) / "afsd-feeder";
+  }
+  if (const char* d = std::getenv("HOME"); d != nullptr && *d != '\0') {
+    return std::filesystem::path(d) / ".local" / "state" / "afsd-feeder";
+  }
+  throw std::runtime_error("recorder.state_dir: not set and neither STATE_DIRECTORY, XDG_STATE_HOME nor HOME is");
+}
 
 std::filesystem::path default_config_path() { return std::filesystem::path(AFSD_CONFIG_DIR) / "afsd-feeder.yaml"; }
 
@@ -352,6 +388,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   c.simulation = read_simulation(root);
   c.jam = read_jam(root);
   c.dem = read_dem(root, path, c);
+  c.recorder = read_recorder(root, path);
 
   YamlMap dds = root.map("dds");
   c.dds.domain_id = dds.integer("domain_id", 0, 232);  // 232: the highest ID the RTPS UDP port formula allows

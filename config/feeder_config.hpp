@@ -140,6 +140,19 @@ struct DemConfig {
   double remote_timeout_s = 1800.0;  // remote: a request without result this long goes to another worker
 };
 
+// The flight recorder and the event log (daemon/recorder, docs/recorder.md). Optional section; these
+// are the defaults.
+struct RecorderConfig {
+  std::string state_dir;  // empty: $STATE_DIRECTORY, $XDG_STATE_HOME/afsd-feeder, ~/.local/state/afsd-feeder
+  double window_s = 30.0;          // the recorder keeps the last this many seconds of frames and samples
+  long max_recordings = 20;        // recordings kept; the oldest go first
+  long max_recordings_mb = 512;    // and all of them together at most this size
+  long event_fsync_interval_ms = 100;  // the event log is written and fsync'ed in batches this often
+  long event_log_rotate_mb = 16;   // the event log is rotated at this size
+  long event_log_files = 5;        // rotated event logs kept besides the present one
+  bool operator==(const RecorderConfig&) const = default;
+};
+
 struct FeederConfig {
   std::string source_file;
   feeder::ScrewGeometry geometry;
@@ -154,12 +167,18 @@ struct FeederConfig {
   TraverseDriveConfig traverse_drive;
   DdsConfig dds;
   DemConfig dem;
+  RecorderConfig recorder;
 
   feeder::FeederModel model() const { return {geometry, powder.physics, powder.mfr}; }
 };
 
 // Default location of the shipped config (set at build time).
 std::filesystem::path default_config_path();
+
+// Where the recorder and the event log write: recorder.state_dir, else $STATE_DIRECTORY (systemd's
+// StateDirectory=), $XDG_STATE_HOME/afsd-feeder, ~/.local/state/afsd-feeder. Throws
+// std::runtime_error when none of them is set.
+std::filesystem::path state_dir(const RecorderConfig& recorder);
 
 // Loads and validates a powder file.
 PowderConfig load_powder(const std::filesystem::path& path);

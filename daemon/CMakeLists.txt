@@ -2,6 +2,7 @@ add_subdirectory(dds)
 add_subdirectory(control)
 add_subdirectory(rt)
 add_subdirectory(systemd)
+add_subdirectory(recorder)
 
 # afsd_daemon: the real-time loop (feeder_loop.cpp), command validation and the loop's parameters.
 add_library(afsd_daemon
@@ -13,9 +14,10 @@ add_library(afsd_daemon
   telemetry.cpp
 )
 target_include_directories(afsd_daemon PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds_bridge afsd_asda_a2 afsd_config)
+target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds_bridge afsd_asda_a2 afsd_config afsd_recorder)
 
 add_subdirectory(dem)
 
 add_executable(afsd-feederd afsd_feederd.cpp)
+target_compile_definitions(afsd-feederd PRIVATE AFSD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_sim_drives afsd_systemd CLI11::CLI11 spdlog::spdlog)

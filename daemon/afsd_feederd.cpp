@@ -5,13 +5,16 @@
 // state except through the loop's wait-free hand-offs.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <fastrtps/config.h>
 #include <CLI/CLI.hpp>
 
 #include <signal.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -22,6 +25,8 @@
 #include "daemon/dem/dem_service.hpp"
 #include "daemon/feeder_loop.hpp"
 #include "daemon/loop_parameters.hpp"
+#include "daemon/recorder/event_log.hpp"
+#include "daemon/recorder/flight_recorder.hpp"
 #include "daemon/systemd/notifier.hpp"
 #include "drivers/can/in_process_bus.hpp"
 #include "drivers/can/socketcan_bus.hpp"
@@ -92,7 +97,38 @@ std::optional<std::string> restart_only_change(const afsd::config::FeederConfig&
   if (now.canopen.traverse_consumer_timeout_ms != next.canopen.traverse_consumer_timeout_ms) {
     return "canopen.traverse_consumer_timeout_ms";
   }
+  if (now.recorder != next.recorder) return "recorder";  // its rings and files were set up at start
   return std::nullopt;
+}
+
+// FNV-1a 64 of the config file as it was loaded: which config a recording was made with.
+std::string config_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 14695981039346656037ull;
+  for (char c; in.get(c);) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char text[32];
+  std::snprintf(text, sizeof text, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+// The event log's word on the run before this one: in the log, and as an alarm the loop raises in
+// its first cycle (warning when it did not stop cleanly).
+void report_previous_run(const afsd::recorder::PreviousRun& previous, afsd::daemon::FeederLoop& loop) {
+  if (!previous.found) {
+    spdlog::info("event log: no previous run recorded");
+    return;
+  }
+  std::string last = previous.last_events.empty() ? std::string("none") : previous.last_events.back().dump();
+  for (const auto& e : previous.last_events) spdlog::info("previous run: {}", e.dump());
+  if (previous.clean) {
+    spdlog::info("the previous run ended cleanly");
+    loop.raise_at_start(afsd::dds::AlarmSeverity::kInfo, afsd::daemon::alarm_code::kPreviousRunClean,
+                        "the previous run ended cleanly");
+  } else {
+    spdlog::warn("the previous run did NOT end cleanly (killed, crashed or power lost); its last event: {}", last);
+    loop.raise_at_start(afsd::dds::AlarmSeverity::kWarning, afsd::daemon::alarm_code::kPreviousRunUnclean,
+                        "the previous run did not end cleanly; its last event: " + last);
+  }
 }
 
 void drain_logs(afsd::daemon::FeederLoop& loop) {
@@ -127,6 +163,21 @@ int run(const std::string& config_path, double duration_s) {
   sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  // The event log first: it says how the previous run ended before this one adds to it.
+  const std::filesystem::path state_dir = afsd::config::state_dir(config.recorder);
+  const afsd::recorder::PreviousRun previous = afsd::recorder::read_previous_run(state_dir, 5);
+  afsd::recorder::EventLog events({state_dir, config.recorder.event_fsync_interval_ms,
+                                   static_cast<std::uint64_t>(config.recorder.event_log_rotate_mb) << 20,
+                                   static_cast<std::size_t>(config.recorder.event_log_files)});
+  const std::string hash = config_hash(config_path);
+  events.append("daemon", {{"event", "started"},
+                           {"pid", ::getpid()},
+                           {"version", AFSD_VERSION},
+                           {"config_file", config_path},
+                           {"config_hash", hash},
+                           {"previous_run_clean", previous.found ? nlohmann::json(previous.clean) : nlohmann::json()}});
+  spdlog::info("event log {}; recordings in {}", events.path().string(), (state_dir / "recordings").string());
+
   afsd::dds::DdsBridge bridge(config.dds);
   bridge.publish_configuration(afsd::dds::make_configuration_sample(config));
 
@@ -147,10 +198,33 @@ int run(const std::string& config_path, double duration_s) {
   options.loop_rate_hz = config.control.loop_rate_hz;
   options.rt_priority = static_cast<int>(config.control.rt_priority);
   options.simulated_bus = simulation != nullptr;
+  afsd::recorder::FlightRecorderSettings recording;
+  recording.state_dir = state_dir;
+  recording.window_s = config.recorder.window_s;
+  recording.max_recordings = static_cast<std::size_t>(config.recorder.max_recordings);
+  recording.max_total_bytes = static_cast<std::uint64_t>(config.recorder.max_recordings_mb) << 20;
+  recording.loop_rate_hz = config.control.loop_rate_hz;
+  recording.sync_rate_hz = 1e6 / static_cast<double>(config.canopen.sync_period_us);
+  recording.interface = config.can.interface;
+  recording.header = {{"config_file", config_path},
+                      {"config_hash", hash},
+                      {"versions", {{"afsd_feeder", AFSD_VERSION}, {"fastdds", FASTRTPS_VERSION_STR}}},
+                      {"screw_node_id", config.screw_drive.node_id},
+                      {"traverse_node_id", config.traverse_drive.node_id},
+                      {"master_node_id", config.canopen.master_node_id},
+                      {"loop_rate_hz", config.control.loop_rate_hz},
+                      {"sync_period_us", config.canopen.sync_period_us}};
+  recording.on_written = [&events](const std::filesystem::path& dir, const std::string& causes) {
+    events.append("recording", {{"path", dir.string()}, {"causes", causes}});
+  };
+  afsd::recorder::FlightRecorder flight(std::move(recording));
+
   afsd::daemon::FeederLoop loop(master, bridge, afsd::drivers::screw_profile(config),
                                 static_cast<afsd::canopen::NodeId>(config.screw_drive.node_id),
                                 afsd::drivers::traverse_profile(config),
                                 static_cast<afsd::canopen::NodeId>(config.traverse_drive.node_id), parameters, options);
+  loop.attach_recorders(&flight, &events);
+  report_previous_run(previous, loop);
 
   std::atomic<bool> stop_requested{false};
   std::thread loop_thread([&] { loop.run(stop_requested); });
@@ -193,6 +267,9 @@ int run(const std::string& config_path, double duration_s) {
       spdlog::info("{}: stopping in sequence (omega, then U, then the drives)",
                    duration_over ? "duration over" : (signal == SIGTERM ? "SIGTERM" : "SIGINT"));
       stop_requested = true;
+      if (status.alarms > 0) flight.request_dump(afsd::recorder::DumpCause::kSigtermAfterAlarm);
+      events.append("daemon", {{"event", "stop_requested"},
+                               {"by", duration_over ? "duration" : (signal == SIGTERM ? "SIGTERM" : "SIGINT")}});
       if (dem) dem->request_stop();  // cancels a running point; joined once the loop has stopped
     } else if (signal == SIGHUP) {
       notifier.reloading();
@@ -200,14 +277,17 @@ int run(const std::string& config_path, double duration_s) {
         afsd::config::FeederConfig next = afsd::config::load_feeder_config(config_path);
         if (const auto key = restart_only_change(config, next)) {
           spdlog::error("reload refused: {} changed; that needs a restart (the running config stays)", *key);
+          events.append("daemon", {{"event", "reload_refused"}, {"reason", *key + " changed; that needs a restart"}});
         } else {
           loop.parameters_input().publish(afsd::daemon::make_loop_parameters(next, ++version));
           config = std::move(next);
           bridge.publish_configuration(afsd::dds::make_configuration_sample(config));
           spdlog::info("reloaded {} as parameters version {}", config_path, version);
+          events.append("daemon", {{"event", "reloaded"}, {"parameters_version", version}});
         }
       } catch (const afsd::config::ConfigError& e) {
         spdlog::error("reload refused, the running config stays: {}", e.what());
+        events.append("daemon", {{"event", "reload_refused"}, {"reason", e.what()}});
       }
       notifier.ready(status_line(loop.status()));
     }
@@ -218,9 +298,13 @@ int run(const std::string& config_path, double duration_s) {
   const afsd::daemon::LoopStatus last = loop.status();
   if (last.lifecycle == Lifecycle::kFailed) {
     spdlog::error("failed: {}", last.failure.data[0] ? last.failure.data : "drives did not come up");
+    events.append("daemon", {{"event", "failed"}, {"reason", last.failure.data}});
     return 1;
   }
   spdlog::info("stopped: drives disabled after {} cycles, {} overruns", last.cycles, last.overruns);
+  // The last event of a clean run: after the recording a stop after an alarm asked for.
+  flight.flush();
+  events.append("daemon", {{"event", "stopped"}, {"cycles", last.cycles}, {"overruns", last.overruns}});
   return 0;
 }
 

@@ -2,6 +2,8 @@
 
 #include <string_view>
 
+#include "daemon/recorder/time_text.hpp"
+
 namespace afsd::daemon {
 
 void AlarmBook::raise(dds::AlarmSeverity severity, std::uint32_t code, const char* source, const char* field,
@@ -21,7 +23,8 @@ void AlarmBook::raise(dds::AlarmSeverity severity, std::uint32_t code, const cha
 void AlarmBook::emit(dds::AlarmSample& a) noexcept {
   a.alarm_id = next_alarm_id_++;
   a.active = a.severity != dds::AlarmSeverity::kInfo;
-  bridge_.push_alarm(a);
+  if (a.severity >= dds::AlarmSeverity::kWarning) ++raised_;
+  publish(a);
   if (a.active) {
     ActiveAlarm* slot = &active_[a.alarm_id % active_.size()];
     for (auto& existing : active_) {
@@ -46,9 +49,14 @@ void AlarmBook::clear(std::uint32_t code, const char* source) noexcept {
     cleared.source = a.source;
     cleared.message.set("cleared");
     cleared.active = false;
-    bridge_.push_alarm(cleared);
+    publish(cleared);
     a.code = 0;
   }
+}
+
+void AlarmBook::publish(const dds::AlarmSample& alarm) noexcept {
+  bridge_.push_alarm(alarm);
+  if (events_ != nullptr) events_->push(recorder::LoopEvent{recorder::realtime_ns(), recorder::AlarmEvent{alarm}});
 }
 
 void AlarmBook::acknowledge(std::uint32_t code) noexcept {

@@ -9,6 +9,7 @@
 #include "daemon/alarm_codes.hpp"
 #include "daemon/dds/dds_bridge.hpp"
 #include "daemon/loop_log.hpp"
+#include "daemon/recorder/event_log.hpp"
 
 namespace afsd::daemon {
 
@@ -26,6 +27,10 @@ class AlarmBook {
   void clear(std::uint32_t code, const char* source) noexcept;
   // Clears every active alarm of `code`; code 0: all of them.
   void acknowledge(std::uint32_t code) noexcept;
+  // Setup: every alarm published (raised and cleared) goes to the event log too; null: none.
+  void record_to(recorder::EventLog* events) noexcept { events_ = events; }
+  // Warnings and worse raised so far.
+  std::uint64_t raised() const noexcept { return raised_; }
 
  private:
   struct ActiveAlarm {
@@ -37,6 +42,10 @@ class AlarmBook {
   LoopLog& log_;
   std::array<ActiveAlarm, 32> active_{};
   std::uint64_t next_alarm_id_ = 1;
+  std::uint64_t raised_ = 0;
+  recorder::EventLog* events_ = nullptr;
+
+  void publish(const dds::AlarmSample& alarm) noexcept;
 };
 
 }  // namespace afsd::daemon

@@ -34,4 +34,8 @@ inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;  // warning: DEM jam v
 inline constexpr std::uint32_t kDemCalibrated = 0xA052;    // info: new model coefficients in use
 inline constexpr std::uint32_t kDemWorkerLost = 0xA053;    // warning: a remote worker vanished or timed out
 
+// The event log (daemon/recorder): how the previous run ended, raised once at start.
+inline constexpr std::uint32_t kPreviousRunUnclean = 0xA060;  // warning: it was killed, crashed or lost power
+inline constexpr std::uint32_t kPreviousRunClean = 0xA061;    // info: it stopped in sequence
+
 }  // namespace afsd::daemon::alarm_code

@@ -112,6 +112,11 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       out.ack_code = command.alarm_code;
       return out;
     }
+    case dds::CommandKind::kDump: {  // in every state: a recording is most wanted when things went wrong
+      CommandOutcome out = accept();
+      out.dump = true;
+      return out;
+    }
   }
   return reject("kind", "unknown command kind");
 }

@@ -32,6 +32,7 @@ struct CommandOutcome {
   bool restart_drives = false;  // accepted enable after a safe stop
   bool ack_alarm = false;
   std::uint32_t ack_code = 0;  // 0 = all
+  bool dump = false;           // accepted dump: the flight recorder writes its window
 };
 
 // Checks `command` and, when it is valid, applies it to `settings`.

@@ -67,6 +67,20 @@ FeederLoop::FeederLoop(canopen::Master& master, dds::DdsBridge& bridge, const as
   publish_status();
 }
 
+void FeederLoop::attach_recorders(recorder::FlightRecorder* flight, recorder::EventLog* events) {
+  flight_ = flight;
+  events_ = events;
+  alarms_.record_to(events);
+  if (flight != nullptr) master_.add_frame_observer(*flight);
+}
+
+void FeederLoop::raise_at_start(dds::AlarmSeverity severity, std::uint32_t code, std::string_view message) {
+  start_alarm_.severity = severity;
+  start_alarm_.code = code;
+  start_alarm_.source.set("daemon");
+  start_alarm_.message.set(message);
+}
+
 // ---- the loop -------------------------------------------------------------------------------
 
 void FeederLoop::run(const std::atomic<bool>& stop_requested) {
@@ -124,10 +138,42 @@ void FeederLoop::cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s)
   timing_.write_time.record(write_done_ns - update_done_ns);
   ++timing_.cycles;
   if (timing_.cycles % health_every_cycles_ == 0) publish_health();
+  record_sample();
+}
+
+void FeederLoop::record_sample() noexcept {
+  if (flight_ == nullptr) return;
+  recorder::LoopSampleRecord r;
+  r.time_unix_ns = recorder::realtime_ns();
+  r.cycle = timing_.cycles;
+  r.lifecycle = to_string(lifecycle_);
+  r.enabled = settings_.request.enabled;
+  r.omega_asked_rpm = setpoint_.omega_asked_rpm;
+  r.omega_cmd_rpm = setpoint_.omega_cmd_rpm;
+  r.omega_rpm = plant_.omega_rpm;
+  r.u_asked_mm_s = setpoint_.u_asked_mm_s;
+  r.u_cmd_mm_s = setpoint_.u_cmd_mm_s;
+  r.u_mm_s = plant_.u_mm_s;
+  r.screw_torque_percent = screw_torque_percent_;
+  r.traverse_torque_percent = traverse_.actual_torque_percent();
+  r.rf = prediction_.rf;
+  r.rf_crit = prediction_.rf_crit;
+  r.margin = prediction_.margin;
+  r.clamp_reason = control::to_string(setpoint_.clamp_reason);
+  r.jam_phase = control::to_string(jam_out_.phase);
+  r.screw_state = ds402::to_string(screw_.state());
+  r.traverse_state = ds402::to_string(traverse_.state());
+  r.model_version = model_version_;
+  r.deposited_g = powder_.deposited_g;
+  flight_->record(r);
 }
 
 // read: frames and timers of the bus, operator commands, new parameters.
 void FeederLoop::read(canopen::TimePoint now) noexcept {
+  if (start_alarm_.code != 0) {
+    alarms_.emit(start_alarm_);
+    start_alarm_.code = 0;
+  }
   master_.poll(now);
   LoopParameters next;
   if (parameters_input_.take(next)) take_parameters(next);
@@ -170,6 +216,7 @@ void FeederLoop::update(double dt_s) noexcept {
     switch (jam_out_.event) {
       case control::JamEvent::kDetected:
         ++jams_;
+        request_recording(recorder::DumpCause::kJam);
         alarms_.raise(dds::AlarmSeverity::kError, alarm_code::kJamDetected, "screw", "screw_torque_percent",
                       "jam detected (%s) at omega %.1f rpm, U %.1f mm/s, torque %.0f %%: clearing, try %d of %ld",
                       jam_out_.cause, plant_.omega_rpm, plant_.u_mm_s, screw_torque_percent_, jam_out_.tries,
@@ -182,6 +229,7 @@ void FeederLoop::update(double dt_s) noexcept {
         break;
       case control::JamEvent::kLockedOut:
         ++jams_;
+        request_recording(recorder::DumpCause::kJam);
         settings_.request.enabled = false;
         alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kJamLockedOut, "screw", "",
                       "jam not cleared after %d tries (%s): safe stop, waiting for the operator's clear-jam",
@@ -226,7 +274,8 @@ bool FeederLoop::fault_present() const {
 
 void FeederLoop::enter_safe_stop(const char* why) {
   if (lifecycle_ == Lifecycle::kSafeStop) return;
-  enter(Lifecycle::kSafeStop);
+  enter(Lifecycle::kSafeStop, why);
+  request_recording(recorder::DumpCause::kSafeStop);
   drives_disabled_ = false;
   settings_.request.enabled = false;
   failure_.set(why);
@@ -241,8 +290,13 @@ bool FeederLoop::disable_drives_once_stopped(bool stopped) {
   return true;
 }
 
-void FeederLoop::enter(Lifecycle next) {
+void FeederLoop::enter(Lifecycle next, const char* why) {
   if (next == lifecycle_) return;
+  recorder::LifecycleEvent event;
+  event.from = to_string(lifecycle_);
+  event.to = to_string(next);
+  event.reason.set(why);
+  log_event(event);
   lifecycle_ = next;
   lifecycle_time_s_ = 0.0;
 }
@@ -319,6 +373,12 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
   const std::size_t powder_before = settings_.powder_index;
   const double gap_before = settings_.gap_mm;
   const CommandOutcome outcome = apply_command(command, parameters_, context, settings_);
+  recorder::CommandEvent event;
+  event.command = command;
+  event.accepted = outcome.accepted;
+  event.field = outcome.field;
+  event.reason = outcome.reason;
+  log_event(event);
   if (!bridge_.push_reply(dds::make_reply(command, outcome.accepted, outcome.field.view(), outcome.reason.view()))) {
     log_.line(LogEvent::Level::kWarning, "reply to command %llu lost: reply queue full",
               static_cast<unsigned long long>(command.command_id));
@@ -355,6 +415,7 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
   if (outcome.ack_alarm) {
     alarms_.acknowledge(outcome.ack_code);
   }
+  if (outcome.dump) request_recording(recorder::DumpCause::kOperator);
   if (settings_.powder_index != powder_before || settings_.gap_mm != gap_before) {
     parameters_.powder_index = settings_.powder_index;
     parameters_.gap_mm = settings_.gap_mm;
@@ -371,6 +432,12 @@ void FeederLoop::take_parameters(const LoopParameters& next) {
   apply_calibration();
   ++model_version_;
   policy_.set_limits(next.limits);
+  recorder::ParametersEvent event;
+  event.version = next.version;
+  event.powder_name = next.powder().name;
+  event.gap_mm = next.gap_mm;
+  event.model_version = model_version_;
+  log_event(event);
   log_.line(LogEvent::Level::kInfo, "parameters version %u in use (powder %s, gap %.3f mm), model version %u",
             next.version, next.powder().name.data, next.gap_mm, model_version_);
 }
@@ -379,6 +446,13 @@ void FeederLoop::take_calibration(const ModelCalibration& next) {
   calibration_ = next;
   apply_calibration();
   ++model_version_;
+  recorder::CalibrationEvent event;
+  event.version = next.version;
+  event.powder_name = next.powder_name;
+  event.phi_gap = next.mfr.phi_gap;
+  event.phi_screw_eta = next.mfr.phi_screw_eta;
+  event.model_version = model_version_;
+  log_event(event);
   log_.line(LogEvent::Level::kInfo,
             "calibration %u for powder %s in use: phi_gap %.4f, phi_screw_eta %.4f (model version %u)", next.version,
             next.powder_name.data, next.mfr.phi_gap, next.mfr.phi_screw_eta, model_version_);
@@ -427,6 +501,7 @@ void FeederLoop::publish_status() {
   st.cycles = timing_.cycles;
   st.overruns = timing_.overruns;
   st.deposited_g = powder_.deposited_g;
+  st.alarms = alarms_.raised();
   st.bus_state = bus_state_;
   st.parameters_version = parameters_.version;
   st.model_version = model_version_;

@@ -31,6 +31,9 @@
 #include "daemon/loop_drive.hpp"
 #include "daemon/loop_log.hpp"
 #include "daemon/loop_parameters.hpp"
+#include "daemon/recorder/event_log.hpp"
+#include "daemon/recorder/flight_recorder.hpp"
+#include "daemon/recorder/time_text.hpp"
 #include "daemon/rt/latency_stats.hpp"
 #include "daemon/rt/seqlock.hpp"
 #include "daemon/rt/spsc_queue.hpp"
@@ -65,6 +68,7 @@ struct LoopStatus {
   double wake_latency_p99_us = 0.0;
   double wake_latency_max_us = 0.0;
   double deposited_g = 0.0;  // the twin's powder deposited over the run
+  std::uint64_t alarms = 0;  // warnings and worse raised this run (SIGTERM after one is recorded)
   can::BusState bus_state = can::BusState::kErrorActive;
   std::uint32_t parameters_version = 0;
   std::uint32_t model_version = 0;  // as on the prediction topic
@@ -85,6 +89,14 @@ class FeederLoop {
   FeederLoop(canopen::Master& master, dds::DdsBridge& bridge, const asda_a2::Profile& screw_profile,
              canopen::NodeId screw_node, const asda_a2::Profile& traverse_profile, canopen::NodeId traverse_node,
              const LoopParameters& initial, const LoopOptions& options);
+
+  // Setup, before run(): the flight recorder gets the master's frames and one sample per cycle and
+  // is asked for a recording on a jam, a drive fault, a safe stop and `afsd-cmd dump`; the event log
+  // gets every alarm, command, lifecycle change, calibration and parameter set. Either may be null;
+  // both must outlive the loop.
+  void attach_recorders(recorder::FlightRecorder* flight, recorder::EventLog* events);
+  // Setup: an alarm the loop raises in its first cycle (the previous run's end, from the event log).
+  void raise_at_start(dds::AlarmSeverity severity, std::uint32_t code, std::string_view message);
 
   // The thread body: real-time set-up, then cycles until stopped or failed. `stop_requested` is set
   // by the main thread on SIGTERM/SIGINT.
@@ -131,7 +143,7 @@ class FeederLoop {
   void advance_lifecycle();
   // The one place the lifecycle changes; a change restarts lifecycle_time_s_, re-entering the
   // state it is in changes nothing.
-  void enter(Lifecycle next);
+  void enter(Lifecycle next, const char* why = "");
   void enter_safe_stop(const char* why);
   // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
   bool disable_drives_once_stopped(bool stopped);
@@ -139,6 +151,13 @@ class FeederLoop {
   void publish_telemetry();
   void publish_health();
   void publish_status();
+  void record_sample() noexcept;
+  void log_event(const auto& what) noexcept {
+    if (events_ != nullptr) events_->push(recorder::LoopEvent{recorder::realtime_ns(), what});
+  }
+  void request_recording(recorder::DumpCause cause) noexcept {
+    if (flight_ != nullptr) flight_->request_dump(cause);
+  }
 
   canopen::Master& master_;
   dds::DdsBridge& bridge_;
@@ -180,6 +199,10 @@ class FeederLoop {
   rt::Seqlock<LoopStatus> status_;
   std::atomic<std::uint64_t> heartbeat_{0};
   std::atomic<bool> ready_{false};
+
+  recorder::FlightRecorder* flight_ = nullptr;
+  recorder::EventLog* events_ = nullptr;
+  dds::AlarmSample start_alarm_;  // raised in the first cycle when it has a code
 };
 
 }  // namespace afsd::daemon

@@ -101,6 +101,7 @@ void FeederLoop::drive_emcy(LoopDrive& drive, const canopen::Emcy& emcy) noexcep
 }
 
 void FeederLoop::drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current) noexcept {
+  if (current == ds402::State::kFault) request_recording(recorder::DumpCause::kFault);
   log_.line(LogEvent::Level::kInfo, "%s drive: %s -> %s", role_name(drive.role()), ds402::to_string(previous),
             ds402::to_string(current));
 }

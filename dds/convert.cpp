@@ -13,7 +13,7 @@ static_assert(static_cast<int>(DriveRole::kTraverse) == msg::DRIVE_TRAVERSE);
 static_assert(static_cast<int>(AlarmSeverity::kCritical) == msg::SEVERITY_CRITICAL);
 static_assert(static_cast<int>(BusState::kSimulated) == msg::BUS_SIMULATED);
 static_assert(static_cast<int>(TargetMode::kMfr) == msg::TARGET_MFR);
-static_assert(static_cast<int>(CommandKind::kAckAlarm) == msg::COMMAND_ACK_ALARM);
+static_assert(static_cast<int>(CommandKind::kDump) == msg::COMMAND_DUMP);
 
 template <typename IdlEnum, typename PlainEnum>
 IdlEnum idl(PlainEnum v) {

@@ -21,8 +21,8 @@ constexpr std::array<const char*, 4> kSeverityNames{"info", "warning", "error", 
 constexpr std::array<const char*, 6> kBusNames{"unknown",       "error_active", "error_warning",
                                                "error_passive", "bus_off",      "simulated"};
 constexpr std::array<const char*, 3> kTargetNames{"none", "omega", "mfr"};
-constexpr std::array<const char*, 7> kCommandNames{"enable",     "disable",   "set",      "set_gap",
-                                                   "set_powder", "clear_jam", "ack_alarm"};
+constexpr std::array<const char*, 8> kCommandNames{"enable",     "disable",   "set",       "set_gap",
+                                                   "set_powder", "clear_jam", "ack_alarm", "dump"};
 
 }  // namespace
 

@@ -57,7 +57,7 @@ enum class DriveRole : std::uint8_t { kScrew, kTraverse };
 enum class AlarmSeverity : std::uint8_t { kInfo, kWarning, kError, kCritical };
 enum class BusState : std::uint8_t { kUnknown, kErrorActive, kErrorWarning, kErrorPassive, kBusOff, kSimulated };
 enum class TargetMode : std::uint8_t { kNone, kOmega, kMfr };
-enum class CommandKind : std::uint8_t { kEnable, kDisable, kSet, kSetGap, kSetPowder, kClearJam, kAckAlarm };
+enum class CommandKind : std::uint8_t { kEnable, kDisable, kSet, kSetGap, kSetPowder, kClearJam, kAckAlarm, kDump };
 
 // Lower-case names without prefix ("jam_margin", "operation_enabled"), as afsd-monitor prints them.
 // Out-of-range values (a newer peer) give "unknown".
@@ -218,7 +218,10 @@ struct ConfigurationSample {
 // A command as received: not validated. The daemon checks every field before acting on it.
 struct CommandSample {
   std::uint64_t command_id = 0;
-  FixedText<64> sender;
+  FixedText<64> sender;  // as the sender names itself
+  // The DDS identity of the writer that sent it (its GUID, from the sample's info), filled in by the
+  // bridge on receipt: what the event log records beside the self-declared sender.
+  FixedText<48> sender_guid;
   CommandKind kind = CommandKind::kDisable;
   TargetMode target_mode = TargetMode::kNone;
   double omega_target_rpm = 0.0;
@@ -233,7 +236,7 @@ struct CommandSample {
 
 // A peer built from newer IDL may send kinds or modes this build does not know; they arrive as
 // out-of-range enum values (saturated at 255), and the daemon must reject them.
-constexpr bool is_known(CommandKind v) noexcept { return v <= CommandKind::kAckAlarm; }
+constexpr bool is_known(CommandKind v) noexcept { return v <= CommandKind::kDump; }
 constexpr bool is_known(TargetMode v) noexcept { return v <= TargetMode::kMfr; }
 
 struct CommandReplySample {

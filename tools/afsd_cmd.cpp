@@ -160,6 +160,9 @@ int run(int argc, char** argv) {
     command.alarm_code(alarm_code);
   });
 
+  app.add_subcommand("dump", "write the flight recorder's last window (CAN frames, loop samples) to the state directory")
+      ->callback([&] { command.kind(msg::COMMAND_DUMP); });
+
   CLI11_PARSE(app, argc, argv);
   if (powder_name.size() > 32 || sender.size() > 64) {
     std::cerr << "afsd-cmd: the powder name is limited to 32 characters and --sender to 64\n";

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <optional>
+#include <sstream>
 
 #include "daemon/dds/decimator.hpp"
 #include "daemon/dds/shm_cleaner.hpp"
@@ -42,14 +43,14 @@ void stamp(Sample& s) {
 // Runs on Fast DDS's listener thread, the single producer of the command queue.
 class CommandListener : public fdds::DataReaderListener {
  public:
-  using Deliver = std::function<void(const msg::FeederCommand&)>;
+  using Deliver = std::function<void(const msg::FeederCommand&, const fdds::SampleInfo&)>;
   explicit CommandListener(Deliver deliver) : deliver_(std::move(deliver)) {}
 
   void on_data_available(fdds::DataReader* reader) override {
     msg::FeederCommand command;
     fdds::SampleInfo info;
     while (reader->take_next_sample(&command, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) deliver_(command);
+      if (info.valid_data) deliver_(command, info);
     }
   }
 
@@ -133,9 +134,13 @@ DdsBridge::DdsBridge(const config::DdsConfig& config, const std::string& partici
   d.configuration_writer = p.make_writer<msg::FeederConfigurationPubSubType>(kConfigurationTopic, TopicQos::kState);
   d.reply_writer = p.make_writer<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply);
 
-  d.command_listener = std::make_unique<CommandListener>([this](const msg::FeederCommand& command) {
+  d.command_listener = std::make_unique<CommandListener>([this](const msg::FeederCommand& command,
+                                                                const fdds::SampleInfo& info) {
     commands_received_.fetch_add(1, std::memory_order_relaxed);
-    const CommandSample sample = from_idl(command);
+    CommandSample sample = from_idl(command);
+    std::ostringstream guid;
+    guid << info.sample_identity.writer_guid();
+    sample.sender_guid.set(guid.str());
     if (command_queue_.try_push(sample)) return;
     // The loop is not draining: refuse here rather than lose the command silently.
     commands_dropped_.fetch_add(1, std::memory_order_relaxed);

@@ -50,8 +50,24 @@ void Master::add_driver(Driver& driver) {
   registered_.push_back(id);
 }
 
+void Master::add_frame_observer(FrameObserver& observer) {
+  if (observer_count_ == observers_.size()) {
+    throw std::length_error("the CANopen master takes at most " + std::to_string(kMaxFrameObservers) +
+                            " frame observers");
+  }
+  observers_[observer_count_++] = &observer;
+}
+
+void Master::observe(const can::Frame& frame, FrameDirection direction) noexcept {
+  for (std::size_t i = 0; i < observer_count_; ++i) observers_[i]->on_frame(frame, direction);
+}
+
 void Master::send(const can::Frame& frame) {
-  if (bus_.send(frame) != can::SendStatus::kOk) ++stats_.send_failures;
+  if (bus_.send(frame) != can::SendStatus::kOk) {
+    ++stats_.send_failures;
+    return;
+  }
+  observe(frame, FrameDirection::kSent);
 }
 
 bool Master::nmt(NmtCommand command, NodeId node) {
@@ -393,7 +409,10 @@ void Master::timers(Node& n, TimePoint now) {
 
 void Master::poll(TimePoint now) {
   can::Frame frame;
-  for (std::size_t i = 0; i < kMaxFramesPerPoll && bus_.receive(frame); ++i) handle(frame, now);
+  for (std::size_t i = 0; i < kMaxFramesPerPoll && bus_.receive(frame); ++i) {
+    observe(frame, FrameDirection::kReceived);
+    handle(frame, now);
+  }
   // After receiving: error frames and socket errors seen just now are reported in this same poll.
   const can::BusState state = bus_.state();
   if (state != bus_state_) {

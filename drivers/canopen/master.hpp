@@ -47,6 +47,10 @@
 //
 // SYNC runs on an absolute schedule: the n-th SYNC is due at first + n * sync_period however late
 // the calls come; periods that pass without a call are counted in statistics().missed_syncs.
+//
+// Frame observers (the daemon's flight recorder): every frame the master takes from the bus and
+// every frame it put on the bus goes, unchanged, to each observer, in bus order, on the caller's
+// thread. At most kMaxFrameObservers; they only record (no blocking, no allocation).
 #pragma once
 
 #include <array>
@@ -89,11 +93,23 @@ struct MasterStatistics {
   std::uint64_t heartbeats_sent = 0;  // the master's own
 };
 
+enum class FrameDirection : std::uint8_t { kReceived, kSent };
+
+// A passive tap on the master's bus traffic. on_frame() runs inside poll() / sync_and_write() and
+// every other call that sends, on the loop thread: it must not block, allocate or throw.
+class FrameObserver {
+ public:
+  virtual ~FrameObserver() = default;
+  // A frame received (before the master handles it) or sent (once the bus accepted it).
+  virtual void on_frame(const can::Frame& frame, FrameDirection direction) noexcept = 0;
+};
+
 class Master {
  public:
   static constexpr std::size_t kSdoQueueDepth = 16;
   static constexpr std::size_t kSdoUploadCapacity = 256;  // bytes a segmented upload may bring
   static constexpr std::size_t kMaxFramesPerPoll = 512;   // bounds the time one poll() can take
+  static constexpr std::size_t kMaxFrameObservers = 2;
 
   Master(can::CanBus& bus, const MasterConfig& config);
 
@@ -101,6 +117,9 @@ class Master {
   // std::invalid_argument for a node ID outside 1..127, one already taken or the master's own, or a
   // consumer timeout the master's heartbeat period cannot keep (or 0x1016 cannot hold).
   void add_driver(Driver& driver);
+  // Setup: adds a frame observer (it must outlive the master). Throws std::length_error beyond
+  // kMaxFrameObservers.
+  void add_frame_observer(FrameObserver& observer);
 
   // Starts booting every registered node / one node. Non-blocking; the result arrives in
   // Driver::on_boot() during later poll() calls.
@@ -170,6 +189,7 @@ class Master {
   };
 
   void send(const can::Frame& frame);
+  void observe(const can::Frame& frame, FrameDirection direction) noexcept;
   void handle(const can::Frame& frame, TimePoint now);
   void handle_heartbeat(Node& n, NmtState state, TimePoint now);
   void handle_sdo(Node& n, const can::Frame& frame, TimePoint now);
@@ -188,6 +208,8 @@ class Master {
   MasterConfig config_;
   std::array<Node, kMaxNodeId + 1> nodes_{};
   std::vector<NodeId> registered_;
+  std::array<FrameObserver*, kMaxFrameObservers> observers_{};
+  std::size_t observer_count_ = 0;
   std::array<can::Frame, 4> rpdo_frames_{};
   TimePoint next_sync_{};
   bool sync_started_ = false;
