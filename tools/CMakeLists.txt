@@ -11,3 +11,10 @@ add_executable(afsd-sim-drive afsd_sim_drive.cpp)
 target_link_libraries(afsd-sim-drive PRIVATE afsd_sim_drives CLI11::CLI11)
 add_executable(afsd-plot afsd_plot.cpp)
 target_link_libraries(afsd-plot PRIVATE afsd_config PkgConfig::CAIRO CLI11::CLI11)
+
+# afsd_replay: the candump log reader and the replay engine of afsd-replay (a library for the tests).
+add_library(afsd_replay replay/candump_log.cpp replay/replayer.cpp)
+target_include_directories(afsd_replay PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_replay PUBLIC afsd_daemon afsd_sim_drives)
+add_executable(afsd-replay afsd_replay.cpp)
+target_link_libraries(afsd-replay PRIVATE afsd_replay afsd_recorder CLI11::CLI11 nlohmann_json::nlohmann_json)
