@@ -164,7 +164,7 @@ int run(const std::string& config_path, double duration_s) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   // The event log first: it says how the previous run ended before this one adds to it.
-  const std::filesystem::path state_dir = afsd::config::state_dir(config.recorder);
+  const std::filesystem::path state_dir = std::filesystem::absolute(afsd::config::state_dir(config.recorder));
   const afsd::recorder::PreviousRun previous = afsd::recorder::read_previous_run(state_dir, 5);
   afsd::recorder::EventLog events({state_dir, config.recorder.event_fsync_interval_ms,
                                    static_cast<std::uint64_t>(config.recorder.event_log_rotate_mb) << 20,

@@ -2,7 +2,7 @@
 add_executable(afsd-model afsd_model.cpp)
 target_link_libraries(afsd-model PRIVATE afsd_models afsd_config CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(afsd-monitor afsd_monitor.cpp monitor_json.cpp)
-target_link_libraries(afsd-monitor PRIVATE afsd_dds afsd_config CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(afsd-monitor PRIVATE afsd_dds afsd_config afsd_recorder CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(afsd-cmd afsd_cmd.cpp)
 target_link_libraries(afsd-cmd PRIVATE afsd_dds afsd_config CLI11::CLI11)
 add_executable(afsd-dem afsd-dem/main.cpp afsd-dem/run_case.cpp afsd-dem/feeder.cpp afsd-dem/worker.cpp)

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <ctime>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -17,6 +18,8 @@
 #include <optional>
 #include <thread>
 
+#include "daemon/recorder/event_log.hpp"
+#include "daemon/recorder/time_text.hpp"
 #include "dds/samples.hpp"
 #include "dds/topics.hpp"
 #include "idl/alarmPubSubTypes.h"
@@ -192,6 +195,68 @@ std::string render(const RigView& v, long domain_id) {
   return out;
 }
 
+// One event of the event log as a line for a person.
+std::string event_text(const nlohmann::json& e) {
+  const std::string kind = e.value("kind", "");
+  auto text = [&](const char* key) { return e.contains(key) && e[key].is_string() ? e[key].get<std::string>() : ""; };
+  char line[512];
+  if (kind == "alarm") {
+    std::snprintf(line, sizeof line, "alarm 0x%04X %s [%s] %s%s", e.value("code", 0u), text("severity").c_str(),
+                  text("source").c_str(), text("message").c_str(), e.value("active", true) ? "" : " (inactive)");
+  } else if (kind == "command") {
+    const bool accepted = e.value("accepted", false);
+    std::snprintf(line, sizeof line, "command %s from '%s' (DDS writer %s) %s%s%s%s", text("command").c_str(),
+                  text("sender").c_str(), text("sender_guid").c_str(), accepted ? "accepted" : "rejected",
+                  accepted ? "" : ": ", text("field").c_str(), accepted ? "" : (": " + text("reason")).c_str());
+  } else if (kind == "lifecycle") {
+    std::snprintf(line, sizeof line, "lifecycle %s -> %s%s%s", text("from").c_str(), text("to").c_str(),
+                  e.contains("reason") ? ": " : "", text("reason").c_str());
+  } else if (kind == "daemon") {
+    nlohmann::json rest = e;
+    for (const char* k : {"kind", "event", "time", "time_unix_ns", "seq"}) rest.erase(k);
+    std::snprintf(line, sizeof line, "daemon %s %s", text("event").c_str(), rest.empty() ? "" : rest.dump().c_str());
+  } else {
+    nlohmann::json rest = e;
+    for (const char* k : {"kind", "time", "time_unix_ns", "seq"}) rest.erase(k);
+    std::snprintf(line, sizeof line, "%s %s", kind.c_str(), rest.dump().c_str());
+  }
+  return text("time") + "  " + line;
+}
+
+// afsd-monitor --events: the event log, from files (no DDS).
+int show_events(const std::string& config_file, const std::string& state_dir_option, const std::string& since,
+                bool json) {
+  namespace fs = std::filesystem;
+  fs::path state_dir = state_dir_option;
+  std::int64_t since_ns = 0;
+  try {
+    if (state_dir.empty()) state_dir = config::state_dir(config::load_feeder_config(config_file).recorder);
+  } catch (const std::exception& e) {
+    std::cerr << "afsd-monitor: " << e.what() << '\n';
+    return 2;
+  }
+  if (!since.empty()) {
+    const auto parsed = recorder::parse_since(since, recorder::realtime_ns());
+    if (!parsed) {
+      std::cerr << "afsd-monitor: --since '" << since
+                << "': expected an ISO 8601 UTC time (2026-12-16T18:40:00Z, or a date), an age (90s, 15m, 2h, 1d) "
+                   "or @unix_seconds\n";
+      return 2;
+    }
+    since_ns = *parsed;
+  }
+  if (recorder::event_log_files(state_dir).empty()) {
+    std::cerr << "afsd-monitor: no event log in " << state_dir.string() << '\n';
+    return 1;
+  }
+  std::size_t skipped = 0;
+  for (const auto& e : recorder::read_events(state_dir, since_ns, &skipped)) {
+    std::cout << (json ? e.dump() : event_text(e)) << '\n';
+  }
+  if (skipped > 0) std::cerr << "afsd-monitor: " << skipped << " line(s) of the event log are not JSON; skipped\n";
+  return 0;
+}
+
 }  // namespace
 
 // Inside namespace afsd so that dds:: means afsd::dds, not Fast DDS's global ::dds.
@@ -211,7 +276,22 @@ int run(int argc, char** argv) {
   app.add_option("--refresh-hz", refresh_hz, "screen refresh rate")
       ->check(CLI::Range(0.1, 50.0))
       ->capture_default_str();
+  bool events = false;
+  std::string since;
+  std::string state_dir;
+  app.add_flag("--events", events,
+               "print the daemon's event log (alarms, commands, lifecycle, calibrations) from the state directory "
+               "and exit; --json: as stored, one object per line");
+  app.add_option("--since", since,
+                 "with --events: from this time on: ISO 8601 UTC (2026-12-16T18:40:00Z, or a date), an age (90s, "
+                 "15m, 2h, 1d) or @unix_seconds");
+  app.add_option("--state-dir", state_dir, "with --events: the state directory (default: recorder.state_dir of --config)");
   CLI11_PARSE(app, argc, argv);
+  if ((!since.empty() || !state_dir.empty()) && !events) {
+    std::cerr << "afsd-monitor: --since and --state-dir go with --events\n";
+    return 2;
+  }
+  if (events) return show_events(dds_options.config_file, state_dir, since, json);
   if (once && duration_s == 0.0) duration_s = 5.0;
 
   tools::DdsTarget target;
