@@ -175,7 +175,8 @@ void FlightRecorder::write_recording(std::uint32_t causes) {
   keep_window(samples, window_ns);
 
   const std::int64_t now_ns = realtime_ns();
-  const std::string name = file_stamp_utc(now_ns) + "-" + causes_text(causes, '+');
+  std::string name = file_stamp_utc(now_ns) + "-" + causes_text(causes, '+');
+  for (int n = 2; fs::exists(dir_ / name); ++n) name = file_stamp_utc(now_ns) + "-" + causes_text(causes, '+') + "-" + std::to_string(n);
   const fs::path final_dir = dir_ / name;
   const fs::path partial = dir_ / (kPartialPrefix + name);
   fs::remove_all(partial);
@@ -211,10 +212,10 @@ void FlightRecorder::write_recording(std::uint32_t causes) {
   const std::string header_text = header.dump(2) + "\n";
   write_file_synced(partial / "header.json", [&](std::FILE* out) { std::fputs(header_text.c_str(), out); });
   publish_directory(partial, final_dir);
-  written_.fetch_add(1, std::memory_order_acq_rel);
   spdlog::info("flight recorder: {} written ({}, {} frames, {} samples)", final_dir.string(),
                causes_text(causes, ','), frames.size(), samples.size());
   prune();
+  written_.fetch_add(1, std::memory_order_acq_rel);
   if (settings_.on_written) settings_.on_written(final_dir, causes_text(causes, '+'));
 }
 

@@ -21,12 +21,13 @@ class OverwriteRing {
   static_assert(std::is_trivially_copyable_v<T>, "OverwriteRing holds trivially copyable records only");
 
  public:
-  // Setup time: allocates the storage. Throws std::invalid_argument for a capacity of 0.
-  explicit OverwriteRing(std::size_t capacity) : slots_(capacity) {
+  // Setup time: allocates the storage, one slot more than `capacity`: the slot the writer may be
+  // filling during a snapshot. Throws std::invalid_argument for a capacity of 0.
+  explicit OverwriteRing(std::size_t capacity) : slots_(capacity + 1) {
     if (capacity == 0) throw std::invalid_argument("OverwriteRing: capacity 0");
   }
 
-  std::size_t capacity() const noexcept { return slots_.size(); }
+  std::size_t capacity() const noexcept { return slots_.size() - 1; }
   // Records pushed since construction (the ring holds the last min(written, capacity)).
   std::uint64_t written() const noexcept { return written_.load(std::memory_order_acquire); }
 
@@ -42,7 +43,7 @@ class OverwriteRing {
   // the writer reached during the copy is discarded by the index check after it.
   std::size_t snapshot(std::vector<T>& out) const {
     const std::uint64_t end = written_.load(std::memory_order_acquire);
-    const std::uint64_t begin = end > slots_.size() ? end - slots_.size() : 0;
+    const std::uint64_t begin = end > capacity() ? end - capacity() : 0;
     const std::size_t first_out = out.size();
     out.resize(first_out + static_cast<std::size_t>(end - begin));
     for (std::uint64_t i = begin; i < end; ++i) {
@@ -50,8 +51,9 @@ class OverwriteRing {
                   &slots_[i % slots_.size()], sizeof(T));
     }
     std::atomic_thread_fence(std::memory_order_acquire);
-    // Record i is intact unless the writer reached record i + capacity (in its slot), and it may be
-    // writing record `after` at this moment: records below after + 1 - capacity may be torn.
+    // Record i is intact unless the writer reached record i + slots (in its slot), and it may be
+    // writing record `after` at this moment: records below after + 1 - slots may be torn. Without
+    // a write during the copy that is below `begin`: the copy holds `capacity` records.
     const std::uint64_t after = written_.load(std::memory_order_relaxed);
     const std::uint64_t valid_from = after + 1 > slots_.size() ? after + 1 - slots_.size() : 0;
     if (valid_from > begin) {

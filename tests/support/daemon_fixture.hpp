@@ -78,6 +78,8 @@ class Daemon : public ::testing::Test {
     // A domain of its own per test process, so parallel tests do not hear each other.
     domain_ = 100 + static_cast<int>(::getpid() % 100);
     replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain_) + " ");
+    // Recordings and the event log in the test's directory, not the user's state directory.
+    replace("recorder:\n", "recorder:\n  state_dir: " + state_dir().string() + "\n");
     config_text_ += "\n";
     if (kHil) {
       replace("  interface: sim ", "  interface: vcan0 ");
@@ -117,6 +119,7 @@ class Daemon : public ::testing::Test {
   }
 
   std::string config() const { return (dir_ / "afsd-feeder.yaml").string(); }
+  fs::path state_dir() const { return dir_ / "state"; }
 
   void start(const std::vector<std::string>& env = {}) {
     std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
