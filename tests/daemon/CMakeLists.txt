@@ -38,3 +38,9 @@ afsd_add_gtest(test_daemon_dem LABEL integration
   LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads
   PROPERTIES FIXTURES_REQUIRED dem_settled_bed RUN_SERIAL TRUE TIMEOUT 900)
 add_dependencies(test_daemon_dem afsd-feederd afsd-cmd afsd-monitor afsd-dem)
+
+# The flight recorder and the event log with the daemon as a process (docs/recorder.md).
+afsd_add_gtest(test_daemon_recorder LABEL integration
+  SOURCES test_daemon_recorder.cpp
+  LIBS afsd_recorder afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_recorder afsd-feederd afsd-cmd afsd-monitor afsd-replay)
