@@ -2,7 +2,10 @@
 // is refused with its own error naming the file, the line, the key and the allowed range.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "config/feeder_config.hpp"
@@ -170,6 +173,59 @@ TEST(PowderLookup, NamesResolveBesideTheConfigAndPathsStayPaths) {
   EXPECT_EQ(resolve_powder("/etc/afsd/afsd-feeder.yaml", "B"), fs::path("/etc/afsd/powders/B.yaml"));
   EXPECT_EQ(resolve_powder("/etc/afsd/afsd-feeder.yaml", "./mine.yaml"), fs::path("./mine.yaml"));
   EXPECT_EQ(resolve_powder("/etc/afsd/afsd-feeder.yaml", "mine.yaml"), fs::path("mine.yaml"));
+}
+
+// The recorder: section (docs/recorder.md): the shipped values, the ranges, a relative state_dir.
+TEST_F(ConfigFiles, RecorderKeysLoadAndAreValidated) {
+  FeederConfig c = load_feeder_config(config());
+  EXPECT_DOUBLE_EQ(c.recorder.window_s, 30.0);
+  EXPECT_EQ(c.recorder.max_recordings, 20);
+  EXPECT_EQ(c.recorder.max_recordings_mb, 512);
+  EXPECT_EQ(c.recorder.event_fsync_interval_ms, 100);
+  EXPECT_EQ(c.recorder.event_log_rotate_mb, 16);
+  EXPECT_EQ(c.recorder.event_log_files, 5);
+  EXPECT_EQ(c.recorder.state_dir, "");
+  edit(config(), "  # state_dir: /var/lib/afsd-feeder", "  state_dir: run/state");
+  c = load_feeder_config(config());
+  EXPECT_EQ(fs::path(c.recorder.state_dir), (config().parent_path() / "run/state").lexically_normal());
+  EXPECT_EQ(state_dir(c.recorder), fs::path(c.recorder.state_dir));
+
+  edit(config(), "  window_s: 30.0", "  window_s: 0.5");
+  ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "recorder.window_s");
+  EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
+  edit(config(), "  window_s: 0.5", "  window_s: 30.0");
+  edit(config(), "  event_fsync_interval_ms: 100", "  event_fsync_interval_ms: 0");
+  e = expect_error();
+  EXPECT_EQ(e.key(), "recorder.event_fsync_interval_ms");
+  edit(config(), "  event_fsync_interval_ms: 0", "  event_fsync_interval_ms: 100");
+  edit(config(), "  max_recordings: 20", "  max_recordings: 0");
+  e = expect_error();
+  EXPECT_EQ(e.key(), "recorder.max_recordings");
+}
+
+// Without recorder.state_dir: systemd's StateDirectory= (the first of a list), then XDG, then HOME.
+TEST(RecorderStateDir, FallsBackToSystemdThenXdgThenHome) {
+  const RecorderConfig none;
+  std::vector<std::pair<std::string, std::optional<std::string>>> saved;
+  for (const char* name : {"STATE_DIRECTORY", "XDG_STATE_HOME", "HOME"}) {
+    const char* v = std::getenv(name);
+    saved.emplace_back(name, v != nullptr ? std::optional<std::string>(v) : std::nullopt);
+    ::unsetenv(name);
+  }
+  ::setenv("STATE_DIRECTORY", "/var/lib/afsd-feeder:/var/lib/other", 1);
+  EXPECT_EQ(state_dir(none), fs::path("/var/lib/afsd-feeder"));
+  ::unsetenv("STATE_DIRECTORY");
+  ::setenv("XDG_STATE_HOME", "/home/u/.state", 1);
+  EXPECT_EQ(state_dir(none), fs::path("/home/u/.state/afsd-feeder"));
+  ::unsetenv("XDG_STATE_HOME");
+  ::setenv("HOME", "/home/u", 1);
+  EXPECT_EQ(state_dir(none), fs::path("/home/u/.local/state/afsd-feeder"));
+  ::unsetenv("HOME");
+  EXPECT_THROW(state_dir(none), std::runtime_error);
+  for (const auto& [name, value] : saved) {
+    if (value) ::setenv(name.c_str(), value->c_str(), 1);
+  }
 }
 
 }  // namespace
