@@ -219,15 +219,17 @@ void Replayer::feed(const LoggedFrame& logged) {
         return;
       }
       break;
-    case 0x180:
-    case 0x280:
-    case 0x380:
-    case 0x480:
-      ++summary_.tpdos;
-      drive->on_tpdo(static_cast<std::uint8_t>((function - 0x180) / 0x100 + 1), f, now);
-      return;
-    case 0x200: drive->take_rpdo1(f); return;
     default: break;
+  }
+  if (function == canopen::kRpdoBase[0]) {
+    drive->take_rpdo1(f);
+    return;
+  }
+  for (std::uint8_t number = 1; number <= 4; ++number) {
+    if (function != canopen::kTpdoBase[number - 1]) continue;
+    ++summary_.tpdos;
+    drive->on_tpdo(number, f, now);
+    return;
   }
   ++summary_.other;
 }
