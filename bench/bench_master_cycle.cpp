@@ -3,13 +3,21 @@
 // sync_and_write() sends the two RPDOs and the SYNC. Baseline, on the same bus with the same
 // endpoints: the bare in-process bus moving the same seven frames (four in, three out) without the
 // master. Their ratio is the master's own cost in units of "moving the frames", which holds on a
-// noisy machine where absolute times do not (bench/run-can-bench.sh prints both medians).
+// noisy machine where absolute times do not (bench/run-can-bench.sh prints the medians). The same
+// cycle with the flight recorder attached (daemon/recorder/flight_recorder.hpp: the frame tap on
+// all seven frames plus one loop sample) gives the recorder's cost in the loop.
 #include <benchmark/benchmark.h>
 
 #include <array>
 #include <memory>
 #include <vector>
 
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "daemon/recorder/flight_recorder.hpp"
+#include "daemon/recorder/time_text.hpp"
 #include "drivers/asda_a2/asda_a2.hpp"
 #include "drivers/can/in_process_bus.hpp"
 #include "drivers/canopen/master.hpp"
@@ -76,8 +84,11 @@ struct Rig {
   std::vector<can::Frame> tpdos;
 };
 
-void BM_MasterCycleTwoDrives(benchmark::State& state) {
+// The loop's master cycle; with `flight`, recorded as the daemon records it.
+void master_cycles(benchmark::State& state, recorder::FlightRecorder* flight) {
   Rig rig;
+  if (flight != nullptr) rig.master.add_frame_observer(*flight);
+  recorder::LoopSampleRecord sample;
   can::Frame f;
   double rpm = 0.0;
   benchmark::IterationCount syncs = 0;
@@ -89,6 +100,11 @@ void BM_MasterCycleTwoDrives(benchmark::State& state) {
     rig.screw.set_target_output_rpm(30.0);
     rig.traverse.set_target_speed_mm_s(10.0);
     syncs += rig.master.sync_and_write(rig.now) ? 1 : 0;
+    if (flight != nullptr) {
+      sample.time_unix_ns = recorder::realtime_ns();
+      sample.omega_rpm = rpm;
+      flight->record(sample);
+    }
     while (rig.injector->receive(f)) benchmark::DoNotOptimize(f);
     rig.now += 2ms;
   }
@@ -100,7 +116,19 @@ void BM_MasterCycleTwoDrives(benchmark::State& state) {
         ("not every TPDO was decoded: " + std::to_string(decoded) + " of 4 x " + std::to_string(state.iterations()))
             .c_str());
 }
+void BM_MasterCycleTwoDrives(benchmark::State& state) { master_cycles(state, nullptr); }
 BENCHMARK(BM_MasterCycleTwoDrives);
+
+void BM_MasterCycleTwoDrivesRecorded(benchmark::State& state) {
+  recorder::FlightRecorderSettings settings;  // the shipped window at 500 Hz; nothing is written
+  settings.state_dir = std::filesystem::temp_directory_path() / ("afsd-bench-recorder-" + std::to_string(::getpid()));
+  {
+    recorder::FlightRecorder flight(settings);
+    master_cycles(state, &flight);
+  }
+  std::filesystem::remove_all(settings.state_dir);
+}
+BENCHMARK(BM_MasterCycleTwoDrivesRecorded);
 
 void BM_BaselineBareBusSameFrames(benchmark::State& state) {
   Rig rig;
