@@ -16,7 +16,8 @@
 //   failed    -> boot or enable did not succeed; the loop has returned (the daemon exits non-zero)
 //
 // The loop never allocates, never blocks, never logs: it talks to other threads through wait-free
-// queues (DDS bridge, log events), a triple buffer (parameters in) and a seqlock (status out).
+// queues (DDS bridge, log events, the event log), a triple buffer (parameters in), a seqlock (status
+// out) and the flight recorder's overwrite rings (daemon/recorder, docs/recorder.md).
 #pragma once
 
 #include <atomic>
