@@ -10,7 +10,13 @@ add_executable(afsd-model afsd_model.cpp)
 target_link_libraries(afsd-model PRIVATE afsd_models afsd_config afsd_feeder_figures CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 add_executable(afsd-monitor afsd_monitor.cpp monitor_json.cpp)
-target_link_libraries(afsd-monitor PRIVATE afsd_dds afsd_config CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(afsd-monitor PRIVATE afsd_dds afsd_config afsd_recorder CLI11::CLI11 nlohmann_json::nlohmann_json)
+# afsd_replay: the candump log reader and the replay engine of afsd-replay (a library for the tests).
+add_library(afsd_replay replay/candump_log.cpp replay/replayer.cpp)
+target_include_directories(afsd_replay PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_replay PUBLIC afsd_daemon afsd_sim_drives)
+add_executable(afsd-replay afsd_replay.cpp)
+target_link_libraries(afsd-replay PRIVATE afsd_replay afsd_recorder CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(afsd-cmd afsd_cmd.cpp)
 target_link_libraries(afsd-cmd PRIVATE afsd_dds afsd_config CLI11::CLI11)
 add_executable(afsd-dem afsd-dem/main.cpp afsd-dem/run_case.cpp afsd-dem/feeder.cpp afsd-dem/worker.cpp
