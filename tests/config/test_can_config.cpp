@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 using CanConfigFiles = test::ConfigFiles;
 
 TEST_F(CanConfigFiles, ShippedValuesLoad) {
-  replace("sdo_timeout_ms: 100", "sdo_timeout_ms: 150");
-  replace("overload_time_ms: 500", "overload_time_ms: 750");
+  set("canopen.sdo_timeout_ms", 150);
+  set("simulation.overload_time_ms", 750);
   const FeederConfig c = load_feeder_config(config());
   EXPECT_EQ(c.canopen.sdo_timeout_ms, 150);
   EXPECT_EQ(c.canopen.sync_period_us, 2000);
@@ -35,33 +35,15 @@ TEST_F(CanConfigFiles, ShippedValuesLoad) {
 }
 
 TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
-  for (const char* key : {"sync_period_us",
-                          "sdo_timeout_ms",
-                          "sdo_retries",
-                          "boot_timeout_ms",
-                          "boot_retries",
-                          "heartbeat_",
-                          "recovery_check_interval_ms",
-                          "velocity_unit_rpm",
-                          "torque_unit_percent",
-                          "profile_acceleration",
-                          "profile_deceleration",
-                          "boot_delay_ms",
-                          "torque_limit_percent",
-                          "overload_torque_percent",
-                          "idle_torque_percent",
-                          "torque_rise_percent",
-                          "traverse_friction",
-                          "acceleration_limit_rpm_s",
-                          "quick_stop_deceleration_rpm_s",
-                          "overload_time_ms",
-                          "jam_clear",
-                          "master_node_id",
-                          "consumer_timeout_ms"}) {
-    drop_lines(key);
+  erase("canopen");
+  erase("simulation");
+  erase("can.recovery_check_interval_ms");
+  for (const std::string drive : {"screw", "traverse"}) {
+    for (const char* key : {"velocity_unit_rpm", "torque_unit_percent", "profile_acceleration_drive_units",
+                            "profile_deceleration_drive_units"}) {
+      erase("drives." + drive + "." + key);
+    }
   }
-  drop_lines("canopen:");
-  drop_lines("simulation:");
   const FeederConfig c = load_feeder_config(config());
   const CanopenConfig canopen_defaults;
   const SimulationConfig sim_defaults;
@@ -79,41 +61,41 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
 }
 
 TEST_F(CanConfigFiles, SdoTimeoutOutOfRangeNamesKeyLineAndRange) {
-  replace("sdo_timeout_ms: 100", "sdo_timeout_ms: 0");
+  set("canopen.sdo_timeout_ms", 0);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.file(), config().string());
   EXPECT_EQ(e.key(), "canopen.sdo_timeout_ms");
-  EXPECT_EQ(e.line(), line_of("sdo_timeout_ms"));
+  EXPECT_EQ(e.line(), line_of("canopen.sdo_timeout_ms"));
   EXPECT_NE(std::string(e.what()).find("allowed 1 <= value <= 60000"), std::string::npos) << e.what();
 }
 
 TEST_F(CanConfigFiles, RetriesMustBeIntegers) {
-  replace("sdo_retries: 2", "sdo_retries: two");
+  set("canopen.sdo_retries", "two");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.sdo_retries");
   EXPECT_NE(std::string(e.what()).find("is not an integer"), std::string::npos) << e.what();
 }
 
 TEST_F(CanConfigFiles, HeartbeatTimeoutMustExceedItsPeriod) {
-  replace("heartbeat_consumer_timeout_ms: 250", "heartbeat_consumer_timeout_ms: 100");
+  set("canopen.heartbeat_consumer_timeout_ms", 100);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.heartbeat_consumer_timeout_ms");
-  EXPECT_EQ(e.line(), line_of("heartbeat_consumer_timeout_ms"));
+  EXPECT_EQ(e.line(), line_of("canopen.heartbeat_consumer_timeout_ms"));
   EXPECT_NE(std::string(e.what()).find("must exceed heartbeat_producer_period_ms"), std::string::npos) << e.what();
 }
 
 TEST_F(CanConfigFiles, MasterNodeIdMustNotBeADrives) {
-  replace("master_node_id: 127", "master_node_id: 2");
+  set("canopen.master_node_id", 2);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.master_node_id");
-  EXPECT_EQ(e.line(), line_of("master_node_id: 2"));
+  EXPECT_EQ(e.line(), line_of("canopen.master_node_id"));
   EXPECT_NE(std::string(e.what()).find("2 is already drives.traverse.node_id; the master needs a node ID of its own"),
             std::string::npos)
       << e.what();
 }
 
 TEST_F(CanConfigFiles, ConsumerTimeoutAtLeastTwiceTheMastersPeriod) {
-  replace("screw_consumer_timeout_ms: 300", "screw_consumer_timeout_ms: 199");
+  set("canopen.screw_consumer_timeout_ms", 199);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.screw_consumer_timeout_ms");
   EXPECT_NE(std::string(e.what()).find("199 ms must be at least twice master_heartbeat_period_ms 100 ms"),
@@ -122,7 +104,7 @@ TEST_F(CanConfigFiles, ConsumerTimeoutAtLeastTwiceTheMastersPeriod) {
 }
 
 TEST_F(CanConfigFiles, TraverseConsumerTimeoutNotBelowTheScrews) {
-  replace("traverse_consumer_timeout_ms: 400", "traverse_consumer_timeout_ms: 250");
+  set("canopen.traverse_consumer_timeout_ms", 250);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.traverse_consumer_timeout_ms");
   EXPECT_NE(std::string(e.what()).find("must not be below screw_consumer_timeout_ms 300 ms"), std::string::npos)
@@ -130,34 +112,34 @@ TEST_F(CanConfigFiles, TraverseConsumerTimeoutNotBelowTheScrews) {
 }
 
 TEST_F(CanConfigFiles, NoMasterHeartbeatLeavesTheConsumerTimesUnchecked) {
-  replace("master_heartbeat_period_ms: 100", "master_heartbeat_period_ms: 0");
-  replace("screw_consumer_timeout_ms: 300", "screw_consumer_timeout_ms: 1");
+  set("canopen.master_heartbeat_period_ms", 0);
+  set("canopen.screw_consumer_timeout_ms", 1);
   EXPECT_EQ(load_feeder_config(config()).canopen.master_heartbeat_period_ms, 0);
 }
 
 TEST_F(CanConfigFiles, SyncPeriodNotShorterThanTheLoop) {
-  replace("sync_period_us: 2000", "sync_period_us: 1000");
+  set("canopen.sync_period_us", 1000);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.sync_period_us");
   EXPECT_NE(std::string(e.what()).find("shorter than one loop period"), std::string::npos) << e.what();
 }
 
 TEST_F(CanConfigFiles, DriveProfileValuesAreRangeChecked) {
-  replace("    velocity_unit_rpm: 0.1", "    velocity_unit_rpm: -0.1");
+  set("drives.screw.velocity_unit_rpm", -0.1);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "drives.screw.velocity_unit_rpm");
   EXPECT_NE(std::string(e.what()).find("0 < value <= 100 rpm"), std::string::npos) << e.what();
 }
 
 TEST_F(CanConfigFiles, UnknownCanopenKeyIsRefused) {
-  replace("  sdo_retries: 2", "  sdo_retries: 2\n  sdo_retry: 3");
+  set("canopen.sdo_retry", 3);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "canopen.sdo_retry");
-  EXPECT_EQ(e.line(), line_of("sdo_retry:"));
+  EXPECT_EQ(e.line(), line_of("canopen.sdo_retry"));
 }
 
 TEST_F(CanConfigFiles, OverloadAboveTorqueLimitCouldNeverTrip) {
-  replace("overload_torque_percent: 200.0", "overload_torque_percent: 350.0");
+  set("simulation.overload_torque_percent", 350.0);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "simulation.overload_torque_percent");
   EXPECT_NE(std::string(e.what()).find("exceeds torque_limit_percent"), std::string::npos) << e.what();

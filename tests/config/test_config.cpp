@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "config/feeder_config.hpp"
@@ -45,105 +46,105 @@ TEST_F(ConfigFiles, ShippedPowdersMatchTables1And4) {
 }
 
 TEST_F(ConfigFiles, UnknownKeyNamesFileLineAndKey) {
-  edit(config(), "  gap_mm: 3.0", "  gap_mm: 3.0\n  gap_in: 3.0");
+  set("rig.gap_in", 3.0);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.file(), config().string());
   EXPECT_EQ(e.key(), "rig.gap_in");
-  EXPECT_EQ(e.line(), line_of(config(), "gap_in"));
+  EXPECT_EQ(e.line(), line_of("rig.gap_in"));
   EXPECT_NE(std::string(e.what()).find("unknown key"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, MissingKey) {
-  edit(config(), "  pitch_mm: 8.0", "");
+  erase("rig.pitch_mm");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "rig.pitch_mm");
   EXPECT_NE(std::string(e.what()).find("missing key"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, WrongType) {
-  edit(config(), "gap_mm: 3.0", "gap_mm: three");
+  set("rig.gap_mm", "three");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "rig.gap_mm");
-  EXPECT_EQ(e.line(), line_of(config(), "gap_mm: three"));
+  EXPECT_EQ(e.line(), line_of("rig.gap_mm"));
   EXPECT_NE(std::string(e.what()).find("not a number"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, ListWhereValueExpected) {
-  edit(config(), "omega_max_rpm: 120.0", "omega_max_rpm: [1, 2]");
+  set("control.omega_max_rpm", "[1, 2]");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "control.omega_max_rpm");
   EXPECT_NE(std::string(e.what()).find("single value"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, OutOfRangeGivesTheAllowedRange) {
-  edit(config(), "loop_rate_hz: 500.0", "loop_rate_hz: 5000");
+  set("control.loop_rate_hz", 5000);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "control.loop_rate_hz");
-  EXPECT_EQ(e.line(), line_of(config(), "loop_rate_hz"));
+  EXPECT_EQ(e.line(), line_of("control.loop_rate_hz"));
   EXPECT_NE(std::string(e.what()).find("allowed 10 <= value <= 1000 Hz"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, IntegerOutOfRange) {
-  edit(config(), "node_id: 1 ", "node_id: 128 ");
+  set("drives.screw.node_id", 128);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "drives.screw.node_id");
   EXPECT_NE(std::string(e.what()).find("1 <= value <= 127"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, DuplicateNodeIds) {
-  edit(config(), "node_id: 2 ", "node_id: 1 ");
+  set("drives.traverse.node_id", 1);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "drives.traverse.node_id");
   EXPECT_NE(std::string(e.what()).find("distinct"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, ShaftWiderThanBlade) {
-  edit(config(), "shaft_diameter_mm: 8.0", "shaft_diameter_mm: 17.0");
+  set("rig.shaft_diameter_mm", 17.0);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "rig.shaft_diameter_mm");
-  EXPECT_EQ(e.line(), line_of(config(), "shaft_diameter_mm"));
+  EXPECT_EQ(e.line(), line_of("rig.shaft_diameter_mm"));
   EXPECT_NE(std::string(e.what()).find("smaller than blade_diameter_mm"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, BladeWiderThanFunnel) {
-  edit(config(), "blade_diameter_mm: 16.0", "blade_diameter_mm: 21.0");
+  set("rig.blade_diameter_mm", 21.0);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "rig.blade_diameter_mm");
   EXPECT_NE(std::string(e.what()).find("must not exceed funnel_inner_diameter_mm"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, BladeThickerThanPitch) {
-  edit(config(), "blade_thickness_mm: 2.0", "blade_thickness_mm: 8.0");
+  set("rig.blade_thickness_mm", 8.0);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "rig.blade_thickness_mm");
 }
 
 TEST_F(ConfigFiles, GapAtOrBelowParticleSize) {
-  edit(config(), "gap_mm: 3.0", "gap_mm: 0.91");
+  set("rig.gap_mm", 0.91);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "rig.gap_mm");
   EXPECT_EQ(e.file(), config().string());
-  EXPECT_EQ(e.line(), line_of(config(), "gap_mm"));
+  EXPECT_EQ(e.line(), line_of("rig.gap_mm"));
   EXPECT_NE(std::string(e.what()).find("must exceed the particle size d50_mm 0.91"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, UnknownPowder) {
-  edit(config(), "powder: A", "powder: Q");
+  set("powder", "Q");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "powder");
   EXPECT_NE(std::string(e.what()).find("Q.yaml"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, BadPowderFileIsReportedThroughTheConfig) {
-  edit(powder("A"), "rf_crit: 5.0", "rf_crit: -1");
+  set(powder("A"), "rf_crit", -1);
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "powder");
   EXPECT_NE(std::string(e.what()).find("rf_crit: -1 is out of range"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, PowderSizesOutOfOrder) {
-  edit(powder("B"), "d10_mm: 1.04", "d10_mm: 1.3");
+  set(powder("B"), "d10_mm", 1.3);
   try {
     load_powder(powder("B"));
     FAIL() << "loaded";
@@ -154,7 +155,8 @@ TEST_F(ConfigFiles, PowderSizesOutOfOrder) {
 }
 
 TEST_F(ConfigFiles, YamlSyntaxErrorHasALine) {
-  edit(config(), "rig:", "rig: [");
+  // Not expressible as a YAML edit: an unclosed flow sequence appended to the file.
+  std::ofstream(config(), std::ios::app) << "rig_extra: [\n";
   const ConfigError e = expect_error();
   EXPECT_GT(e.line(), 0);
   EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();

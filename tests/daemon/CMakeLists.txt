@@ -1,6 +1,6 @@
 afsd_add_gtest(test_control LABEL unit
   SOURCES test_control_policy.cpp test_jam_supervisor.cpp
-  LIBS afsd_control)
+  LIBS afsd_control afsd_config)
 afsd_add_gtest(test_loop_parameters LABEL unit
   SOURCES test_loop_parameters.cpp
   LIBS afsd_daemon)
@@ -18,7 +18,7 @@ afsd_add_gtest(test_feeder_loop_time LABEL integration
   LIBS afsd_daemon afsd_sim_drives)
 afsd_add_gtest(test_daemon_closed_loop LABEL integration
   SOURCES test_daemon_closed_loop.cpp
-  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS afsd_models afsd_config nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_daemon_closed_loop afsd-feederd afsd-cmd afsd-monitor)
 
 # The closed-loop scenarios on real vcan: each test boots User-Mode Linux (scripts/uml-run.sh as the
@@ -26,7 +26,7 @@ add_dependencies(test_daemon_closed_loop afsd-feederd afsd-cmd afsd-monitor)
 set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh)
 afsd_add_gtest(test_daemon_hil LABEL hil PREFIX vcan.
   SOURCES test_daemon_closed_loop.cpp
-  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS afsd_models afsd_config nlohmann_json::nlohmann_json Threads::Threads)
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
 target_compile_definitions(test_daemon_hil PRIVATE AFSD_DAEMON_HIL=1)
 add_dependencies(test_daemon_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-drive)
@@ -35,6 +35,6 @@ add_dependencies(test_daemon_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-dri
 # dem_settled_bed fixture leaves; serial, since a busy DEM would load the cores other tests time.
 afsd_add_gtest(test_daemon_dem LABEL integration
   SOURCES test_daemon_dem.cpp
-  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads
+  LIBS afsd_models afsd_config nlohmann_json::nlohmann_json Threads::Threads
   PROPERTIES FIXTURES_REQUIRED dem_settled_bed RUN_SERIAL TRUE TIMEOUT 900)
 add_dependencies(test_daemon_dem afsd-feederd afsd-cmd afsd-monitor afsd-dem)

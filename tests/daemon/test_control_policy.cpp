@@ -6,11 +6,12 @@
 #include <cmath>
 
 #include "daemon/control/control_policy.hpp"
+#include "tests/support/powders.hpp"
 
 namespace afsd::control {
 namespace {
 
-const feeder::FeederModel kModelA({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
+const feeder::FeederModel kModelA = test::shipped_model("A");
 constexpr double kGapMm = 3.0;
 constexpr double kDt = 0.002;  // 500 Hz
 

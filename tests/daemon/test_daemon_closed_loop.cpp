@@ -6,8 +6,6 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/socket.h>
-#include <sys/un.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -16,11 +14,11 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
-#include <thread>
 
 #include "daemon/alarm_codes.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
+#include "tests/support/powders.hpp"
 
 namespace {
 
@@ -29,7 +27,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 namespace alarm_code = afsd::daemon::alarm_code;
 
-const afsd::feeder::FeederModel kModelA({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
+const afsd::feeder::FeederModel kModelA = shipped_model("A");
 
 // A setpoint sample whose measured screw speed is within `tolerance_rpm` of `omega_rpm`.
 auto omega_measured_near(double omega_rpm, double tolerance_rpm = 1.0) {
@@ -101,7 +99,7 @@ TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
 // 3 mm): the daemon allows a speed that jams the real gap. The jam is detected from the torque,
 // cleared by the manoeuvre, and feeding resumes at the reduced speed.
 TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
-  replace("  resume_factor: 0.7", "  resume_factor: 0.5");
+  set("jam.resume_factor", 0.5);
   start();
   start_monitor();
   ok({"gap", "--gap-mm", "6"});
@@ -255,7 +253,7 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
 
 TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   // Slow drives, so the sequence spans many telemetry samples.
-  replace("  acceleration_limit_rpm_s: 6000.0", "  acceleration_limit_rpm_s: 300.0");
+  set("simulation.acceleration_limit_rpm_s", 300.0);
   start();
   start_monitor();
   ok({"enable"});
@@ -291,13 +289,10 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
 TEST_F(Daemon, SighupReloadsOnlyAValidFile) {
   start();
   start_monitor();
-  replace("  jam_margin_fraction: 0.2 ", "  jam_margin_fraction: 0.3 ");
-  std::ofstream(config()) << config_text_;
-  daemon_->signal(SIGHUP);
-  sleep_s(1.5);
-  replace("  jam_margin_fraction: 0.3 ", "  jam_margin_fraction: 3.0 ");
-  std::ofstream(config()) << config_text_;
-  daemon_->signal(SIGHUP);
+  set("control.jam_margin_fraction", 0.3);
+  reload();
+  set("control.jam_margin_fraction", 3.0);
+  reload();
   const auto samples = samples_after(2.0);
   const auto configurations = of_topic(samples, "configuration");
   ASSERT_FALSE(configurations.empty());
@@ -312,43 +307,26 @@ TEST_F(Daemon, SighupReloadsOnlyAValidFile) {
 #endif
 
 #ifndef AFSD_DAEMON_HIL
-// READY=1 and WATCHDOG=1 on a notify socket of the test's, as systemd would see them.
+// READY=1 with its STATUS=, WATCHDOG=1 and STOPPING=1 on the fixture's notify socket, as systemd
+// would see them.
 TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
-  const std::string path = (dir_ / "notify.sock").string();
-  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  sockaddr_un addr{};
-  addr.sun_family = AF_UNIX;
-  path.copy(addr.sun_path, sizeof(addr.sun_path) - 1);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
-  timeval timeout{0, 100000};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
-  std::vector<std::string> messages;
-  std::atomic<bool> collecting{true};
-  std::thread collector([&] {
-    char buffer[4096];
-    while (collecting) {
-      const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
-      if (n > 0) messages.emplace_back(buffer, static_cast<std::size_t>(n));
-    }
-  });
-  start({"NOTIFY_SOCKET=" + path, "WATCHDOG_USEC=200000"});
-  sleep_s(1.5);
+  start({"WATCHDOG_USEC=200000"});  // start() has waited for READY=1
+  EXPECT_NE(ready_status_.find("idle, powder A gap 3.00 mm"), std::string::npos) << ready_status_;
+  int pets = 0;
+  const auto fifth_pet = [&](const std::string& m) { return m == "WATCHDOG=1" && ++pets == 5; };
+  EXPECT_TRUE(wait_for_notification(0, fifth_pet, 30.0))
+      << "fewer than 5 WATCHDOG=1 (every 100 ms while the loop beats)";
   daemon_->signal(SIGTERM);
+  EXPECT_TRUE(wait_for_notification(
+      0, [](const std::string& m) { return m == "STOPPING=1"; }, 30.0));
   EXPECT_EQ(daemon_->wait(), 0);
-  daemon_.reset();
-  collecting = false;
-  collector.join();
-  ::close(fd);
   int ready = 0;
-  int watchdog = 0;
   int stopping = 0;
-  for (const auto& m : messages) {
+  for (const auto& m : notifications()) {
     ready += m.rfind("READY=1\nSTATUS=", 0) == 0;
-    watchdog += m == "WATCHDOG=1";
     stopping += m == "STOPPING=1";
   }
   EXPECT_EQ(ready, 1);
-  EXPECT_GE(watchdog, 5);  // every 100 ms while the loop beats
   EXPECT_EQ(stopping, 1);
 }
 

@@ -21,6 +21,7 @@
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
 #include "tests/support/deadline_skip.hpp"
+#include "tests/support/powders.hpp"
 
 namespace {
 
@@ -39,7 +40,7 @@ class DemDaemon : public Daemon {
  protected:
   void SetUp() override {
     Daemon::SetUp();
-    dem_section_ = reduced_dem_section("thread", dem_test_cache_dir());
+    set("dem", reduced_dem_section("thread", dem_test_cache_dir()));
   }
 
   static std::vector<json> alarms_with_code(const std::vector<json>& samples, std::uint32_t code) {
@@ -115,7 +116,7 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   // No settled bed yet: the DEM thread pours and settles the bed (its allocation-heavy part), then
   // runs the point; the loop must keep its deadlines through both.
   const fs::path cache = dir_ / "empty-cache";
-  dem_section_ = reduced_dem_section("thread", cache.string());
+  set("dem.cache_dir", cache.string());
   start();
   start_monitor();
   const double busy_begin_ns = unix_now_ns();
@@ -177,7 +178,7 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
   // Measured points made with known coefficients: the first calibration recovers them; the DEM's
   // first result refits again and the loop's model version moves on once more.
   const afsd::feeder::MfrCoefficients truth{0.47, 0.31, 0.3};
-  const afsd::feeder::FeederModel model({}, {2700.0, 0.91, 5.0}, truth);
+  const afsd::feeder::FeederModel model({}, shipped_powder("A").physics, truth);
   std::ofstream csv(dir_ / "measured.csv");
   csv << "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n";
   for (const double u : {5.0, 10.0, 20.0}) {
@@ -186,8 +187,7 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
     }
   }
   csv.close();
-  dem_section_ = reduced_dem_section("thread", dem_test_cache_dir(),
-                                     "  measured_points_file: " + (dir_ / "measured.csv").string() + "\n");
+  set("dem.measured_points_file", (dir_ / "measured.csv").string());
   start();
   start_monitor();
   feed_at("100", "20");
@@ -277,8 +277,8 @@ TEST_F(DemDaemon, CalibrationFromTheFirstDemPointAloneChangesNothingAndSaysWhy) 
 TEST_F(DemDaemon, BadMeasuredPointsFileIsRefusedAtStartNamingFileLineAndField) {
   const fs::path csv = dir_ / "measured.csv";
   std::ofstream(csv) << "u_mm_s,omega_rpm,gap_mm,mfr_g_s,jammed\n20,100,3,2.3,0\n20,100,3,lots,0\n";
-  dem_section_ = reduced_dem_section("thread", dem_test_cache_dir(), "  measured_points_file: " + csv.string() + "\n");
-  std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+  set("dem.measured_points_file", csv.string());
+  write_config();
   const auto r = run_process({kBin + "/afsd-feederd", "--config", config(), "--duration-s", "5"});
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find(csv.string() + ":3: mfr_g_s: 'lots' is not a number; allowed 0 <= value <= 10000 g/s"),
@@ -290,7 +290,7 @@ TEST_F(DemDaemon, DemFailureLeavesTheDaemonOnTheModelWithAnAlarm) {
   // A file where the cache directory should be: the DEM thread cannot settle or load a bed.
   const fs::path not_a_dir = dir_ / "cache-is-a-file";
   std::ofstream(not_a_dir) << "not a directory\n";
-  dem_section_ = reduced_dem_section("thread", not_a_dir.string());
+  set("dem.cache_dir", not_a_dir.string());
   start();
   start_monitor();
   feed_at("60", "20");
@@ -313,7 +313,7 @@ TEST_F(DemDaemon, DemFailureLeavesTheDaemonOnTheModelWithAnAlarm) {
 
 TEST_F(DemDaemon, SigtermCancelsARunningPointAndJoinsPromptly) {
   // A long point (the same settled bed: duration does not shape it), so SIGTERM finds it running.
-  dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 30.0");
+  set("dem.duration_s", 30.0);
   start();
   const double stop_s = sigterm_once_the_dem_runs();
   std::cout << "SIGTERM to exit with a DEM point running: " << stop_s << " s\n";
@@ -327,7 +327,7 @@ TEST_F(DemDaemon, SigtermCancelsARunningPointAndJoinsPromptly) {
 TEST_F(DemDaemon, SigtermDuringASettleStopsItAndLeavesNoBed) {
   // An empty cache: the first point settles a bed first (minutes), which SIGTERM must not wait for.
   const fs::path cache = dir_ / "empty-cache";
-  dem_section_ = reduced_dem_section("thread", cache.string());
+  set("dem.cache_dir", cache.string());
   start();
   const double stop_s = sigterm_once_the_dem_runs();
   std::cout << "SIGTERM to exit with a bed settling: " << stop_s << " s\n";
@@ -340,9 +340,10 @@ TEST_F(DemDaemon, SigtermDuringASettleStopsItAndLeavesNoBed) {
 
 TEST_F(DemDaemon, RemoteWorkersShareRequestsRoundRobinAndOneKilledMidRunIsReplaced) {
   // Points long enough to kill a worker in the middle of one.
-  dem_section_ = reduced_dem_section("remote", dem_test_cache_dir(), "  remote_timeout_s: 600\n");
-  dem_section_.replace(dem_section_.find("duration_s: 0.03"), 16, "duration_s: 0.06");
-  std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+  set("dem.mode", "remote");
+  set("dem.remote_timeout_s", 600);
+  set("dem.duration_s", 0.06);
+  write_config();
   std::map<std::string, std::unique_ptr<BackgroundProcess>> workers;
   for (const std::string name : {"w1", "w2"}) {
     workers[name] = std::make_unique<BackgroundProcess>(

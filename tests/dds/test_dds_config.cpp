@@ -18,8 +18,6 @@ namespace fs = std::filesystem;
 
 class DdsConfigFiles : public test::ConfigFiles {
  protected:
-  void edit(const std::string& from, const std::string& to) { replace(from, to); }
-
   // The key the error names, or "" when the config loaded.
   std::string error_key() {
     try {
@@ -42,40 +40,41 @@ TEST_F(DdsConfigFiles, ShippedValues) {
 }
 
 TEST_F(DdsConfigFiles, ProfileIsOptionalAndAbsolutePathsStay) {
-  edit("  profile_file: fastdds-profile.xml", "  profile_file: /etc/afsd/secure.xml");
+  set("dds.profile_file", "/etc/afsd/secure.xml");
   EXPECT_EQ(load_feeder_config(config()).dds.profile_file, "/etc/afsd/secure.xml");
-  edit("  profile_file: /etc/afsd/secure.xml", "");
+  erase("dds.profile_file");
   EXPECT_EQ(load_feeder_config(config()).dds.profile_file, "");
 }
 
 TEST_F(DdsConfigFiles, DomainIdOutOfRange) {
-  edit("domain_id: 0", "domain_id: 233");
+  set("dds.domain_id", 233);
   EXPECT_EQ(error_key(), "dds.domain_id");
 }
 
 TEST_F(DdsConfigFiles, TelemetryFasterThanTheLoopIsRefused) {
-  edit("telemetry_rate_hz: 50.0", "telemetry_rate_hz: 600.0");
+  set("dds.telemetry_rate_hz", 600.0);
   EXPECT_EQ(error_key(), "dds.telemetry_rate_hz");
 }
 
 TEST_F(DdsConfigFiles, ZeroHealthRateIsRefused) {
-  edit("health_rate_hz: 2.0", "health_rate_hz: 0");
+  set("dds.health_rate_hz", 0);
   EXPECT_EQ(error_key(), "dds.health_rate_hz");
 }
 
 TEST_F(DdsConfigFiles, NonBooleanCleanFlagIsRefused) {
-  edit("clean_shm_on_start: true", "clean_shm_on_start: sometimes");
+  set("dds.clean_shm_on_start", "sometimes");
   EXPECT_EQ(error_key(), "dds.clean_shm_on_start");
 }
 
 TEST_F(DdsConfigFiles, UnknownKeyIsRefused) {
-  edit("  health_rate_hz: 2.0", "  health_rate_hz: 2.0\n  telemetry_rate: 10");
+  set("dds.telemetry_rate", 10);
   EXPECT_EQ(error_key(), "dds.telemetry_rate");
 }
 
 TEST_F(DdsConfigFiles, MissingSectionIsRefused) {
-  edit("dds:", "unused_dds:");
-  // The renamed section is unknown at the top level; the missing one is reported first.
+  erase("dds");
+  set("unused_dds.domain_id", 0);
+  // A section under another name is unknown at the top level; the missing one is reported first.
   EXPECT_EQ(error_key(), "dds");
 }
 

@@ -10,6 +10,7 @@
 #include "models/dem/feeder_case.hpp"
 #include "models/dem/io/feeder_cache.hpp"
 #include "models/yaml/yaml_reader.hpp"
+#include "tests/support/yaml_edit.hpp"
 
 namespace {
 
@@ -226,16 +227,14 @@ class DemConfig : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("afsd-dem-config-" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     fs::copy(fs::path(AFSD_SOURCE_DIR) / "config" / "powders", dir_ / "powders", fs::copy_options::recursive);
-    std::ifstream in(fs::path(AFSD_SOURCE_DIR) / "config" / "afsd-feeder.yaml");
-    shipped_.assign(std::istreambuf_iterator<char>(in), {});
   }
   void TearDown() override { fs::remove_all(dir_); }
-  std::string load_error(const std::string& from, const std::string& to) {
-    std::string text = shipped_;
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    text.replace(at, from.size(), to);
-    std::ofstream(dir_ / "c.yaml") << text;
+  // The error of the shipped config with `dotted_key` set to `value`; "" when it loads.
+  template <typename T>
+  std::string load_error(const std::string& dotted_key, const T& value) {
+    YAML::Node config = afsd::test::shipped_config_yaml();
+    afsd::test::set_key(config, dotted_key, value);
+    afsd::test::write_yaml(dir_ / "c.yaml", config);
     try {
       afsd::config::load_feeder_config(dir_ / "c.yaml");
     } catch (const afsd::config::ConfigError& e) {
@@ -244,7 +243,6 @@ class DemConfig : public ::testing::Test {
     return "";
   }
   fs::path dir_;
-  std::string shipped_;
 };
 
 TEST_F(DemConfig, ShippedSectionLoadsIntoTheCase) {
@@ -259,35 +257,30 @@ TEST_F(DemConfig, ShippedSectionLoadsIntoTheCase) {
 }
 
 TEST_F(DemConfig, BadKeysAreRefusedWithFileLineAndRange) {
-  EXPECT_NE(load_error("  mode: thread", "  mode: threads").find("dem.mode"), std::string::npos);
-  const std::string fill = load_error("  fill_height_mm: 28.0", "  fill_height_mm: 3.0");
+  EXPECT_NE(load_error("dem.mode", "threads").find("dem.mode"), std::string::npos);
+  const std::string fill = load_error("dem.fill_height_mm", 3.0);
   EXPECT_NE(fill.find("dem.fill_height_mm"), std::string::npos) << fill;
   EXPECT_NE(fill.find("screw_bottom_above_outlet_mm"), std::string::npos) << fill;
-  const std::string transient = load_error("  transient_s: 0.1", "  transient_s: 1.6");
+  const std::string transient = load_error("dem.transient_s", 1.6);
   EXPECT_NE(transient.find("dem.transient_s"), std::string::npos) << transient;
   EXPECT_NE(transient.find("c.yaml:"), std::string::npos) << transient;
-  EXPECT_NE(load_error("  phi_jam: 0.6", "  phi_jam: 0.9").find("dem.phi_jam"), std::string::npos);
-  EXPECT_NE(load_error("  threads: 1 ", "  threads: 0 ").find("dem.threads"), std::string::npos);
-  EXPECT_NE(load_error("  blade_turns: 3.0", "  blade_turns: 3.0\n  blade_turn: 3").find("blade_turn"),
-            std::string::npos);
-  const std::string window = load_error("  steady_window_s: 0.2", "  steady_window_s: 0.8");
+  EXPECT_NE(load_error("dem.phi_jam", 0.9).find("dem.phi_jam"), std::string::npos);
+  EXPECT_NE(load_error("dem.threads", 0).find("dem.threads"), std::string::npos);
+  EXPECT_NE(load_error("dem.blade_turn", 3).find("blade_turn"), std::string::npos);
+  const std::string window = load_error("dem.steady_window_s", 0.8);
   EXPECT_NE(window.find("dem.steady_window_s"), std::string::npos) << window;
   EXPECT_NE(window.find("0.7"), std::string::npos) << window;  // (1.5 - 0.1) / 2
-  EXPECT_NE(load_error("  funnel_wall_thickness_mm: 2.0", "  funnel_wall_thickness_mm: 0")
-                .find("dem.funnel_wall_thickness_mm"),
-            std::string::npos);
-  EXPECT_NE(load_error("  until_steady: true", "  until_steady: 3").find("dem.until_steady"), std::string::npos);
+  EXPECT_NE(load_error("dem.funnel_wall_thickness_mm", 0).find("dem.funnel_wall_thickness_mm"), std::string::npos);
+  EXPECT_NE(load_error("dem.until_steady", 3).find("dem.until_steady"), std::string::npos);
 }
 
 TEST_F(DemConfig, CalibrationMinPointsPerBranchIsValidated) {
   const auto c = afsd::config::load_feeder_config(fs::path(AFSD_SOURCE_DIR) / "config" / "afsd-feeder.yaml");
   EXPECT_EQ(c.dem.calibration_min_points_per_branch, 3u);
-  const std::string zero =
-      load_error("  calibration_min_points_per_branch: 3", "  calibration_min_points_per_branch: 0");
+  const std::string zero = load_error("dem.calibration_min_points_per_branch", 0);
   EXPECT_NE(zero.find("dem.calibration_min_points_per_branch"), std::string::npos) << zero;
   EXPECT_NE(zero.find("allowed 1 <= value <= 100000"), std::string::npos) << zero;
-  const std::string fraction =
-      load_error("  calibration_min_points_per_branch: 3", "  calibration_min_points_per_branch: 2.5");
+  const std::string fraction = load_error("dem.calibration_min_points_per_branch", 2.5);
   EXPECT_NE(fraction.find("not an integer"), std::string::npos) << fraction;
 }
 

@@ -16,6 +16,7 @@
 #include "drivers/canopen/master.hpp"
 #include "drivers/sim/sim_rig.hpp"
 #include "recording_drive.hpp"
+#include "tests/support/powders.hpp"
 
 using namespace afsd;
 using namespace std::chrono_literals;
@@ -32,10 +33,7 @@ asda_a2::Profile traverse_profile() {
   return p;
 }
 
-feeder::FeederModel powder_a_model() {
-  return feeder::FeederModel(feeder::ScrewGeometry{}, feeder::PowderPhysics{2700.0, 0.91, 5.0},
-                             feeder::MfrCoefficients{});
-}
+feeder::FeederModel powder_a_model() { return test::shipped_model("A"); }
 
 canopen::MasterConfig master_config() {
   canopen::MasterConfig c;

@@ -6,12 +6,13 @@
 #include <cmath>
 
 #include "models/feeder/calibration.hpp"
+#include "tests/support/powders.hpp"
 
 namespace afsd::feeder {
 namespace {
 
-const PowderPhysics kPowderA{2700.0, 0.91, 5.0};
-const MfrCoefficients kShipped{0.55, 0.243, 0.3};
+const PowderPhysics kPowderA = test::shipped_powder("A").physics;
+const MfrCoefficients kShipped = test::shipped_powder("A").mfr;
 
 TEST(Calibration, TheDemsFirstPointChangesNothingAndSaysWhy) {
   // U 10 mm/s, omega 50 rpm, gap 3 mm, 0.971 g/s: above the model's knee (36 rpm) for powder A.

@@ -6,13 +6,14 @@
 #include <limits>
 
 #include "models/feeder/feeder_model.hpp"
+#include "tests/support/powders.hpp"
 
 namespace afsd::feeder {
 namespace {
 
-const ScrewGeometry kRig{};  // D_i 20, D_b 16, D_s 8, p 8, t_s 2 mm
-const PowderPhysics kPowderA{2700.0, 0.91, 5.0};
-const PowderPhysics kPowderB{950.0, 1.25, 15.1};
+const ScrewGeometry kRig{};                                        // D_i 20, D_b 16, D_s 8, p 8, t_s 2 mm
+const PowderPhysics kPowderA = test::shipped_powder("A").physics;  // 2700 kg/m^3, D50 0.91 mm, RF_crit 5.0
+const PowderPhysics kPowderB = test::shipped_powder("B").physics;  // 950 kg/m^3, D50 1.25 mm, RF_crit 15.1
 const MfrCoefficients kMfr{0.55, 0.243, 0.3};
 
 // Hand values for the default rig: annulus pi/4 (400 - 64) = 84 pi mm^2, L_eff = 6 mm.

@@ -8,12 +8,13 @@
 #include <random>
 
 #include "models/feeder/mfr_fit.hpp"
+#include "tests/support/powders.hpp"
 
 namespace afsd::feeder {
 namespace {
 
-const PowderPhysics kPowderA{2700.0, 0.91, 5.0};
-const MfrCoefficients kShipped{0.55, 0.243, 0.3};
+const PowderPhysics kPowderA = test::shipped_powder("A").physics;
+const MfrCoefficients kShipped = test::shipped_powder("A").mfr;
 const MfrCoefficients kTruth{0.47, 0.31, 0.3};
 
 // MFR of the true model over a grid of U, omega and gap that spans both sides of the knee; with

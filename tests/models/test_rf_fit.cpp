@@ -4,11 +4,12 @@
 #include <random>
 
 #include "models/feeder/rf_fit.hpp"
+#include "tests/support/powders.hpp"
 
 namespace afsd::feeder {
 namespace {
 
-const FeederModel kModelA(ScrewGeometry{}, PowderPhysics{2700.0, 0.91, 5.0}, MfrCoefficients{});
+const FeederModel kModelA = test::shipped_model("A");
 
 std::vector<JamObservation> generated(double rf_crit, std::size_t flip_every, std::vector<std::size_t>* flipped) {
   std::vector<JamObservation> rows;

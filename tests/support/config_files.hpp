@@ -1,5 +1,5 @@
-// A private copy of the shipped config/ directory per test, with helpers to edit it and to load
-// it expecting a refusal. Shared by the config tests of every layer.
+// A private copy of the shipped config/ directory per test, with helpers to edit it by key and to
+// load it expecting a refusal. Shared by the config tests of every layer.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 
 #include "config/feeder_config.hpp"
 #include "models/yaml/yaml_reader.hpp"
+#include "tests/support/yaml_edit.hpp"
 
 namespace afsd::test {
 
@@ -38,34 +39,23 @@ class ConfigFiles : public ::testing::Test {
     s << in.rdbuf();
     return s.str();
   }
-  // Replaces the first occurrence of `from` in `file` (default: the config); fails if it is not there.
-  void edit(const std::filesystem::path& file, const std::string& from, const std::string& to) {
-    std::string t = text(file);
-    const auto at = t.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    t.replace(at, from.size(), to);
-    std::ofstream(file) << t;
+  // Sets `dotted_key` ("control.loop_rate_hz") of `file` (default: the config) to `value` through
+  // the parsed YAML (tests/support/yaml_edit.hpp); a key the file lacks is added.
+  template <typename T>
+  void set(const std::filesystem::path& file, const std::string& dotted_key, const T& value) {
+    set_in_file(file, dotted_key, value);
   }
-  void replace(const std::string& from, const std::string& to) { edit(config(), from, to); }
-  // Removes every line of the config containing `needle`.
-  void drop_lines(const std::string& needle) {
-    std::istringstream in(text(config()));
-    std::string out, line;
-    while (std::getline(in, line)) {
-      if (line.find(needle) == std::string::npos) out += line + "\n";
-    }
-    std::ofstream(config()) << out;
+  template <typename T>
+  void set(const std::string& dotted_key, const T& value) {
+    set(config(), dotted_key, value);
   }
-  // 1-based line of the first line of `file` containing `needle`; -1 when none does.
-  static int line_of(const std::filesystem::path& file, const std::string& needle) {
-    std::istringstream in(text(file));
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      if (line.find(needle) != std::string::npos) return n;
-    }
-    return -1;
+  // Removes `dotted_key` (a key or a whole section) from the config; fails if it is not there.
+  void erase(const std::string& dotted_key) { erase_in_file(config(), dotted_key); }
+  // The 1-based line of `dotted_key` in `file` (default: the config), as the loader reports it.
+  static int line_of(const std::filesystem::path& file, const std::string& dotted_key) {
+    return line_of_key(file, dotted_key);
   }
-  int line_of(const std::string& needle) const { return line_of(config(), needle); }
+  int line_of(const std::string& dotted_key) const { return line_of(config(), dotted_key); }
   // Loads the config expecting a ConfigError; returns it.
   config::ConfigError expect_error() {
     try {

@@ -20,7 +20,9 @@
 #include <thread>
 
 #include "tests/support/dem_config.hpp"
+#include "tests/support/notify_socket.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/yaml_edit.hpp"
 #ifdef AFSD_DAEMON_HIL
 #include "tests/support/vcan.hpp"
 #endif
@@ -74,13 +76,15 @@ class Daemon : public ::testing::Test {
     const fs::path shipped = fs::path(AFSD_SOURCE_DIR) / "config";
     fs::copy(shipped / "powders", dir_ / "powders", fs::copy_options::recursive);
     fs::copy_file(shipped / "fastdds-profile.xml", dir_ / "fastdds-profile.xml");
-    config_text_ = read_text(shipped / "afsd-feeder.yaml");
+    config_yaml_ = shipped_config_yaml();
     // A domain of its own per test process, so parallel tests do not hear each other.
     domain_ = 100 + static_cast<int>(::getpid() % 100);
-    replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain_) + " ");
-    config_text_ += "\n";
+    set("dds.domain_id", domain_);
+    // No DEM thread by default: it would compete for the cores with the loop (and, in User-Mode
+    // Linux, with the guest's heartbeats); tests/daemon/test_daemon_dem.cpp sets a reduced DEM case.
+    set("dem", YAML::Load("{mode: off}"));
     if (kHil) {
-      replace("  interface: sim ", "  interface: vcan0 ");
+      set("can.interface", "vcan0");
       // A User-Mode Linux guest is one slow virtual CPU (every system call is a ptrace round trip) and
       // can stall for hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant
       // and a longer heartbeat timeout keep the guest's load and the test's verdicts apart.
@@ -88,14 +92,14 @@ class Daemon : public ::testing::Test {
       loop_period_ms_ = 10.0;
       // DDS discovery between two participants in the guest takes seconds when it is slow.
       command_timeout_s_ = 60;
-      replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
-      replace("  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0");
-      replace("  sync_period_us: 2000 ", "  sync_period_us: 10000 ");
+      set("canopen.heartbeat_consumer_timeout_ms", heartbeat_timeout_ms_);
+      set("control.loop_rate_hz", 1000.0 / loop_period_ms_);
+      set("canopen.sync_period_us", 10000);
       // The drives' consumers of the daemon's heartbeat get the same allowance for guest stalls.
-      replace("  screw_consumer_timeout_ms: 300 ", "  screw_consumer_timeout_ms: 1000 ");
-      replace("  traverse_consumer_timeout_ms: 400 ", "  traverse_consumer_timeout_ms: 1200 ");
+      set("canopen.screw_consumer_timeout_ms", 1000);
+      set("canopen.traverse_consumer_timeout_ms", 1200);
     } else {
-      replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
+      set("simulation.control_socket", (dir_ / "sim.sock").string());
     }
   }
   void TearDown() override {
@@ -110,16 +114,19 @@ class Daemon : public ::testing::Test {
     fs::remove_all(dir_);
   }
 
-  void replace(const std::string& from, const std::string& to) {
-    const auto at = config_text_.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    config_text_.replace(at, from.size(), to);
+  // Sets `dotted_key` ("control.loop_rate_hz") of the config the next start() or write_config()
+  // writes; a key the shipped file lacks is added (tests/support/yaml_edit.hpp).
+  template <typename T>
+  void set(const std::string& dotted_key, const T& value) {
+    set_key(config_yaml_, dotted_key, value);
   }
 
   std::string config() const { return (dir_ / "afsd-feeder.yaml").string(); }
+  // Writes the config as set() left it (start() does; a reload test does it again before SIGHUP).
+  void write_config() const { write_yaml(config(), config_yaml_); }
 
   void start(const std::vector<std::string>& env = {}) {
-    std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+    write_config();
     if (kHil) {
       // The plant in a process of its own on vcan0, as on the rig. Real drives have processors of
       // their own; in the guest's one virtual CPU the plant runs at SCHED_FIFO 70 (below the loop's
@@ -134,18 +141,50 @@ class Daemon : public ::testing::Test {
     start_daemon(env);
   }
 
-  // The daemon alone (again, after it was killed): its log starts afresh.
-  void start_daemon(const std::vector<std::string>& env = {}) {
+  // The daemon alone (again, after it was killed): its log and its notifications start afresh.
+  // Returns once it has sent READY=1 (drives enabled, loop running) on a notify socket of the
+  // test's, as systemd would see it; ready_status_ keeps that message's STATUS= line.
+  void start_daemon(std::vector<std::string> env = {}) {
+    daemon_.reset();
+    notify_ = std::make_unique<NotifySocket>();
+    env.push_back("NOTIFY_SOCKET=" + notify_->address());
     daemon_ =
         std::make_unique<BackgroundProcess>(std::vector<std::string>{kBin + "/afsd-feederd", "--config", config()},
                                             (dir_ / "daemon.out").string(), (dir_ / "daemon.err").string(), env);
-    // Ready when the daemon says so in its log (READY=1 is checked on a notify socket elsewhere).
-    for (int i = 0; i < 200 && read_text(dir_ / "daemon.err").find("] ready:") == std::string::npos; ++i) {
-      ASSERT_TRUE(daemon_->running()) << read_text(dir_ / "daemon.err");
-      sleep_s(0.05);
-    }
-    ASSERT_NE(read_text(dir_ / "daemon.err").find("] ready:"), std::string::npos);
+    const std::string ready = wait_for_ready(0);
+    ASSERT_FALSE(ready.empty()) << "no READY=1 from afsd-feederd "
+                                << (daemon_->running() ? "in time" : "before it exited") << "; its log:\n"
+                                << read_text(dir_ / "daemon.err");
+    ready_status_ = NotifySocket::status_of(ready);
   }
+
+  // Writes the config as set() left it and sends SIGHUP; returns once the daemon has answered with
+  // READY=1 (after RELOADING=1), whether it took the file or refused it.
+  void reload() {
+    write_config();
+    const std::size_t before = notify_->messages().size();
+    daemon_->signal(SIGHUP);
+    ASSERT_FALSE(wait_for_ready(before).empty()) << "no READY=1 after SIGHUP; the daemon's log:\n"
+                                                 << read_text(dir_ / "daemon.err");
+  }
+
+  // The first READY=1 from message `from` of notifications() on; "" when none came (in time, or
+  // before the daemon exited).
+  std::string wait_for_ready(std::size_t from) {
+    return notify_->wait_for(
+        from, [](const std::string& m) { return m.rfind("READY=1", 0) == 0; }, kReadyTimeoutS,
+        [this] { return daemon_->running(); });
+  }
+
+  // Waits for a notification from message `from` on for which `wanted` holds, up to `timeout_s` or
+  // until the daemon has exited; whether one came.
+  bool wait_for_notification(std::size_t from, const std::function<bool(const std::string&)>& wanted,
+                             double timeout_s) {
+    return !notify_->wait_for(from, wanted, timeout_s, [this] { return daemon_->running(); }).empty();
+  }
+
+  // The daemon's sd_notify messages since its last start_daemon(), in order.
+  std::vector<std::string> notifications() const { return notify_ ? notify_->messages() : std::vector<std::string>{}; }
 
   afsd::test::ProcessResult cmd(std::vector<std::string> args) {
     args.insert(args.begin(),
@@ -248,11 +287,11 @@ class Daemon : public ::testing::Test {
     ::close(fd);
   }
 
+  // Booting two drives over SDO in User-Mode Linux takes seconds; an upper bound, not a wait.
+  static constexpr double kReadyTimeoutS = 120.0;
+
   fs::path dir_;
-  std::string config_text_;
-  // No DEM thread by default: it would compete for the cores with the loop (and, in User-Mode Linux,
-  // with the guest's heartbeats); tests/daemon/test_daemon_dem.cpp sets a reduced DEM case here.
-  std::string dem_section_ = "dem:\n  mode: off\n";
+  YAML::Node config_yaml_;  // the config start() writes: the shipped one with the test's set()s
   int domain_ = 0;
   std::size_t monitor_read_bytes_ = 0;  // of monitor.jsonl, parsed into monitor_samples_
   std::vector<json> monitor_samples_;
@@ -260,6 +299,8 @@ class Daemon : public ::testing::Test {
   double loop_period_ms_ = 2.0;          // 1 / control.loop_rate_hz
   int command_timeout_s_ = 10;           // afsd-cmd --timeout-s: discovery and the reply
   std::unique_ptr<BackgroundProcess> sim_drive_;
+  std::unique_ptr<NotifySocket> notify_;  // the daemon's NOTIFY_SOCKET, fresh for each start_daemon()
+  std::string ready_status_;              // STATUS= of the daemon's READY=1
   std::unique_ptr<BackgroundProcess> daemon_;
   std::unique_ptr<BackgroundProcess> monitor_;
 };

@@ -8,7 +8,9 @@
 #include <sstream>
 
 #include "models/feeder/feeder_model.hpp"
+#include "tests/support/powders.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/yaml_edit.hpp"
 
 namespace {
 
@@ -34,7 +36,7 @@ TEST(AfsdModelCli, JamJsonHasExactlyTheDocumentedKeys) {
   EXPECT_TRUE(j["jammed"].get<bool>());  // paper 3.1.1: powder A jams at U 10 mm/s, 100 rpm
   EXPECT_DOUBLE_EQ(j["rf_crit"].get<double>(), 5.0);
   // Same numbers as the library.
-  const afsd::feeder::FeederModel lib({}, {2700.0, 0.91, 5.0}, {0.55, 0.243, 0.3});
+  const afsd::feeder::FeederModel lib = afsd::test::shipped_model("A");
   const auto e = lib.evaluate({10.0, 100.0, 3.0});
   EXPECT_NEAR(j["rf"].get<double>(), e.rf, 1e-9);
   EXPECT_NEAR(j["omega_jam_rpm"].get<double>(), e.omega_jam_rpm, 1e-9);
@@ -152,7 +154,7 @@ TEST_F(FitCsv, BadHeaderAndBadLabel) {
 
 // calibrate: the measured-points file of dem.measured_points_file, refitted as the daemon does.
 TEST_F(FitCsv, CalibrateRecoversTheCoefficientsAndMovesTheKnee) {
-  const afsd::feeder::PowderPhysics powder_a{2700.0, 0.91, 5.0};
+  const afsd::feeder::PowderPhysics powder_a = afsd::test::shipped_powder("A").physics;
   const afsd::feeder::FeederModel truth({}, powder_a, {0.47, 0.31, 0.3});
   std::ostringstream csv;
   csv.precision(17);
@@ -233,13 +235,7 @@ TEST_F(FitCsv, CalibrateOnOnePointKeepsBothCoefficientsAndSaysWhy) {
   const fs::path dir = fs::temp_directory_path() / ("afsd-calibrate-config-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir, fs::copy_options::recursive);
-  std::stringstream text;
-  text << std::ifstream(dir / "afsd-feeder.yaml").rdbuf();
-  std::string yaml = text.str();
-  const std::string key = "calibration_min_points_per_branch: 3";
-  ASSERT_NE(yaml.find(key), std::string::npos);
-  yaml.replace(yaml.find(key), key.size(), "calibration_min_points_per_branch: 1");
-  std::ofstream(dir / "afsd-feeder.yaml") << yaml;
+  afsd::test::set_in_file(dir / "afsd-feeder.yaml", "dem.calibration_min_points_per_branch", 1);
   const auto lax = model({"--config", (dir / "afsd-feeder.yaml").string(), "calibrate", "--powder", "A", "--points",
                           path_.string(), "--json"});
   fs::remove_all(dir);
