@@ -5,10 +5,10 @@
 #   scripts/clang-tidy-changed.sh [BASE_REF] [BUILD_DIR]     (BUILD_DIR default: build)
 #
 # The changed files: those that differ between HEAD and its merge base with BASE_REF. Without
-# BASE_REF: on a branch other than main, the merge base with main (what the branch changes); on main
-# itself, as in CI's fresh clone of main, HEAD~N along first parents with N = $AFSD_TIDY_COMMITS
-# (default 1), i.e. what the last commit brought to main: for the merge of a branch, all of that
-# branch's changes. Deleted files do not count. A changed source is analysed as
+# BASE_REF: on a branch that main does not contain, the merge base with main (what the branch
+# changes); on a commit of main, as in CI's fresh clone of main (checked out at its tip or at a
+# given commit), HEAD~N along first parents with N = $AFSD_TIDY_COMMITS (default 1), i.e. what the
+# last commit brought to main: for the merge of a branch, all of that branch's changes. Deleted files do not count. A changed source is analysed as
 # compile_commands.json compiles it; a changed header through every source of the database that
 # includes it by name.
 #
@@ -38,7 +38,7 @@ if [ $# -ge 1 ]; then
   git rev-parse --verify --quiet "$1^{commit}" > /dev/null || { echo "unknown base ref '$1'" >&2; exit 2; }
   base=$(git merge-base "$1" HEAD)
   described="the merge base with $1"
-elif git rev-parse --verify --quiet main > /dev/null && [ "$(git rev-parse HEAD)" != "$(git rev-parse main)" ]; then
+elif git rev-parse --verify --quiet main > /dev/null && ! git merge-base --is-ancestor HEAD main; then
   base=$(git merge-base main HEAD)
   described="the merge base with main"
 else

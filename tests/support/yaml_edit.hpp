@@ -63,7 +63,7 @@ void set_key(YAML::Node root, const std::string& dotted_key, const T& value) {
 }
 
 // Removes `dotted_key` (a value or a whole section) from `root`; fails the test when it is absent.
-inline void erase_key(YAML::Node root, const std::string& dotted_key) {
+inline void erase_key(const YAML::Node& root, const std::string& dotted_key) {
   const auto parts = key_parts(dotted_key);
   YAML::Node parent = root;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
