@@ -73,7 +73,7 @@ TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
     if (p["rf"].is_null()) continue;
     EXPECT_LE(p["rf"].get<double>(), 0.8 * 5.0 * 1.01) << p.dump();
   }
-  const auto last = setpoints.back();
+  const auto& last = setpoints.back();
   EXPECT_NEAR(last["omega_measured_rpm"].get<double>(), limit_at_5, 0.5);
   EXPECT_NEAR(last["u_measured_mm_s"].get<double>(), 5.0, 0.05);
   EXPECT_EQ(last["clamp_reason"], "jam_margin");
@@ -87,7 +87,7 @@ TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
   ok({"set", "--omega-rpm", "110", "--u-mm-s", "10"});
   const auto setpoints = of_topic(samples_after(5.0), "setpoint");
   ASSERT_FALSE(setpoints.empty());
-  const auto last = setpoints.back();
+  const auto& last = setpoints.back();
   EXPECT_EQ(last["clamp_reason"], "jam_margin");
   EXPECT_DOUBLE_EQ(last["omega_asked_rpm"].get<double>(), 110.0);
   EXPECT_NEAR(last["omega_cmd_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0), 1e-6);

@@ -202,7 +202,7 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
   const auto predictions = of_topic(samples, "prediction");
 
   // Version 1 is the config; 2 the measured points' calibration, in use from before the monitor came.
-  const auto first = predictions.front();
+  const auto& first = predictions.front();
   EXPECT_EQ(first["model_version"].get<int>(), 2);
   EXPECT_NEAR(first["phi_gap"].get<double>(), truth.phi_gap, 1e-6);
   EXPECT_NEAR(first["phi_screw_eta"].get<double>(), truth.phi_screw_eta, 1e-6);
@@ -213,7 +213,7 @@ TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {
   EXPECT_GE(first["phi_screw_eta_points"].get<int>(), 3);
   EXPECT_LT(first["phi_gap_std_error"].get<double>(), 1e-6);    // exact data
   EXPECT_TRUE(first["rf_crit_dem"].is_null()) << first.dump();  // no jammed point yet
-  const auto last = predictions.back();
+  const auto& last = predictions.back();
   EXPECT_GE(last["model_version"].get<int>(), 3);
   EXPECT_TRUE(last["phi_gap"].get<double>() != truth.phi_gap ||
               last["phi_screw_eta"].get<double>() != truth.phi_screw_eta || last["rf_crit_dem"].is_number())

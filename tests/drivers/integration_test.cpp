@@ -57,7 +57,7 @@ asda_a2::Profile failsafe(asda_a2::Profile p, std::chrono::milliseconds consumer
 }
 
 struct Bench {
-  explicit Bench(canopen::MasterConfig config = master_config(), sim::RigConfig rig_config = {},
+  explicit Bench(canopen::MasterConfig config = master_config(), const sim::RigConfig& rig_config = {},
                  const asda_a2::Profile& screw_p = screw_profile(),
                  const asda_a2::Profile& traverse_p = traverse_profile())
       : master_bus(bus.open()),
@@ -110,7 +110,7 @@ struct Bench {
         },
         1s));
   }
-  const canopen::SdoResult& sdo(std::function<bool()> request, RecordingDrive& d) {
+  const canopen::SdoResult& sdo(const std::function<bool()>& request, RecordingDrive& d) {
     const std::size_t before = d.sdo_results.size();
     EXPECT_TRUE(request());
     EXPECT_TRUE(run_until([&] { return d.sdo_results.size() > before; }, 5s));
