@@ -16,6 +16,7 @@
 #include "drivers/canopen/master.hpp"
 #include "drivers/sim/sim_rig.hpp"
 #include "recording_drive.hpp"
+#include "tests/support/powders.hpp"
 
 using namespace afsd;
 using namespace std::chrono_literals;
@@ -32,10 +33,7 @@ asda_a2::Profile traverse_profile() {
   return p;
 }
 
-feeder::FeederModel powder_a_model() {
-  return feeder::FeederModel(feeder::ScrewGeometry{}, feeder::PowderPhysics{2700.0, 0.91, 5.0},
-                             feeder::MfrCoefficients{});
-}
+feeder::FeederModel powder_a_model() { return test::shipped_model("A"); }
 
 canopen::MasterConfig master_config() {
   canopen::MasterConfig c;
@@ -59,7 +57,7 @@ asda_a2::Profile failsafe(asda_a2::Profile p, std::chrono::milliseconds consumer
 }
 
 struct Bench {
-  explicit Bench(canopen::MasterConfig config = master_config(), sim::RigConfig rig_config = {},
+  explicit Bench(canopen::MasterConfig config = master_config(), const sim::RigConfig& rig_config = {},
                  const asda_a2::Profile& screw_p = screw_profile(),
                  const asda_a2::Profile& traverse_p = traverse_profile())
       : master_bus(bus.open()),
@@ -112,7 +110,7 @@ struct Bench {
         },
         1s));
   }
-  const canopen::SdoResult& sdo(std::function<bool()> request, RecordingDrive& d) {
+  const canopen::SdoResult& sdo(const std::function<bool()>& request, RecordingDrive& d) {
     const std::size_t before = d.sdo_results.size();
     EXPECT_TRUE(request());
     EXPECT_TRUE(run_until([&] { return d.sdo_results.size() > before; }, 5s));

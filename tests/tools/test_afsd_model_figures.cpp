@@ -254,7 +254,7 @@ TEST_F(ModelFigures, MapShadesTheJamRegionAndDrawsTheMarginAndKneeWhereTheModelP
 }
 
 TEST_F(ModelFigures, MapMarginLineFollowsTheConfiguredMargin) {
-  replace("jam_margin_fraction: 0.2", "jam_margin_fraction: 0.5");
+  set("control.jam_margin_fraction", 0.5);
   const fs::path out = out_dir_ / "map.png";
   const auto j = draw({"map", "--powder", "A", "--gap-mm", "3"}, out);
   ASSERT_FALSE(j.empty());
