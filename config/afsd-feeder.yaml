@@ -42,6 +42,18 @@ canopen:
   master_heartbeat_period_ms: 100  # 0: none, and the drives do NOT stop by themselves without the master
   screw_consumer_timeout_ms: 300   # at least twice the period; the screw's not above the traverse's,
   traverse_consumer_timeout_ms: 400   # so the screw stops no later than the traverse
+  # Drive identity: at boot the master reads 0x1018 (vendor ID, product code, revision, serial) and
+  # 0x1008 (device name) of each drive and logs them; a drive whose vendor ID or product code (or,
+  # when set, serial) differs is not enabled (alarm 0xA017): swapped node IDs or a replaced drive.
+  # Hex (0x...) or decimal. 0x000001DD is Delta Electronics' vendor ID; the product code 0x000A2000
+  # is ASSUMED (no ASD-A2-M CANopen EDS at hand): read 0x1018 sub 2 of your drive (the boot log
+  # shows it) and set it here. Serials: off when absent; set them to tie each role to one drive.
+  screw_expected_vendor_id: 0x000001DD
+  screw_expected_product_code: 0x000A2000
+  # screw_expected_serial_number: 1      # 0x1018 sub 4 of the screw drive
+  traverse_expected_vendor_id: 0x000001DD
+  traverse_expected_product_code: 0x000A2000
+  # traverse_expected_serial_number: 2   # 0x1018 sub 4 of the traverse drive
 
 drives:
   screw:
@@ -81,6 +93,8 @@ simulation:
   torque_rise_percent: 10.0        # screw torque above idle at RF = RF_crit / 2; steep towards RF_crit
   jam_clear_reverse_angle_deg: 180.0  # the screw must turn back this far to clear a jam
   traverse_friction_torque_percent: 10.0
+  screw_serial_number: 1           # 0x1018 sub 4 the simulated screw drive answers (afsd-sim-drive too)
+  traverse_serial_number: 2        # the simulated traverse's
   # control_socket: /run/afsd-feeder/sim.sock   # fault commands (see drivers/sim/sim_control.hpp); off when absent
 
 # Jam detection and clearing (optional section; these are the defaults). A jam is screw torque above

@@ -114,6 +114,14 @@ CanopenConfig read_canopen(YamlMap& root, double loop_rate_hz, long screw_node_i
                         " ms: without the master the screw must stop no later than the traverse");
     }
   }
+  // Identity: hex (0x1DD) or decimal, as a drive's manual or 0x1018 read-out gives it.
+  for (auto& [role, expected] : {std::pair<const char*, ExpectedIdentityConfig*>{"screw", &c.screw_expected},
+                                 std::pair<const char*, ExpectedIdentityConfig*>{"traverse", &c.traverse_expected}}) {
+    const std::string prefix = std::string(role) + "_expected_";
+    expected->vendor_id = optional_integer(m, prefix + "vendor_id", 0, 0xFFFFFFFFL, expected->vendor_id);
+    expected->product_code = optional_integer(m, prefix + "product_code", 0, 0xFFFFFFFFL, expected->product_code);
+    if (m.has(prefix + "serial_number")) expected->serial_number = m.integer(prefix + "serial_number", 0, 0xFFFFFFFFL);
+  }
   m.finish();
   return c;
 }
@@ -167,6 +175,8 @@ SimulationConfig read_simulation(YamlMap& root) {
       optional_number(m, "jam_clear_reverse_angle_deg", {0.0, 36000.0, "deg", true}, c.jam_clear_reverse_angle_deg);
   c.traverse_friction_torque_percent =
       optional_number(m, "traverse_friction_torque_percent", kTorquePercent, c.traverse_friction_torque_percent);
+  c.screw_serial_number = optional_integer(m, "screw_serial_number", 0, 0xFFFFFFFFL, c.screw_serial_number);
+  c.traverse_serial_number = optional_integer(m, "traverse_serial_number", 0, 0xFFFFFFFFL, c.traverse_serial_number);
   if (m.has("control_socket")) c.control_socket = m.text("control_socket");
   m.finish();
   return c;

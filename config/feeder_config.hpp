@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "models/feeder/feeder_model.hpp"
@@ -68,6 +69,14 @@ struct CanConfig {
   long recovery_check_interval_ms = 100;  // how often a down interface is re-checked
 };
 
+// The identity (0x1018) a drive must answer at boot, or it is not enabled. Defaults: an ASD-A2
+// (Delta's vendor ID, the product code drivers/asda_a2/asda_a2.hpp assumes), any serial.
+struct ExpectedIdentityConfig {
+  long vendor_id = 0x000001DD;
+  long product_code = 0x000A2000;
+  std::optional<long> serial_number;  // none: any
+};
+
 // CANopen master timing (drivers/canopen/master.hpp). Optional section; these are the defaults.
 struct CanopenConfig {
   long sync_period_us = 2000;  // SYNC on an absolute schedule; targets of both drives per period
@@ -82,6 +91,8 @@ struct CanopenConfig {
   long master_heartbeat_period_ms = 100;    // 0: none, and the drives do not stop by themselves
   long screw_consumer_timeout_ms = 300;     // at least twice the period; not above the traverse's,
   long traverse_consumer_timeout_ms = 400;  // so the screw stops no later than the traverse
+  ExpectedIdentityConfig screw_expected;     // canopen.screw_expected_*
+  ExpectedIdentityConfig traverse_expected;  // canopen.traverse_expected_*
 };
 
 // The simulated drives (afsd-sim-drive, can.interface: sim). Optional section; these are the defaults.
@@ -96,6 +107,8 @@ struct SimulationConfig {
   double torque_rise_percent = 10.0;           // screw torque above idle at RF = RF_crit / 2
   double jam_clear_reverse_angle_deg = 180.0;  // backwards turn that clears a jam
   double traverse_friction_torque_percent = 10.0;
+  long screw_serial_number = 1;  // each simulated drive's 0x1018 sub 4
+  long traverse_serial_number = 2;
   std::string control_socket;  // UNIX datagram socket for fault commands (sim mode); empty: none
 };
 

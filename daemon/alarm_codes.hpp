@@ -19,6 +19,7 @@ inline constexpr std::uint32_t kDriveFault = 0xA013;           // critical: safe
 inline constexpr std::uint32_t kDriveEmcy = 0xA014;            // reserved: an EMCY goes out under its own code
 inline constexpr std::uint32_t kBootFailed = 0xA015;           // critical: a drive did not boot
 inline constexpr std::uint32_t kDriveNotOperational = 0xA016;  // critical: a drive left NMT operational
+inline constexpr std::uint32_t kIdentityMismatch = 0xA017;     // critical: a node's 0x1018 is not its role's
 
 // Operator and configuration.
 inline constexpr std::uint32_t kCommandRejected = 0xA020;  // warning: a command failed validation

@@ -56,12 +56,27 @@ void LoopDrive::on_error_code(std::uint16_t, std::uint16_t current, canopen::Tim
 // ---- what each event means to the loop (loop thread, inside poll()) ------------------------
 
 void FeederLoop::drive_booted(LoopDrive& drive, const canopen::BootResult& result) noexcept {
+  const canopen::NodeIdentity& id = result.identity;
   if (result.ok()) {
-    log_.line(LogEvent::Level::kInfo, "%s drive (node %u) booted after %d attempt(s)", role_name(drive.role()),
-              drive.node_id(), result.attempts);
+    log_.line(LogEvent::Level::kInfo,
+              "%s drive (node %u) booted after %d attempt(s): vendor 0x%08X, product 0x%08X, revision 0x%08X, serial "
+              "%u, '%s'",
+              role_name(drive.role()), drive.node_id(), result.attempts, id.vendor_id, id.product_code, id.revision,
+              id.serial_number, id.device_name.data());
     return;
   }
   failure_.set(canopen::to_string(result.status));
+  if (result.status == canopen::BootStatus::kIdentityMismatch) {
+    // The alarm fits its 192 characters; the whole identity found goes to the log.
+    alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kIdentityMismatch, role_name(drive.role()), "",
+                  "node %u is not the %s drive: %s expected 0x%08X, found 0x%08X (vendor 0x%08X, product 0x%08X, "
+                  "serial %u); drives not enabled",
+                  drive.node_id(), role_name(drive.role()), canopen::identity_field_name(result.sub), result.written,
+                  result.read_back, id.vendor_id, id.product_code, id.serial_number);
+    log_.line(LogEvent::Level::kError, "node %u answers vendor 0x%08X, product 0x%08X, revision 0x%08X, serial %u, '%s'",
+              drive.node_id(), id.vendor_id, id.product_code, id.revision, id.serial_number, id.device_name.data());
+    return;
+  }
   alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kBootFailed, role_name(drive.role()), "",
                 "%s drive (node %u) did not boot: %s (object 0x%04X:%u, abort 0x%08X, wrote 0x%X, read back 0x%X, %d "
                 "attempts)",

@@ -3,8 +3,18 @@
 namespace afsd::drivers {
 
 namespace {
-asda_a2::Profile profile(const config::DriveConfig& d, const config::CanopenConfig& canopen, long consumer_timeout_ms) {
+canopen::ExpectedIdentity expected_identity(const config::ExpectedIdentityConfig& expected) {
+  canopen::ExpectedIdentity identity;
+  identity.vendor_id = static_cast<std::uint32_t>(expected.vendor_id);
+  identity.product_code = static_cast<std::uint32_t>(expected.product_code);
+  if (expected.serial_number) identity.serial_number = static_cast<std::uint32_t>(*expected.serial_number);
+  return identity;
+}
+
+asda_a2::Profile profile(const config::DriveConfig& d, const config::CanopenConfig& canopen, long consumer_timeout_ms,
+                         const config::ExpectedIdentityConfig& expected) {
   asda_a2::Profile p;
+  p.expected_identity = expected_identity(expected);
   p.quick_stop_on_lost_master = canopen.master_heartbeat_period_ms > 0;
   p.master_consumer_timeout = std::chrono::milliseconds(consumer_timeout_ms);
   p.gear_ratio = d.gear_ratio;
@@ -15,9 +25,10 @@ asda_a2::Profile profile(const config::DriveConfig& d, const config::CanopenConf
   return p;
 }
 
-sim::SimDriveConfig sim_drive(const config::DriveConfig& d, const config::SimulationConfig& s) {
+sim::SimDriveConfig sim_drive(const config::DriveConfig& d, const config::SimulationConfig& s, long serial_number) {
   sim::SimDriveConfig c;
   c.node_id = static_cast<canopen::NodeId>(d.node_id);
+  c.serial_number = static_cast<std::uint32_t>(serial_number);
   c.velocity_unit_rpm = d.velocity_unit_rpm;
   c.torque_unit_percent = d.torque_unit_percent;
   c.acceleration_limit_rpm_s = s.acceleration_limit_rpm_s;
@@ -50,20 +61,21 @@ canopen::MasterConfig master_config(const config::FeederConfig& c) {
 }
 
 asda_a2::Profile screw_profile(const config::FeederConfig& c) {
-  return profile(c.screw_drive, c.canopen, c.canopen.screw_consumer_timeout_ms);
+  return profile(c.screw_drive, c.canopen, c.canopen.screw_consumer_timeout_ms, c.canopen.screw_expected);
 }
 
 asda_a2::Profile traverse_profile(const config::FeederConfig& c) {
-  asda_a2::Profile p = profile(c.traverse_drive, c.canopen, c.canopen.traverse_consumer_timeout_ms);
+  asda_a2::Profile p = profile(c.traverse_drive, c.canopen, c.canopen.traverse_consumer_timeout_ms,
+                                   c.canopen.traverse_expected);
   p.lead_mm_per_rev = c.traverse_drive.lead_mm_per_rev;
   return p;
 }
 
 sim::RigConfig rig_config(const config::FeederConfig& c) {
   sim::RigConfig r;
-  r.screw = sim_drive(c.screw_drive, c.simulation);
+  r.screw = sim_drive(c.screw_drive, c.simulation, c.simulation.screw_serial_number);
   r.screw.device_name = "ASDA-A2 (simulated screw)";
-  r.traverse = sim_drive(c.traverse_drive, c.simulation);
+  r.traverse = sim_drive(c.traverse_drive, c.simulation, c.simulation.traverse_serial_number);
   r.traverse.device_name = "ASDA-A2 (simulated traverse)";
   r.screw_load.gap_mm = c.gap_mm;
   r.screw_load.screw_gear_ratio = c.screw_drive.gear_ratio;

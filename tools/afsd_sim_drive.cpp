@@ -2,6 +2,10 @@
 // SocketCAN interface, the plant for hardware-in-the-loop tests:
 //
 //   afsd-sim-drive --interface vcan0 --node 1:screw --node 2:traverse [--config FILE] [--control PATH]
+//                  [--screw-serial N] [--traverse-serial N]
+//
+// Both answer Delta's identity in 0x1018 (vendor 0x000001DD, the ASD-A2 product code); the serials
+// (sub 4) come from simulation.*_serial_number of the config unless given here (hex or decimal).
 //
 // Faults on command, at start (--fault) or at run time through a UNIX datagram control socket
 // (--control PATH): the commands of drivers/sim/sim_control.hpp.
@@ -16,6 +20,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -107,6 +112,7 @@ int main(int argc, char** argv) {
   std::string control_path;
   long period_us = 1000;
   std::vector<std::string> startup_commands;
+  std::optional<std::uint32_t> screw_serial, traverse_serial;
   app.add_option("--interface", interface, "SocketCAN interface (vcan0, can0)")->capture_default_str();
   app.add_option("--node", nodes, "ID:ROLE, ROLE screw or traverse (once each); IDs default to the config's")
       ->expected(0, 2);
@@ -115,6 +121,8 @@ int main(int argc, char** argv) {
   app.add_option("--control", control_path, "UNIX datagram socket for fault commands (see the source header)");
   app.add_option("--period-us", period_us, "simulation step")->capture_default_str()->check(CLI::Range(100, 100000));
   app.add_option("--fault", startup_commands, "a fault command applied at start, e.g. \"pdo-drop 1 0.2\"");
+  app.add_option("--screw-serial", screw_serial, "0x1018 sub 4 of the screw drive (default: the config's)");
+  app.add_option("--traverse-serial", traverse_serial, "0x1018 sub 4 of the traverse drive (default: the config's)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -133,6 +141,8 @@ int main(int argc, char** argv) {
         throw UsageError("--node " + n + ": role must be screw or traverse");
       }
     }
+    if (screw_serial) config.simulation.screw_serial_number = *screw_serial;
+    if (traverse_serial) config.simulation.traverse_serial_number = *traverse_serial;
     if (config.screw_drive.node_id == config.traverse_drive.node_id) {
       throw UsageError("screw and traverse need distinct node IDs");
     }
@@ -159,7 +169,8 @@ int main(int argc, char** argv) {
     ::signal(SIGINT, on_signal);
     ::signal(SIGTERM, on_signal);
     std::cerr << "afsd-sim-drive: screw node " << config.screw_drive.node_id << ", traverse node "
-              << config.traverse_drive.node_id << " on " << interface << std::endl;
+              << config.traverse_drive.node_id << " on " << interface << " (serials " << config.simulation.screw_serial_number
+              << ", " << config.simulation.traverse_serial_number << ")" << std::endl;
     EventLog events;
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);

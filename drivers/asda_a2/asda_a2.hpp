@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <span>
 
 #include "drivers/ds402/cia402_drive.hpp"
@@ -22,6 +23,12 @@ inline constexpr std::uint16_t kNodeId = parameter_index(3, 0);       // P3-00
 inline constexpr std::uint16_t kBaudRate = parameter_index(3, 1);     // P3-01
 inline constexpr std::uint16_t kCanopenModeValue = 0x0C;
 }  // namespace parameter
+
+// The identity an ASD-A2 answers in 0x1018. The vendor ID is Delta Electronics' (CiA-assigned);
+// the product code is ASSUMED (no CANopen EDS of the ASD-A2-M at hand): check 0x1018 sub 2 of your
+// drive and set canopen.*_expected_product_code.
+inline constexpr std::uint32_t kDeltaVendorId = 0x000001DD;
+inline constexpr std::uint32_t kProductCode = 0x000A2000;
 
 // P3-01 code of a bit rate (4 = 1 Mbit/s ... 0 = 125 kbit/s); -1 when the drive has none.
 int baud_code(long bitrate_kbit_s);
@@ -48,6 +55,8 @@ struct Profile {
   // after master_consumer_timeout (0x1016; 0: the master's default). Off: 0x6007 is not written.
   bool quick_stop_on_lost_master = false;
   std::chrono::milliseconds master_consumer_timeout{0};
+  // The identity the node must answer at boot (0x1018); none: not checked.
+  std::optional<canopen::ExpectedIdentity> expected_identity;
 };
 
 // Conversions between output quantities and drive units, through gear ratio (and lead).
@@ -69,6 +78,7 @@ class AsdaA2Drive : public ds402::Cia402Drive {
 
   const Profile& profile() const { return profile_; }
   std::chrono::milliseconds master_consumer_timeout() const override { return profile_.master_consumer_timeout; }
+  std::optional<canopen::ExpectedIdentity> expected_identity() const override { return profile_.expected_identity; }
   // Rotary output (screw): rpm at the gearbox output.
   void set_target_output_rpm(double output_rpm) { set_target_velocity(output_rpm_to_units(profile_, output_rpm)); }
   double actual_output_rpm() const { return units_to_output_rpm(profile_, feedback().velocity_actual); }

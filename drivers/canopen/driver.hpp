@@ -6,9 +6,11 @@
 // (real-time) thread: they must not block or allocate. Default implementations ignore the event.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -27,8 +29,32 @@ enum class BootStatus : std::uint8_t {
   kConfigurationFailed,  // a boot-script SDO write aborted or timed out (see index/sub/abort_code)
   kNotOperational,       // NMT start sent, but no heartbeat said "operational" in time
   kVerificationFailed,   // a verified boot-script write read back another value (see written/read_back)
+  kIdentityUnreadable,   // reading 0x1018 / 0x1008 aborted or timed out (see index/sub/abort_code)
+  kIdentityMismatch,     // 0x1018 sub `sub` holds `read_back`, the driver expects `written`
 };
 const char* to_string(BootStatus status);
+
+// What a node says it is (CiA 301 0x1018 identity object, 0x1008 manufacturer device name), read by
+// the master after its boot-up message, before any configuration write.
+struct NodeIdentity {
+  static constexpr std::size_t kDeviceNameCapacity = 48;  // characters kept of 0x1008, NUL-terminated
+  std::uint32_t vendor_id = 0;                            // 0x1018 sub 1
+  std::uint32_t product_code = 0;                         // sub 2
+  std::uint32_t revision = 0;                             // sub 3
+  std::uint32_t serial_number = 0;                        // sub 4
+  std::array<char, kDeviceNameCapacity + 1> device_name{};  // empty when the node has no 0x1008
+};
+
+// The name of a 0x1018 sub-index ("vendor ID", "product code", "revision", "serial number").
+const char* identity_field_name(std::uint8_t sub);
+
+// What a driver accepts (Driver::expected_identity()): a node answering another vendor ID, product
+// code or (when given) serial number does not boot (BootStatus::kIdentityMismatch).
+struct ExpectedIdentity {
+  std::uint32_t vendor_id = 0;
+  std::uint32_t product_code = 0;
+  std::optional<std::uint32_t> serial_number;  // none: any serial
+};
 
 struct BootResult {
   BootStatus status = BootStatus::kOk;
@@ -36,8 +62,11 @@ struct BootResult {
   std::uint16_t index = 0;  // failed SDO write (kConfigurationFailed)
   std::uint8_t sub = 0;
   std::uint32_t abort_code = 0;
-  std::uint32_t written = 0;  // kVerificationFailed: the value written and the one read back
+  // kVerificationFailed: the value written and the one read back; kIdentityMismatch: the value
+  // expected in 0x1018 sub `sub` and the one the node holds.
+  std::uint32_t written = 0;
   std::uint32_t read_back = 0;
+  NodeIdentity identity{};  // as far as it was read (all of it when the boot got past the identity)
   bool ok() const { return status == BootStatus::kOk; }
 };
 
@@ -66,6 +95,10 @@ class Driver {
   // The SDO writes the master performs after boot-up, before NMT start (PDO configuration, mode of
   // operation...). Read once by Master::add_driver(); build it in the constructor.
   virtual std::vector<SdoWrite> boot_script() const { return {}; }
+
+  // The identity this node must have; none: any (it is still read and reported in BootResult).
+  // Read once by Master::add_driver().
+  virtual std::optional<ExpectedIdentity> expected_identity() const { return std::nullopt; }
 
   // How long this node may miss the master's heartbeat before it reacts by itself (written to its
   // 0x1016 at boot when the master produces a heartbeat); 0: the master's drive_consumer_timeout.

@@ -1,9 +1,20 @@
 #include "drivers/canopen/master.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 namespace afsd::canopen {
+
+namespace {
+// The identity objects read at boot, in this order: 0x1018 subs 1..4, then the device name.
+struct IdentityObject {
+  std::uint16_t index;
+  std::uint8_t sub;
+};
+constexpr std::array<IdentityObject, 5> kIdentityObjects{{{0x1018, 1}, {0x1018, 2}, {0x1018, 3}, {0x1018, 4}, {0x1008, 0}}};
+constexpr std::uint16_t kDeviceNameIndex = 0x1008;
+}  // namespace
 
 const char* to_string(BootStatus status) {
   switch (status) {
@@ -12,8 +23,20 @@ const char* to_string(BootStatus status) {
     case BootStatus::kConfigurationFailed: return "configuration by SDO failed";
     case BootStatus::kNotOperational: return "did not report operational after NMT start";
     case BootStatus::kVerificationFailed: return "a configuration write read back another value";
+    case BootStatus::kIdentityUnreadable: return "reading the identity (0x1018 / 0x1008) by SDO failed";
+    case BootStatus::kIdentityMismatch: return "the identity (0x1018) is not the one expected";
   }
   return "unknown";
+}
+
+const char* identity_field_name(std::uint8_t sub) {
+  switch (sub) {
+    case 1: return "vendor ID";
+    case 2: return "product code";
+    case 3: return "revision";
+    case 4: return "serial number";
+    default: return "identity";
+  }
 }
 
 Master::Master(can::CanBus& bus, const MasterConfig& config) : bus_(bus), config_(config) {}
@@ -46,6 +69,7 @@ void Master::add_driver(Driver& driver) {
   }
   n.driver = &driver;
   n.script = std::move(script);
+  n.expected = driver.expected_identity();
   for (const SdoWrite& w : driver.boot_script()) n.script.push_back(w);
   registered_.push_back(id);
 }
@@ -83,10 +107,71 @@ void Master::start_boot_attempt(Node& n, TimePoint now) {
   send(encode_nmt(NmtCommand::kResetCommunication, n.driver->node_id()));
 }
 
-void Master::boot_failed(Node& n, BootResult result) {
-  n.boot = BootPhase::kFailed;
+void Master::boot_done(Node& n, BootResult result) {
+  n.boot = result.ok() ? BootPhase::kBooted : BootPhase::kFailed;
   result.attempts = n.boot_attempts;
+  result.identity = n.identity;
   n.driver->on_boot(result);
+}
+
+void Master::read_identity_step(Node& n, TimePoint now) {
+  if (n.identity_step < kIdentityObjects.size()) {
+    const IdentityObject& o = kIdentityObjects[n.identity_step];
+    enqueue(n, SdoRequest{true, true, o.index, o.sub, 0, 0, 0});
+    start_next_sdo(n, now);
+    return;
+  }
+  if (n.expected) {
+    const ExpectedIdentity& e = *n.expected;
+    const NodeIdentity& found = n.identity;
+    std::uint8_t sub = 0;
+    std::uint32_t expected_value = 0, found_value = 0;
+    if (found.vendor_id != e.vendor_id) {
+      sub = 1, expected_value = e.vendor_id, found_value = found.vendor_id;
+    } else if (found.product_code != e.product_code) {
+      sub = 2, expected_value = e.product_code, found_value = found.product_code;
+    } else if (e.serial_number && found.serial_number != *e.serial_number) {
+      sub = 4, expected_value = *e.serial_number, found_value = found.serial_number;
+    }
+    if (sub != 0) {
+      BootResult r{BootStatus::kIdentityMismatch, 0, 0x1018, sub, 0};
+      r.written = expected_value;
+      r.read_back = found_value;
+      boot_done(n, r);
+      return;
+    }
+  }
+  n.boot = BootPhase::kConfiguring;
+  n.script_step = 0;
+  boot_step(n, now);
+}
+
+// One identity read ended: keep the value, then the next read or the comparison.
+void Master::finish_identity_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, TimePoint now) {
+  if (abort_code != 0 && !(done.index == kDeviceNameIndex && abort_code != sdo_abort::kTimeout)) {
+    boot_done(n, BootResult{BootStatus::kIdentityUnreadable, 0, done.index, done.sub, abort_code});
+    return;
+  }
+  if (abort_code == 0) {
+    std::uint32_t value = 0;
+    for (std::size_t i = 0; i < 4 && i < n.upload_size; ++i) value |= static_cast<std::uint32_t>(n.upload[i]) << (8 * i);
+    switch (done.index == kDeviceNameIndex ? 0 : done.sub) {
+      case 1: n.identity.vendor_id = value; break;
+      case 2: n.identity.product_code = value; break;
+      case 3: n.identity.revision = value; break;
+      case 4: n.identity.serial_number = value; break;
+      default: {
+        // A visible string, possibly NUL-padded; longer names are cut to the capacity.
+        const std::uint8_t* begin = n.upload.data();
+        const std::uint8_t* end = std::find(begin, begin + std::min(n.upload_size, NodeIdentity::kDeviceNameCapacity), 0);
+        std::copy(begin, end, n.identity.device_name.begin());
+        n.identity.device_name[static_cast<std::size_t>(end - begin)] = '\0';
+        break;
+      }
+    }
+  }
+  ++n.identity_step;
+  read_identity_step(n, now);
 }
 
 void Master::boot_step(Node& n, TimePoint now) {
@@ -98,8 +183,7 @@ void Master::boot_step(Node& n, TimePoint now) {
   }
   send(encode_nmt(NmtCommand::kStart, n.driver->node_id()));
   if (config_.heartbeat_producer_period.count() == 0) {
-    n.boot = BootPhase::kBooted;
-    n.driver->on_boot(BootResult{BootStatus::kOk, n.boot_attempts, 0, 0, 0});
+    boot_done(n, BootResult{});
     return;
   }
   n.boot = BootPhase::kWaitOperational;
@@ -151,9 +235,13 @@ void Master::send_active_sdo(Node& n, TimePoint now) {
 // A boot-script transfer ended: the next step, the read-back of a verified write, or the failure.
 void Master::finish_boot_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, std::uint32_t value,
                              TimePoint now) {
+  if (n.boot == BootPhase::kReadingIdentity) {
+    finish_identity_sdo(n, done, abort_code, now);
+    return;
+  }
   if (n.boot != BootPhase::kConfiguring) return;  // a boot that was restarted meanwhile
   if (abort_code != 0) {
-    boot_failed(n, BootResult{BootStatus::kConfigurationFailed, 0, done.index, done.sub, abort_code});
+    boot_done(n, BootResult{BootStatus::kConfigurationFailed, 0, done.index, done.sub, abort_code});
     return;
   }
   const SdoWrite& w = n.script[n.script_step];
@@ -168,7 +256,7 @@ void Master::finish_boot_sdo(Node& n, const SdoRequest& done, std::uint32_t abor
       BootResult r{BootStatus::kVerificationFailed, 0, w.index, w.sub, 0};
       r.written = w.value & mask;
       r.read_back = value;
-      boot_failed(n, r);
+      boot_done(n, r);
       return;
     }
   }
@@ -299,11 +387,12 @@ void Master::handle_heartbeat(Node& n, NmtState state, TimePoint now) {
   if (state != previous || state == NmtState::kBootUp) n.driver->on_nmt_state(state);
   if (state == NmtState::kBootUp) {
     if (n.boot == BootPhase::kWaitBootUp) {
-      n.boot = BootPhase::kConfiguring;
-      n.script_step = 0;
-      boot_step(n, now);
+      n.boot = BootPhase::kReadingIdentity;
+      n.identity_step = 0;
+      n.identity = NodeIdentity{};
+      read_identity_step(n, now);
     } else if (n.boot == BootPhase::kBooted || n.boot == BootPhase::kWaitOperational ||
-               n.boot == BootPhase::kConfiguring) {
+               n.boot == BootPhase::kConfiguring || n.boot == BootPhase::kReadingIdentity) {
       n.boot = BootPhase::kIdle;  // the node reset itself: it lost its configuration
       n.sdo = SdoPhase::kIdle;
       n.queue_size = 0;
@@ -317,8 +406,7 @@ void Master::handle_heartbeat(Node& n, NmtState state, TimePoint now) {
     return;
   }
   if (state == NmtState::kOperational && n.boot == BootPhase::kWaitOperational) {
-    n.boot = BootPhase::kBooted;
-    n.driver->on_boot(BootResult{BootStatus::kOk, n.boot_attempts, 0, 0, 0});
+    boot_done(n, BootResult{});
   }
 }
 
@@ -380,7 +468,7 @@ void Master::timers(Node& n, TimePoint now) {
     if (n.boot_attempts <= config_.boot_retries) {
       start_boot_attempt(n, now);
     } else {
-      boot_failed(n, BootResult{n.boot == BootPhase::kWaitBootUp ? BootStatus::kNoBootUp : BootStatus::kNotOperational,
+      boot_done(n, BootResult{n.boot == BootPhase::kWaitBootUp ? BootStatus::kNoBootUp : BootStatus::kNotOperational,
                                 0, 0, 0, 0});
     }
   }
@@ -458,6 +546,9 @@ bool Master::heartbeat_lost(NodeId node) const {
 }
 TimePoint Master::last_heartbeat(NodeId node) const {
   return node <= kMaxNodeId ? nodes_[node].last_heartbeat : TimePoint{};
+}
+const NodeIdentity& Master::identity(NodeId node) const {
+  return nodes_[node <= kMaxNodeId ? node : 0].identity;
 }
 NmtState Master::nmt_state(NodeId node) const { return node <= kMaxNodeId ? nodes_[node].nmt : NmtState::kBootUp; }
 

@@ -32,9 +32,12 @@
 // sim::SimRigThread(rig, 1ms), and give the third endpoint to the Master as above.
 //
 // Boot of one node: NMT reset communication, wait for its boot-up (boot_timeout, boot_retries more
-// tries), write 0x1017 (heartbeat producer time), 0x1016 sub 1 (the node consumes the master's
+// tries), read its identity by SDO (0x1018 subs 1..4, then 0x1008 by segmented upload; an abort of
+// 0x1008, an optional object, leaves the name empty, any other failed read fails the boot with
+// kIdentityUnreadable) and compare it with Driver::expected_identity() (kIdentityMismatch: nothing
+// is written to a node that is not the one expected), write 0x1017 (heartbeat producer time), 0x1016 sub 1 (the node consumes the master's
 // heartbeat, when the master produces one) and the driver's boot script by SDO, NMT start, wait for
-// a heartbeat saying "operational"; the result goes to Driver::on_boot(). Writes marked `verify`
+// a heartbeat saying "operational"; the result, with the identity read, goes to Driver::on_boot(). Writes marked `verify`
 // (0x1016 and the drive's reaction to a lost master, 0x6007) are read back: a node that kept another
 // value fails the boot (kVerificationFailed). A booted node whose heartbeat reports a state other
 // than operational (boot-up: it reset itself; pre-operational or stopped: e.g. it lost the master's
@@ -52,6 +55,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "drivers/can/can_bus.hpp"
@@ -129,13 +133,15 @@ class Master {
   bool heartbeat_lost(NodeId node) const;
   TimePoint last_heartbeat(NodeId node) const;
   NmtState nmt_state(NodeId node) const;
+  // The identity read at the node's last boot (zeros before one got that far).
+  const NodeIdentity& identity(NodeId node) const;
   TimePoint next_sync() const { return next_sync_; }
   can::BusState bus_state() const { return bus_state_; }
   const MasterStatistics& statistics() const { return stats_; }
   const MasterConfig& config() const { return config_; }
 
  private:
-  enum class BootPhase : std::uint8_t { kIdle, kWaitBootUp, kConfiguring, kWaitOperational, kBooted, kFailed };
+  enum class BootPhase : std::uint8_t { kIdle, kWaitBootUp, kReadingIdentity, kConfiguring, kWaitOperational, kBooted, kFailed };
   enum class SdoPhase : std::uint8_t { kIdle, kDownload, kUploadInit, kUploadSegment };
   struct SdoRequest {
     bool upload = false;
@@ -149,8 +155,11 @@ class Master {
   struct Node {
     Driver* driver = nullptr;
     std::vector<SdoWrite> script;  // 0x1017 + the driver's boot script, built at add_driver()
+    std::optional<ExpectedIdentity> expected;  // the driver's, taken at add_driver()
     BootPhase boot = BootPhase::kIdle;
     int boot_attempts = 0;
+    std::size_t identity_step = 0;
+    NodeIdentity identity;
     std::size_t script_step = 0;
     TimePoint boot_deadline{};
     bool heartbeat_seen = false;
@@ -180,7 +189,9 @@ class Master {
   void abort_sdo(Node& n, std::uint32_t code, TimePoint now);
   void boot_step(Node& n, TimePoint now);
   void start_boot_attempt(Node& n, TimePoint now);
-  void boot_failed(Node& n, BootResult result);
+  void boot_done(Node& n, BootResult result);
+  void read_identity_step(Node& n, TimePoint now);
+  void finish_identity_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, TimePoint now);
   void finish_boot_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, std::uint32_t value, TimePoint now);
   void timers(Node& n, TimePoint now);
 

@@ -14,7 +14,6 @@ using canopen::PdoDirection;
 namespace abort_code = canopen::sdo_abort;
 
 namespace {
-constexpr std::uint32_t kDeltaVendorId = 0x000001DD;
 bool is_mapping_index(std::uint16_t index) {
   return (index >= 0x1600 && index <= 0x1603) || (index >= 0x1A00 && index <= 0x1A03);
 }
@@ -37,10 +36,10 @@ SimDrive::SimDrive(can::CanBus& bus, const SimDriveConfig& config, Load& load)
   add(0x1016, 1, 4, true, false, 0);
   add(0x1017, 0, 2, true, false, 0);
   add(0x1018, 0, 1, false, false, 4);
-  add(0x1018, 1, 4, false, false, kDeltaVendorId);
-  add(0x1018, 2, 4, false, false, 0x000A2000);
-  add(0x1018, 3, 4, false, false, 1);
-  add(0x1018, 4, 4, false, false, n);
+  add(0x1018, 1, 4, false, false, config_.vendor_id);
+  add(0x1018, 2, 4, false, false, config_.product_code);
+  add(0x1018, 3, 4, false, false, config_.revision);
+  add(0x1018, 4, 4, false, false, config_.serial_number);
   for (std::uint16_t k = 0; k < 4; ++k) {
     // Predefined connection set: PDO1 valid (controlword / statusword, event driven), 2..4 invalid.
     const std::uint32_t invalid = k == 0 ? 0 : canopen::kCobIdInvalid;

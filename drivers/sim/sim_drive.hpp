@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/asda_a2/asda_a2.hpp"
 #include "drivers/can/can_bus.hpp"
 #include "drivers/canopen/pdo.hpp"
 #include "drivers/canopen/protocol.hpp"
@@ -59,6 +60,11 @@ class FrictionLoad final : public Load {
 struct SimDriveConfig {
   canopen::NodeId node_id = 1;
   std::string device_name = "ASDA-A2 (simulated)";  // 0x1008, read by segmented upload
+  // 0x1018 subs 1..4: Delta's vendor ID and the ASD-A2 product code (asda_a2.hpp), the rest free.
+  std::uint32_t vendor_id = asda_a2::kDeltaVendorId;
+  std::uint32_t product_code = asda_a2::kProductCode;
+  std::uint32_t revision = 1;
+  std::uint32_t serial_number = 1;
   double velocity_unit_rpm = 0.1;                   // 0x606C / 0x60FF unit
   double torque_unit_percent = 0.1;                 // 0x6077 unit
   double acceleration_limit_rpm_s = 6000.0;         // motor side, profile velocity ramps

@@ -460,6 +460,104 @@ TEST(MasterVsSim, DrivesQuickStopByThemselvesWhenTheMasterIsGoneAndStayStoppedUn
   ASSERT_TRUE(b.run_until([&] { return std::abs(b.rig.screw().motor_rpm() - 20.0) < 0.1; }, 1s));
 }
 
+// ---- drive identity (0x1018, 0x1008) ----------------------------------------------------------
+
+namespace {
+
+constexpr std::uint32_t kScrewSerial = 0x5C0001;
+constexpr std::uint32_t kTraverseSerial = 0x7A0002;
+
+asda_a2::Profile expecting(asda_a2::Profile p, std::uint32_t serial) {
+  p.expected_identity = canopen::ExpectedIdentity{asda_a2::kDeltaVendorId, asda_a2::kProductCode, serial};
+  return p;
+}
+
+sim::RigConfig rig_with_serials(std::uint32_t screw_serial, std::uint32_t traverse_serial) {
+  sim::RigConfig r;
+  r.screw.node_id = 1;
+  r.screw.serial_number = screw_serial;
+  r.screw.device_name = "ASDA-A2 simulated screw drive";
+  r.traverse.node_id = 2;
+  r.traverse.serial_number = traverse_serial;
+  return r;
+}
+
+}  // namespace
+
+TEST(MasterVsSim, MatchingIdentityBootsAndEnablesAndIsReported) {
+  Bench b(master_config(), rig_with_serials(kScrewSerial, kTraverseSerial), expecting(screw_profile(), kScrewSerial),
+          expecting(traverse_profile(), kTraverseSerial));
+  b.enable_both();
+  const canopen::NodeIdentity& screw = b.screw.boot->identity;
+  EXPECT_EQ(screw.vendor_id, 0x000001DDu);
+  EXPECT_EQ(screw.product_code, asda_a2::kProductCode);
+  EXPECT_EQ(screw.revision, 1u);
+  EXPECT_EQ(screw.serial_number, kScrewSerial);
+  // 0x1008 came by segmented upload, whole.
+  EXPECT_STREQ(screw.device_name.data(), "ASDA-A2 simulated screw drive");
+  EXPECT_EQ(b.traverse.boot->identity.serial_number, kTraverseSerial);
+  EXPECT_EQ(b.master.identity(2).serial_number, kTraverseSerial);
+}
+
+// Both drives are ASD-A2s: with the node IDs swapped (P3-00 set the other way round), only the
+// serials tell them apart. Neither is configured, started or enabled.
+TEST(MasterVsSim, SwappedSerialsRefuseToBootNamingExpectedAndFound) {
+  Bench b(master_config(), rig_with_serials(kTraverseSerial, kScrewSerial), expecting(screw_profile(), kScrewSerial),
+          expecting(traverse_profile(), kTraverseSerial));
+  b.master.boot(b.now);
+  ASSERT_TRUE(b.run_until([&] { return b.screw.boot && b.traverse.boot; }, 10s));
+  EXPECT_EQ(b.screw.boot->status, canopen::BootStatus::kIdentityMismatch);
+  EXPECT_EQ(b.screw.boot->index, 0x1018);
+  EXPECT_EQ(b.screw.boot->sub, 4);
+  EXPECT_EQ(b.screw.boot->written, kScrewSerial);
+  EXPECT_EQ(b.screw.boot->read_back, kTraverseSerial);
+  EXPECT_EQ(b.screw.boot->identity.serial_number, kTraverseSerial);
+  EXPECT_EQ(b.traverse.boot->status, canopen::BootStatus::kIdentityMismatch);
+  EXPECT_EQ(b.traverse.boot->read_back, kScrewSerial);
+  EXPECT_FALSE(b.master.booted(1));
+  EXPECT_FALSE(b.master.booted(2));
+  // Nothing was written to the wrong drives: no heartbeat configured, still pre-operational.
+  EXPECT_EQ(b.rig.screw().nmt_state(), canopen::NmtState::kPreOperational);
+  EXPECT_EQ(b.sdo([&] { return b.master.sdo_upload(1, 0x1017, 0); }, b.screw).value, 0u);
+  b.screw.enable();
+  b.traverse.enable();
+  b.run_for(500ms);
+  EXPECT_NE(b.rig.screw().state(), ds402::State::kOperationEnabled);
+  EXPECT_NE(b.rig.traverse().state(), ds402::State::kOperationEnabled);
+}
+
+TEST(MasterVsSim, WrongProductCodeRefusesToBoot) {
+  sim::RigConfig rig = rig_with_serials(kScrewSerial, kTraverseSerial);
+  rig.traverse.product_code = 0x000B3000;  // another drive model on the traverse's node
+  Bench b(master_config(), rig, expecting(screw_profile(), kScrewSerial),
+          expecting(traverse_profile(), kTraverseSerial));
+  b.master.boot(b.now);
+  ASSERT_TRUE(b.run_until([&] { return b.screw.boot && b.traverse.boot; }, 10s));
+  EXPECT_TRUE(b.screw.boot->ok()) << canopen::to_string(b.screw.boot->status);
+  EXPECT_EQ(b.traverse.boot->status, canopen::BootStatus::kIdentityMismatch);
+  EXPECT_EQ(b.traverse.boot->sub, 2);
+  EXPECT_EQ(b.traverse.boot->written, asda_a2::kProductCode);
+  EXPECT_EQ(b.traverse.boot->read_back, 0x000B3000u);
+  EXPECT_STREQ(canopen::identity_field_name(b.traverse.boot->sub), "product code");
+  EXPECT_FALSE(b.master.booted(2));
+}
+
+// A node that sends its boot-up but answers no SDO: the first identity read times out after its
+// retries, and the boot fails naming the object and the SDO abort code.
+TEST(MasterVsSim, NodeThatDoesNotAnswerTheIdentityFailsTheBootWithTheSdoError) {
+  Bench b(master_config(), rig_with_serials(kScrewSerial, kTraverseSerial), expecting(screw_profile(), kScrewSerial),
+          expecting(traverse_profile(), kTraverseSerial));
+  b.rig.screw().set_sdo_muted(true);
+  b.master.boot(b.now);
+  ASSERT_TRUE(b.run_until([&] { return b.screw.boot && b.traverse.boot; }, 10s));
+  EXPECT_EQ(b.screw.boot->status, canopen::BootStatus::kIdentityUnreadable);
+  EXPECT_EQ(b.screw.boot->index, 0x1018);
+  EXPECT_EQ(b.screw.boot->sub, 1);
+  EXPECT_EQ(b.screw.boot->abort_code, canopen::sdo_abort::kTimeout);
+  EXPECT_EQ(b.master.statistics().sdo_timeouts, 1u + static_cast<unsigned>(b.master.config().sdo_retries));
+  EXPECT_TRUE(b.traverse.boot->ok());
+}
+
 // A node that acknowledges every write but keeps its own value (as a drive that clamps or ignores
 // an object would): the master's read-back fails the boot and names the object.
 TEST(MasterVsSim, VerifiedWriteThatDoesNotStickFailsTheBoot) {
