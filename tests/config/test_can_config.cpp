@@ -57,7 +57,9 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
                           "overload_time_ms",
                           "jam_clear",
                           "master_node_id",
-                          "consumer_timeout_ms"}) {
+                          "consumer_timeout_ms",
+                          "_expected_",
+                          "_serial_number"}) {
     drop_lines(key);
   }
   drop_lines("canopen:");
@@ -76,6 +78,10 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(c.screw_drive.velocity_unit_rpm, 0.1);
   EXPECT_EQ(c.traverse_drive.profile_acceleration_drive_units, 200);
   EXPECT_DOUBLE_EQ(c.simulation.torque_limit_percent, sim_defaults.torque_limit_percent);
+  EXPECT_EQ(c.canopen.screw_expected.vendor_id, 0x1DD);
+  EXPECT_EQ(c.canopen.traverse_expected.product_code, canopen_defaults.traverse_expected.product_code);
+  EXPECT_FALSE(c.canopen.traverse_expected.serial_number.has_value());
+  EXPECT_EQ(c.simulation.screw_serial_number, 1);
 }
 
 TEST_F(CanConfigFiles, SdoTimeoutOutOfRangeNamesKeyLineAndRange) {
@@ -161,6 +167,28 @@ TEST_F(CanConfigFiles, OverloadAboveTorqueLimitCouldNeverTrip) {
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "simulation.overload_torque_percent");
   EXPECT_NE(std::string(e.what()).find("exceeds torque_limit_percent"), std::string::npos) << e.what();
+}
+
+// The identity keys take hex as a drive's manual writes it; a serial is checked only when given.
+TEST_F(CanConfigFiles, ExpectedIdentityInHexWithOptionalSerials) {
+  FeederConfig c = load_feeder_config(config());
+  EXPECT_EQ(c.canopen.screw_expected.vendor_id, 0x1DD);
+  EXPECT_EQ(c.canopen.traverse_expected.product_code, 0x000A2000);
+  EXPECT_FALSE(c.canopen.screw_expected.serial_number.has_value());
+  EXPECT_EQ(c.simulation.traverse_serial_number, 2);
+  replace("  # screw_expected_serial_number: 1 ", "  screw_expected_serial_number: 0xFFFFFFFF ");
+  replace("  traverse_expected_product_code: 0x000A2000", "  traverse_expected_product_code: 4096");
+  c = load_feeder_config(config());
+  EXPECT_EQ(c.canopen.screw_expected.serial_number, 0xFFFFFFFFL);
+  EXPECT_FALSE(c.canopen.traverse_expected.serial_number.has_value());
+  EXPECT_EQ(c.canopen.traverse_expected.product_code, 4096);
+}
+
+TEST_F(CanConfigFiles, ExpectedIdentityOutsideThirtyTwoBitsIsRefused) {
+  replace("  screw_expected_vendor_id: 0x000001DD", "  screw_expected_vendor_id: 0x100000000");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "canopen.screw_expected_vendor_id");
+  EXPECT_NE(std::string(e.what()).find("allowed 0 <= value <= 4294967295"), std::string::npos) << e.what();
 }
 
 }  // namespace

@@ -251,6 +251,27 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   EXPECT_DOUBLE_EQ(last["gap_mm"].get<double>(), 3.0);
 }
 
+
+// The simulated drives as ones with their node IDs swapped: the screw's node answers the serial the
+// config gives the traverse and vice versa. The daemon enables neither, names node, role, expected
+// and found in alarm 0xA017 and exits failed.
+TEST_F(Daemon, SwappedDrivesByTheirSerialsAreNotEnabled) {
+  replace("  # screw_expected_serial_number: 1 ", "  screw_expected_serial_number: 2 ");
+  replace("  # traverse_expected_serial_number: 2 ", "  traverse_expected_serial_number: 0x1 ");
+  std::ofstream(config()) << with_dem_section(config_text_, dem_section_);
+  const auto r = run_process({kBin + "/afsd-feederd", "--config", config()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("0xA017"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("node 1 is not the screw drive: serial number expected 0x00000002, found 0x00000001"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("node 2 is not the traverse drive: serial number expected 0x00000001, found 0x00000002"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("] ready:"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Operation Enabled"), std::string::npos) << r.err;
+}
+
 #endif
 
 TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
