@@ -23,7 +23,8 @@ control:
 
 can:
   interface: sim                   # sim: drives simulated in-process; vcan0: afsd-sim-drive; can0: the rig
-  bitrate_kbit_s: 1000             # must match P3-01 on both drives (code 4 = 1 Mbit/s)
+  bitrate_kbit_s: 1000             # must match P3-01 on both drives (code 4 = 1 Mbit/s) and the interface's
+                                   # bit rate, checked at start (not on vcan, which has none)
   recovery_check_interval_ms: 100  # while the interface is down, re-check it this often
 
 # CANopen master (optional section; these are the defaults).

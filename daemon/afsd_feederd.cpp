@@ -23,6 +23,7 @@
 #include "daemon/feeder_loop.hpp"
 #include "daemon/loop_parameters.hpp"
 #include "daemon/systemd/notifier.hpp"
+#include "drivers/can/can_link.hpp"
 #include "drivers/can/in_process_bus.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/from_config.hpp"
@@ -140,6 +141,21 @@ int run(const std::string& config_path, double duration_s) {
   } else {
     socketcan = std::make_unique<afsd::can::SocketCanBus>(afsd::drivers::socketcan_options(config));
     bus = socketcan.get();
+    // A controller at another bit rate than the drives' P3-01 sees only error frames: refuse before
+    // booting them. vcan has no bit timing: nothing to compare.
+    const afsd::can::CanLink link = afsd::can::read_can_link(config.can.interface);
+    if (const std::string mismatch = afsd::can::bitrate_mismatch(link, config.can.interface, config.can.bitrate_kbit_s);
+        !mismatch.empty()) {
+      spdlog::error("{}; the drives are not booted", mismatch);
+      return 1;
+    }
+    if (link.bitrate_bit_s) {
+      spdlog::info("{}: {} bit/s as can.bitrate_kbit_s, controller {}", config.can.interface, *link.bitrate_bit_s,
+                   link.state ? afsd::can::can_state_text(*link.state) : "state unknown");
+    } else {
+      spdlog::info("{}: a {} interface without bit timing: can.bitrate_kbit_s ({}) not checked", config.can.interface,
+                   link.kind.empty() ? "non-CAN" : link.kind, config.can.bitrate_kbit_s);
+    }
   }
 
   afsd::canopen::Master master(*bus, afsd::drivers::master_config(config));

@@ -2,6 +2,7 @@
 add_library(afsd_can
   can_bus.cpp
   socketcan_bus.cpp
+  can_link.cpp
   in_process_bus.cpp
 )
 target_include_directories(afsd_can PUBLIC ${CMAKE_SOURCE_DIR})

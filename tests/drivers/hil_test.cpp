@@ -21,6 +21,7 @@
 #include <memory>
 
 #include "config/feeder_config.hpp"
+#include "drivers/can/can_link.hpp"
 #include "drivers/can/socketcan_bus.hpp"
 #include "drivers/canopen/master.hpp"
 #include "drivers/from_config.hpp"
@@ -305,6 +306,15 @@ TEST_F(Hil, ErrorFramesDriveBusStatesAndBusOffRecovers) {
   // The conversation resumes: TPDOs arrive again.
   const auto updates = screw_->feedback().updates;
   ASSERT_TRUE(run_until([&] { return screw_->feedback().updates > updates + 10; }, 5s));
+}
+
+// rtnetlink on a real vcan: the kernel names its kind and gives no bit timing, so the daemon's
+// bit-rate check has nothing to compare (docs/configuration.md, can.bitrate_kbit_s).
+TEST(HilSocketCan, VcanLinkHasAKindAndNoBitTiming) {
+  const can::CanLink link = can::read_can_link("vcan0");
+  EXPECT_EQ(link.kind, "vcan");
+  EXPECT_FALSE(link.bitrate_bit_s.has_value());
+  EXPECT_EQ(can::bitrate_mismatch(link, "vcan0", 1000), "");
 }
 
 TEST(HilSocketCan, ClearErrorsForMissingAndDownInterfaces) {
