@@ -103,6 +103,21 @@ jam:
   clean_interval_s: 10.0
   max_tries: 3
 
+# What a careful master believes of the drives' samples on a bus that may carry junk (optional
+# section; these are the defaults). A TPDO of the wrong length is never decoded. A sample beyond
+# these limits, or whose speed rises (or torque changes) faster than the limits allow since the last
+# good sample, is dropped and the last good one held; the screw may stop at once (a jam stalls it).
+# implausible_in_a_row_max samples in a row from one drive: bus-integrity alarm and safe stop.
+plausibility:
+  screw_speed_max_rpm: 300.0       # at least control.omega_max_rpm and the jam manoeuvre's speeds
+  screw_acceleration_max_rpm_s: 20000.0
+  traverse_speed_max_mm_s: 100.0   # at least control.u_max_mm_s
+  traverse_acceleration_max_mm_s2: 2000.0
+  torque_max_percent: 350.0        # the ASD-A2 saturates at 300 % (simulation.torque_limit_percent)
+  torque_slew_max_percent_s: 300000.0   # 300 % in 1 ms: the drive's current loop is no faster
+  implausible_in_a_row_max: 10
+  emcy_max_per_s: 10.0             # EMCYs of one drive beyond this in one second are junk
+
 # The DEM twin (optional section; these are the defaults). The feeder case uses the rig: section above
 # and the powder in use; the daemon runs it for the present operating point in a background thread
 # (mode: thread), hands refitted model coefficients to the loop, and publishes afsd/dem_result.

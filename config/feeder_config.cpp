@@ -1,5 +1,6 @@
 #include "config/feeder_config.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "models/yaml/yaml_reader.hpp"
@@ -137,6 +138,46 @@ JamConfig read_jam(YamlMap& root) {
   c.resume_factor = optional_number(m, "resume_factor", {0.0, 1.0, "", true}, c.resume_factor);
   c.clean_interval_s = optional_number(m, "clean_interval_s", {0.0, 3600.0, "s"}, c.clean_interval_s);
   c.max_tries = optional_integer(m, "max_tries", 0, 100, c.max_tries);
+  m.finish();
+  return c;
+}
+
+// Read after the control, drives, simulation and jam sections: a limit below what the rig does by
+// design would drop its real samples.
+PlausibilityConfig read_plausibility(YamlMap& root, const FeederConfig& f) {
+  PlausibilityConfig c;
+  if (!root.has("plausibility")) return c;
+  YamlMap m = root.map("plausibility");
+  auto at_least = [&m](const char* key, double value, double minimum, const std::string& what) {
+    if (value < minimum) {
+      throw m.error(key, number_text(value) + " is below " + what + " " + number_text(minimum) +
+                             ": the rig's real samples would count as implausible");
+    }
+  };
+  c.screw_speed_max_rpm = optional_number(m, "screw_speed_max_rpm", {0.0, 100000.0, "rpm", true}, c.screw_speed_max_rpm);
+  at_least("screw_speed_max_rpm", c.screw_speed_max_rpm,
+           std::max({f.control.omega_max_rpm, f.jam.reverse_rpm, f.jam.forward_rpm}),
+           "the fastest the screw is commanded (control.omega_max_rpm, jam.reverse_rpm, jam.forward_rpm)");
+  c.screw_acceleration_max_rpm_s = optional_number(m, "screw_acceleration_max_rpm_s", {0.0, 1e7, "rpm/s", true},
+                                                   c.screw_acceleration_max_rpm_s);
+  at_least("screw_acceleration_max_rpm_s", c.screw_acceleration_max_rpm_s,
+           f.simulation.acceleration_limit_rpm_s / f.screw_drive.gear_ratio,
+           "the simulated drive's ramp (simulation.acceleration_limit_rpm_s at the screw)");
+  c.traverse_speed_max_mm_s =
+      optional_number(m, "traverse_speed_max_mm_s", {0.0, 100000.0, "mm/s", true}, c.traverse_speed_max_mm_s);
+  at_least("traverse_speed_max_mm_s", c.traverse_speed_max_mm_s, f.control.u_max_mm_s, "control.u_max_mm_s");
+  c.traverse_acceleration_max_mm_s2 = optional_number(m, "traverse_acceleration_max_mm_s2",
+                                                      {0.0, 1e7, "mm/s^2", true}, c.traverse_acceleration_max_mm_s2);
+  at_least("traverse_acceleration_max_mm_s2", c.traverse_acceleration_max_mm_s2,
+           f.simulation.acceleration_limit_rpm_s / f.traverse_drive.gear_ratio / 60.0 * f.traverse_drive.lead_mm_per_rev,
+           "the simulated drive's ramp (simulation.acceleration_limit_rpm_s at the traverse)");
+  c.torque_max_percent = optional_number(m, "torque_max_percent", {0.0, 3276.7, "%", true}, c.torque_max_percent);
+  at_least("torque_max_percent", c.torque_max_percent, f.simulation.torque_limit_percent,
+           "the drives' saturation (simulation.torque_limit_percent)");
+  c.torque_slew_max_percent_s =
+      optional_number(m, "torque_slew_max_percent_s", {0.0, 1e9, "%/s", true}, c.torque_slew_max_percent_s);
+  c.implausible_in_a_row_max = optional_integer(m, "implausible_in_a_row_max", 1, 100000, c.implausible_in_a_row_max);
+  c.emcy_max_per_s = optional_number(m, "emcy_max_per_s", {0.0, 10000.0, "1/s", true}, c.emcy_max_per_s);
   m.finish();
   return c;
 }
@@ -351,6 +392,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   c.canopen = read_canopen(root, c.control.loop_rate_hz, c.screw_drive.node_id, c.traverse_drive.node_id);
   c.simulation = read_simulation(root);
   c.jam = read_jam(root);
+  c.plausibility = read_plausibility(root, c);
   c.dem = read_dem(root, path, c);
 
   YamlMap dds = root.map("dds");

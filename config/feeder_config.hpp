@@ -48,6 +48,18 @@ struct JamConfig {
   long max_tries = 3;
 };
 
+// Plausibility of what the drives report (docs/architecture.md section 6.2). Optional section.
+struct PlausibilityConfig {
+  double screw_speed_max_rpm = 300.0;             // |measured screw speed| beyond this: implausible
+  double screw_acceleration_max_rpm_s = 20000.0;  // faster rise from one sample to the next: implausible
+  double traverse_speed_max_mm_s = 100.0;
+  double traverse_acceleration_max_mm_s2 = 2000.0;
+  double torque_max_percent = 350.0;              // either drive
+  double torque_slew_max_percent_s = 300000.0;    // either drive: faster change between samples: implausible
+  long implausible_in_a_row_max = 10;             // from one drive: bus-integrity alarm, safe stop
+  double emcy_max_per_s = 10.0;                   // EMCYs of one drive beyond this in one second: junk
+};
+
 struct DriveConfig {
   long node_id = 0;
   double gear_ratio = 1.0;  // motor revolutions per output revolution
@@ -147,6 +159,7 @@ struct FeederConfig {
   PowderConfig powder;
   ControlConfig control;
   JamConfig jam;
+  PlausibilityConfig plausibility;
   CanConfig can;
   CanopenConfig canopen;
   SimulationConfig simulation;

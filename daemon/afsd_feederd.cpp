@@ -147,6 +147,7 @@ int run(const std::string& config_path, double duration_s) {
   options.loop_rate_hz = config.control.loop_rate_hz;
   options.rt_priority = static_cast<int>(config.control.rt_priority);
   options.simulated_bus = simulation != nullptr;
+  options.implausible_in_a_row_max = config.plausibility.implausible_in_a_row_max;
   afsd::daemon::FeederLoop loop(master, bridge, afsd::drivers::screw_profile(config),
                                 static_cast<afsd::canopen::NodeId>(config.screw_drive.node_id),
                                 afsd::drivers::traverse_profile(config),

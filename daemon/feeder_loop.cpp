@@ -26,6 +26,8 @@ namespace {
 constexpr double kStoppedTraverseMmS = 0.01;
 // Stopping: once disabled, the drives have this long to report it before the loop ends anyway.
 constexpr double kDisableReportTimeoutS = 1.0;
+// No junk for this long ends a burst: its warning is cleared and the next junk is a new burst.
+constexpr double kJunkBurstQuietS = 5.0;
 
 // The drives may be enabled: a stop request must bring them down (otherwise the loop just ends).
 bool drives_may_be_enabled(Lifecycle l) {
@@ -142,6 +144,10 @@ void FeederLoop::read(canopen::TimePoint now) noexcept {
 // update: estimate, decide.
 void FeederLoop::update(double dt_s) noexcept {
   lifecycle_time_s_ += dt_s;
+  watch_bus_junk(dt_s);
+  // Only accepted samples get here: the drives' intake holds the last good one in place of junk
+  // (drivers/ds402/cia402_drive.cpp), so the model, the deposited mass, the jam supervisor and the
+  // policy never see a corrupted frame.
   plant_.u_mm_s = traverse_.in_contact() ? traverse_.actual_speed_mm_s() : 0.0;
   plant_.omega_rpm = screw_.in_contact() ? screw_.actual_output_rpm() : 0.0;
   screw_torque_percent_ = screw_.actual_torque_percent();
@@ -163,10 +169,7 @@ void FeederLoop::update(double dt_s) noexcept {
     jam_in.drive_faulted = screw_.state() == ds402::State::kFault;
     jam_in.feeding = settings_.request.enabled && setpoint_.omega_cmd_rpm > 0.0;
     jam_out_ = jam_.update(jam_in, dt_s);
-    if (jam_out_.request_fault_reset) {
-      screw_.fault_reset();
-      screw_.clear_overload_emcy();
-    }
+    if (jam_out_.request_fault_reset) screw_.fault_reset();
     switch (jam_out_.event) {
       case control::JamEvent::kDetected:
         ++jams_;
@@ -217,11 +220,57 @@ void FeederLoop::write(canopen::TimePoint now) noexcept {
 
 // ---- lifecycle and faults ---------------------------------------------------------------------
 
+const LoopDrive* FeederLoop::bus_integrity_lost() const {
+  for (const LoopDrive* drive : {&screw_, &traverse_}) {
+    if (static_cast<long>(drive->intake().implausible_in_a_row) >= options_.implausible_in_a_row_max) return drive;
+  }
+  return nullptr;
+}
+
+BusJunk FeederLoop::bus_junk() const {
+  BusJunk junk;
+  junk.emcy_junk = master_.statistics().malformed_emcy;
+  for (const LoopDrive* drive : {&screw_, &traverse_}) {
+    junk.pdo_length_errors += drive->intake().length_errors;
+    junk.implausible_samples += drive->intake().implausible;
+    junk.emcy_junk += drive->emcy_junk();
+  }
+  return junk;
+}
+
+void FeederLoop::watch_bus_junk(double dt_s) {
+  const BusJunk junk = bus_junk();
+  if (junk.total() != junk_seen_.total()) {
+    if (!junk_warning_active_) {
+      alarms_.raise(dds::AlarmSeverity::kWarning, alarm_code::kBusJunk, "can", "",
+                    "junk on the CAN bus dropped: %llu PDOs of wrong length, %llu implausible samples, %llu EMCYs "
+                    "(totals on afsd/loop_health)",
+                    static_cast<unsigned long long>(junk.pdo_length_errors),
+                    static_cast<unsigned long long>(junk.implausible_samples),
+                    static_cast<unsigned long long>(junk.emcy_junk));
+      junk_warning_active_ = true;
+    }
+    junk_seen_ = junk;
+    junk_quiet_s_ = 0.0;
+    return;
+  }
+  if (!junk_warning_active_) return;
+  junk_quiet_s_ += dt_s;
+  if (junk_quiet_s_ < kJunkBurstQuietS) return;
+  junk_warning_active_ = false;
+  alarms_.clear(alarm_code::kBusJunk, "can");
+  log_.line(LogEvent::Level::kInfo,
+            "no junk on the CAN bus for %.0f s; dropped so far: %llu PDOs of wrong length, %llu implausible "
+            "samples, %llu EMCYs",
+            kJunkBurstQuietS, static_cast<unsigned long long>(junk.pdo_length_errors),
+            static_cast<unsigned long long>(junk.implausible_samples), static_cast<unsigned long long>(junk.emcy_junk));
+}
+
 bool FeederLoop::fault_present() const {
   const bool screw_fault = screw_.state() == ds402::State::kFault && jam_out_.phase == control::JamPhase::kMonitoring &&
                            !screw_.overloaded();
   return !screw_.heartbeat_ok() || !traverse_.heartbeat_ok() || !bus_usable(bus_state_) || screw_fault ||
-         traverse_.state() == ds402::State::kFault;
+         traverse_.state() == ds402::State::kFault || bus_integrity_lost() != nullptr;
 }
 
 void FeederLoop::enter_safe_stop(const char* why) {
@@ -285,6 +334,15 @@ void FeederLoop::advance_lifecycle() {
       else if (!screw_.operational()) enter_safe_stop("the screw drive left NMT operational");
       else if (!traverse_.operational()) enter_safe_stop("the traverse drive left NMT operational");
       else if (!bus_usable(bus_state_)) enter_safe_stop("CAN bus off or down");
+      else if (const LoopDrive* drive = bus_integrity_lost()) {
+        alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kBusIntegrity,
+                      drive->role() == dds::DriveRole::kScrew ? "screw" : "traverse", "",
+                      "bus integrity: %u implausible samples in a row from the %s drive (node %u, limit %ld): "
+                      "its feedback cannot be believed",
+                      drive->intake().implausible_in_a_row, drive->role() == dds::DriveRole::kScrew ? "screw" : "traverse",
+                      drive->node_id(), options_.implausible_in_a_row_max);
+        enter_safe_stop("bus integrity lost: implausible samples in a row");
+      }
       else if (screw_.state() == ds402::State::kFault) enter_safe_stop("screw drive fault");
       else enter_safe_stop("traverse drive fault");
       break;
@@ -404,7 +462,7 @@ void FeederLoop::publish_telemetry() {
 }
 
 void FeederLoop::publish_health() {
-  bridge_.push_health(health_sample(timing_, wire_bus_state(bus_state_, options_.simulated_bus)));
+  bridge_.push_health(health_sample(timing_, wire_bus_state(bus_state_, options_.simulated_bus), bus_junk()));
 }
 
 void FeederLoop::publish_status() {
@@ -427,6 +485,7 @@ void FeederLoop::publish_status() {
   st.cycles = timing_.cycles;
   st.overruns = timing_.overruns;
   st.deposited_g = powder_.deposited_g;
+  st.bus_junk = bus_junk();
   st.bus_state = bus_state_;
   st.parameters_version = parameters_.version;
   st.model_version = model_version_;

@@ -65,6 +65,7 @@ struct LoopStatus {
   double wake_latency_p99_us = 0.0;
   double wake_latency_max_us = 0.0;
   double deposited_g = 0.0;  // the twin's powder deposited over the run
+  BusJunk bus_junk;          // dropped by the drives' intake since start
   can::BusState bus_state = can::BusState::kErrorActive;
   std::uint32_t parameters_version = 0;
   std::uint32_t model_version = 0;  // as on the prediction topic
@@ -77,6 +78,7 @@ struct LoopOptions {
   bool simulated_bus = false;      // reported as bus state "simulated"
   double enable_timeout_s = 10.0;  // boot done to Operation Enabled
   double stop_timeout_s = 10.0;    // SIGTERM to drives disabled, at most
+  long implausible_in_a_row_max = 10;  // plausibility.implausible_in_a_row_max: bus-integrity safe stop
 };
 
 class FeederLoop {
@@ -136,6 +138,12 @@ class FeederLoop {
   // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
   bool disable_drives_once_stopped(bool stopped);
   bool fault_present() const;
+  // One drive sent implausible_in_a_row_max implausible samples in a row: nothing it reports can be
+  // believed (nullptr: neither).
+  const LoopDrive* bus_integrity_lost() const;
+  BusJunk bus_junk() const;
+  // Reports junk once per burst: a warning at the first dropped frame, cleared after a quiet spell.
+  void watch_bus_junk(double dt_s);
   void publish_telemetry();
   void publish_health();
   void publish_status();
@@ -169,6 +177,9 @@ class FeederLoop {
   std::uint64_t jams_ = 0;
 
   DepositedPowder powder_;  // the digital twin's
+  BusJunk junk_seen_;          // as last reported
+  bool junk_warning_active_ = false;
+  double junk_quiet_s_ = 0.0;  // since the last junk
 
   LoopTiming timing_;
   std::int64_t last_cycle_ns_ = 0;  // 0: no cycle yet (the first counts one period)

@@ -33,10 +33,19 @@ void LoopDrive::on_heartbeat_regained(canopen::TimePoint) noexcept {
   loop_.drive_heartbeat(*this, false, 0.0);
 }
 
-void LoopDrive::on_emcy(const canopen::Emcy& emcy, canopen::TimePoint) noexcept {
-  const asda_a2::Alarm* alarm = asda_a2::find_alarm(emcy.code);
-  if (alarm != nullptr && alarm->jam_signature) overload_emcy_ = true;
-  if (emcy.code == 0) overload_emcy_ = false;
+void LoopDrive::on_emcy(const canopen::Emcy& emcy, canopen::TimePoint now) noexcept {
+  if (!canopen::emcy_well_formed(emcy) || !asda_a2::sends_emcy_code(emcy.code)) {
+    ++emcy_junk_;
+    return;
+  }
+  if (now - emcy_window_start_ >= std::chrono::seconds(1)) {
+    emcy_window_start_ = now;
+    emcy_in_window_ = 0;
+  }
+  if (++emcy_in_window_ > profile().plausibility.emcy_max_per_s) {
+    ++emcy_junk_;  // a real drive raises an error once, not in a stream
+    return;
+  }
   loop_.drive_emcy(*this, emcy);
 }
 

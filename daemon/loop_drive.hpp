@@ -29,9 +29,14 @@ class LoopDrive final : public asda_a2::AsdaA2Drive {
   bool operational() const { return operational_; }
   bool in_contact() const { return heartbeat_ok() && operational(); }
   void reboot_started() { boot_done_ = boot_ok_ = false; }
-  // The jam signature: an overload EMCY since the last fault reset, or AL006/AL023 in 0x603F.
-  bool overloaded() const { return overload_emcy_ || (alarm() != nullptr && alarm()->jam_signature); }
-  void clear_overload_emcy() { overload_emcy_ = false; }
+  // The jam signature: AL006/AL023 in 0x603F, which the intake takes only when two samples agree.
+  // An overload EMCY alone is one frame, which junk can forge: it is reported, but the jam
+  // supervisor acts on the drive's error code, which a real overload sets too.
+  bool overloaded() const { return alarm() != nullptr && alarm()->jam_signature; }
+  // EMCYs of 8 bytes dropped as junk (the master counts shorter ones): malformed
+  // (canopen::emcy_well_formed), a code this drive does not send
+  // (asda_a2::sends_emcy_code), or beyond Plausibility::emcy_max_per_s.
+  std::uint64_t emcy_junk() const { return emcy_junk_; }
 
   void on_boot(const canopen::BootResult& result) noexcept override;
   void on_nmt_state(canopen::NmtState state) noexcept override;
@@ -51,7 +56,9 @@ class LoopDrive final : public asda_a2::AsdaA2Drive {
   bool boot_ok_ = false;
   bool heartbeat_lost_ = false;
   bool operational_ = false;
-  bool overload_emcy_ = false;
+  std::uint64_t emcy_junk_ = 0;
+  canopen::TimePoint emcy_window_start_{};  // the EMCY rate: EMCYs accepted in the current second
+  int emcy_in_window_ = 0;
 };
 
 }  // namespace afsd::daemon

@@ -102,7 +102,7 @@ dds::PredictionSample prediction_sample(const control::PlantState& plant, const 
   return p;
 }
 
-dds::LoopHealthSample health_sample(const LoopTiming& timing, dds::BusState bus_state) noexcept {
+dds::LoopHealthSample health_sample(const LoopTiming& timing, dds::BusState bus_state, const BusJunk& junk) noexcept {
   dds::LoopHealthSample h;
   h.period_us = static_cast<double>(timing.period_ns) / 1000.0;
   const rt::LatencySummary wake = timing.wake_latency.summary();
@@ -125,6 +125,9 @@ dds::LoopHealthSample health_sample(const LoopTiming& timing, dds::BusState bus_
   h.sched_policy.set(timing.fifo ? "SCHED_FIFO" : "SCHED_OTHER");
   h.sched_priority = timing.fifo ? timing.rt_priority : 0;
   h.memory_locked = timing.memory_locked;
+  h.pdo_length_errors = junk.pdo_length_errors;
+  h.implausible_samples = junk.implausible_samples;
+  h.emcy_junk = junk.emcy_junk;
   return h;
 }
 

@@ -33,6 +33,14 @@ struct DepositedPowder {
   double travel_mm = 0.0;
 };
 
+// What the drives' intake dropped as junk since start (afsd/loop_health).
+struct BusJunk {
+  std::uint64_t pdo_length_errors = 0;
+  std::uint64_t implausible_samples = 0;
+  std::uint64_t emcy_junk = 0;
+  std::uint64_t total() const { return pdo_length_errors + implausible_samples + emcy_junk; }
+};
+
 dds::BusState wire_bus_state(can::BusState state, bool simulated) noexcept;
 
 // `velocity_target_rpm`: the output speed the drive was told this cycle.
@@ -45,6 +53,6 @@ dds::PredictionSample prediction_sample(const control::PlantState& plant, const 
                                         const LoopParameters& parameters, const feeder::Evaluation& prediction,
                                         std::uint32_t model_version, const ModelCalibration& calibration,
                                         const DepositedPowder& powder) noexcept;
-dds::LoopHealthSample health_sample(const LoopTiming& timing, dds::BusState bus_state) noexcept;
+dds::LoopHealthSample health_sample(const LoopTiming& timing, dds::BusState bus_state, const BusJunk& junk) noexcept;
 
 }  // namespace afsd::daemon

@@ -148,6 +148,9 @@ void to_idl(const LoopHealthSample& in, std::uint64_t dds_dropped_samples, msg::
   out.sched_policy() = in.sched_policy.data;
   out.sched_priority(in.sched_priority);
   out.memory_locked(in.memory_locked);
+  out.pdo_length_errors(in.pdo_length_errors);
+  out.implausible_samples(in.implausible_samples);
+  out.emcy_junk(in.emcy_junk);
   out.dds_dropped_samples(dds_dropped_samples);
   out.time_unix_ns(in.time_unix_ns);
 }

@@ -188,6 +188,9 @@ struct LoopHealthSample {
   FixedText<16> sched_policy;
   std::int32_t sched_priority = 0;
   bool memory_locked = false;
+  std::uint64_t pdo_length_errors = 0;
+  std::uint64_t implausible_samples = 0;
+  std::uint64_t emcy_junk = 0;
   std::uint64_t time_unix_ns = 0;  // dds_dropped_samples is filled in by the bridge
 };
 

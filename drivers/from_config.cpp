@@ -3,7 +3,8 @@
 namespace afsd::drivers {
 
 namespace {
-asda_a2::Profile profile(const config::DriveConfig& d, const config::CanopenConfig& canopen, long consumer_timeout_ms) {
+asda_a2::Profile profile(const config::FeederConfig& c, const config::DriveConfig& d, long consumer_timeout_ms) {
+  const config::CanopenConfig& canopen = c.canopen;
   asda_a2::Profile p;
   p.quick_stop_on_lost_master = canopen.master_heartbeat_period_ms > 0;
   p.master_consumer_timeout = std::chrono::milliseconds(consumer_timeout_ms);
@@ -12,6 +13,10 @@ asda_a2::Profile profile(const config::DriveConfig& d, const config::CanopenConf
   p.torque_unit_percent = d.torque_unit_percent;
   p.profile_acceleration = static_cast<std::uint32_t>(d.profile_acceleration_drive_units);
   p.profile_deceleration = static_cast<std::uint32_t>(d.profile_deceleration_drive_units);
+  p.plausibility.torque_max_percent = c.plausibility.torque_max_percent;
+  p.plausibility.torque_slew_max_percent_s = c.plausibility.torque_slew_max_percent_s;
+  p.plausibility.sample_period_s = static_cast<double>(c.canopen.sync_period_us) * 1e-6;
+  p.plausibility.emcy_max_per_s = c.plausibility.emcy_max_per_s;
   return p;
 }
 
@@ -50,12 +55,18 @@ canopen::MasterConfig master_config(const config::FeederConfig& c) {
 }
 
 asda_a2::Profile screw_profile(const config::FeederConfig& c) {
-  return profile(c.screw_drive, c.canopen, c.canopen.screw_consumer_timeout_ms);
+  asda_a2::Profile p = profile(c, c.screw_drive, c.canopen.screw_consumer_timeout_ms);
+  p.plausibility.speed_max_output_rpm = c.plausibility.screw_speed_max_rpm;
+  p.plausibility.acceleration_max_output_rpm_s = c.plausibility.screw_acceleration_max_rpm_s;
+  return p;
 }
 
 asda_a2::Profile traverse_profile(const config::FeederConfig& c) {
-  asda_a2::Profile p = profile(c.traverse_drive, c.canopen, c.canopen.traverse_consumer_timeout_ms);
+  asda_a2::Profile p = profile(c, c.traverse_drive, c.canopen.traverse_consumer_timeout_ms);
   p.lead_mm_per_rev = c.traverse_drive.lead_mm_per_rev;
+  p.plausibility.speed_max_output_rpm = asda_a2::mm_s_to_output_rpm(p, c.plausibility.traverse_speed_max_mm_s);
+  p.plausibility.acceleration_max_output_rpm_s =
+      asda_a2::mm_s_to_output_rpm(p, c.plausibility.traverse_acceleration_max_mm_s2);
   return p;
 }
 

@@ -166,6 +166,9 @@ std::string render(const RigView& v, long domain_id) {
          static_cast<unsigned long long>(h->overruns()), static_cast<unsigned long long>(h->cycles()),
          name<dds::BusState>(h->bus_state()), h->sched_policy().c_str(), h->sched_priority(),
          h->memory_locked() ? "" : " (memory not locked)", static_cast<unsigned long long>(h->dds_dropped_samples()));
+    line(out, "  bus junk dropped: %llu PDOs of wrong length, %llu implausible samples, %llu EMCYs",
+         static_cast<unsigned long long>(h->pdo_length_errors()),
+         static_cast<unsigned long long>(h->implausible_samples()), static_cast<unsigned long long>(h->emcy_junk()));
   } else {
     line(out, "LOOP    (no health yet)");
   }

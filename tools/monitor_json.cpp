@@ -149,6 +149,9 @@ nlohmann::json to_json(const msg::LoopHealth& s) {
   AFSD_STR(sched_policy);
   AFSD_NUM(sched_priority);
   AFSD_NUM(memory_locked);
+  AFSD_NUM(pdo_length_errors);
+  AFSD_NUM(implausible_samples);
+  AFSD_NUM(emcy_junk);
   AFSD_NUM(dds_dropped_samples);
   AFSD_NUM(time_unix_ns);
   return j;

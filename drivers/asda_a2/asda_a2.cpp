@@ -1,6 +1,8 @@
 #include "drivers/asda_a2/asda_a2.hpp"
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 
 namespace afsd::asda_a2 {
@@ -39,6 +41,10 @@ const Alarm* find_alarm(std::uint16_t code) {
     if (a.code == code) return &a;
   }
   return nullptr;
+}
+
+bool sends_emcy_code(std::uint16_t code) {
+  return code == 0 || find_alarm(code) != nullptr || (code >> 8) == 0x81 || (code >> 8) == 0x82;
 }
 
 std::int32_t output_rpm_to_units(const Profile& p, double output_rpm) {
@@ -84,5 +90,24 @@ ds402::Cia402Layout pdo_layout(const Profile& profile) {
 
 AsdaA2Drive::AsdaA2Drive(canopen::NodeId node, const Profile& profile)
     : Cia402Drive(node, pdo_layout(profile)), profile_(profile) {}
+
+bool AsdaA2Drive::plausible(const ds402::Feedback& last, const ds402::Feedback& candidate) const noexcept {
+  const Plausibility& limits = profile_.plausibility;
+  const double dt_s =
+      std::max(std::chrono::duration<double>(candidate.time - last.time).count(), limits.sample_period_s);
+  const double speed_rpm = units_to_output_rpm(profile_, candidate.velocity_actual);
+  const double last_speed_rpm = units_to_output_rpm(profile_, last.velocity_actual);
+  if (std::abs(speed_rpm) > limits.speed_max_output_rpm) return false;
+  const bool slowing = std::abs(speed_rpm) <= std::abs(last_speed_rpm) && speed_rpm * last_speed_rpm >= 0.0;
+  const double speed_unit_rpm = units_to_output_rpm(profile_, 1);
+  if (!slowing && std::abs(speed_rpm - last_speed_rpm) > limits.acceleration_max_output_rpm_s * dt_s + speed_unit_rpm)
+    return false;
+  const double torque_percent = units_to_torque_percent(profile_, candidate.torque_actual);
+  const double last_torque_percent = units_to_torque_percent(profile_, last.torque_actual);
+  if (std::abs(torque_percent) > limits.torque_max_percent) return false;
+  // Written as "not beyond", so an unlimited rate over no time (infinity times 0) rejects nothing.
+  return !(std::abs(torque_percent - last_torque_percent) >
+           limits.torque_slew_max_percent_s * dt_s + profile_.torque_unit_percent);
+}
 
 }  // namespace afsd::asda_a2

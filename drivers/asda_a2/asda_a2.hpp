@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "drivers/ds402/cia402_drive.hpp"
@@ -36,6 +37,22 @@ struct Alarm {
 std::span<const Alarm> alarm_table();
 const Alarm* find_alarm(std::uint16_t code);            // nullptr when the code is not in the table
 inline constexpr std::uint16_t kOverloadCode = 0x3230;  // AL006
+// An EMCY code this drive sends: 0x0000 (error reset), a code of alarm_table(), or a CiA 301
+// communication or protocol error (0x81xx, 0x82xx), which any CANopen slave may raise. Any other
+// code on the drive's EMCY COB-ID is junk (docs/architecture.md section 6.2).
+bool sends_emcy_code(std::uint16_t code);
+
+// Limits a measured sample must keep (docs/architecture.md section 6.2), in output units; from the
+// config's plausibility section (drivers/from_config.cpp). Unlimited unless configured.
+struct Plausibility {
+  double speed_max_output_rpm = std::numeric_limits<double>::infinity();
+  // Speed may not rise (or change sign) faster than this; it may fall to zero at once (a stall).
+  double acceleration_max_output_rpm_s = std::numeric_limits<double>::infinity();
+  double torque_max_percent = std::numeric_limits<double>::infinity();
+  double torque_slew_max_percent_s = std::numeric_limits<double>::infinity();
+  double sample_period_s = 0.0;  // the SYNC period: two samples are at least this far apart
+  double emcy_max_per_s = std::numeric_limits<double>::infinity();  // more EMCYs in one second: junk
+};
 
 struct Profile {
   double gear_ratio = 1.0;                   // motor revolutions per output revolution
@@ -48,6 +65,7 @@ struct Profile {
   // after master_consumer_timeout (0x1016; 0: the master's default). Off: 0x6007 is not written.
   bool quick_stop_on_lost_master = false;
   std::chrono::milliseconds master_consumer_timeout{0};
+  Plausibility plausibility;
 };
 
 // Conversions between output quantities and drive units, through gear ratio (and lead).
@@ -78,6 +96,12 @@ class AsdaA2Drive : public ds402::Cia402Drive {
   double actual_torque_percent() const { return units_to_torque_percent(profile_, feedback().torque_actual); }
   // The alarm 0x603F names now; nullptr when none or unknown (then see feedback().error_code).
   const Alarm* alarm() const { return feedback().error_code == 0 ? nullptr : find_alarm(feedback().error_code); }
+
+ protected:
+  // Profile::plausibility against the last accepted sample: speed and torque within their limits,
+  // speed rising no faster than the acceleration limit, torque changing no faster than its slew
+  // limit, each over the time since that sample (at least one sample period) plus one drive unit.
+  bool plausible(const ds402::Feedback& last, const ds402::Feedback& candidate) const noexcept override;
 
  private:
   Profile profile_;

@@ -348,7 +348,8 @@ void Master::handle(const can::Frame& frame, TimePoint now) {
         n->driver->on_emcy(emcy->emcy, now);
         return;
       }
-      break;
+      ++stats_.malformed_emcy;
+      return;
     case 0x180:
     case 0x280:
     case 0x380:

@@ -85,6 +85,7 @@ struct MasterStatistics {
   std::uint64_t sdo_timeouts = 0;
   std::uint64_t stale_sdo_answers = 0;  // answers about another object than the transfer in progress, dropped
   std::uint64_t emcy_received = 0;
+  std::uint64_t malformed_emcy = 0;  // on a node's EMCY COB-ID, but not 8 data bytes: junk, not decoded
   std::uint64_t unhandled_frames = 0;
   std::uint64_t heartbeats_sent = 0;  // the master's own
 };

@@ -43,7 +43,7 @@ void pack_pdo(const PdoMapping& m, const std::uint32_t* values, can::Frame& fram
 }
 
 bool unpack_pdo(const PdoMapping& m, const can::Frame& frame, std::uint32_t* values) {
-  if (frame.len < m.byte_length()) return false;
+  if (frame.len != m.byte_length()) return false;
   unsigned byte = 0;
   for (std::uint8_t i = 0; i < m.count; ++i) {
     std::uint32_t v = 0;

@@ -64,7 +64,9 @@ void append_pdo_configuration(NodeId node, const PdoMapping& mapping, std::vecto
 // Writes/reads mapped values (raw bits, little-endian) to/from a PDO frame's data. `values` holds
 // one value per entry; signed values are sign-extended by the caller that knows the type.
 void pack_pdo(const PdoMapping& mapping, const std::uint32_t* values, can::Frame& frame, NodeId node);
-// False when the frame is shorter than the mapping (CiA 301: such a PDO is not processed).
+// False when the frame's length differs from the mapping's: CiA 301 does not process a shorter PDO
+// (EMCY 0x8210, length error) and this master drops a longer one too (0x8220, length exceeded),
+// since on a bus with junk on it a frame of the wrong length is not the PDO it claims to be.
 bool unpack_pdo(const PdoMapping& mapping, const can::Frame& frame, std::uint32_t* values);
 
 }  // namespace afsd::canopen

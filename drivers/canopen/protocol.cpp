@@ -112,6 +112,17 @@ std::optional<EmcyMessage> decode_emcy(const can::Frame& f) {
   return m;
 }
 
+bool emcy_well_formed(const Emcy& e) {
+  constexpr std::uint8_t kGenericError = 0x01;
+  constexpr std::uint8_t kReservedBit = 0x40;
+  if ((e.error_register & kReservedBit) != 0) return false;
+  if (e.code == 0x0000) return true;
+  if ((e.error_register & kGenericError) == 0) return false;
+  const unsigned high = e.code >> 12;
+  if (high == 0x0 || (high >= 0xA && high <= 0xE)) return false;
+  return high != 0xF || (e.code >> 8) == 0xF0 || (e.code >> 8) == 0xFF;
+}
+
 const char* emcy_class_text(std::uint16_t code) {
   if (code == 0x0000) return "error reset or no error";
   if (code == 0x8110) return "communication: CAN overrun";

@@ -73,6 +73,11 @@ struct EmcyMessage {
   Emcy emcy;
 };
 std::optional<EmcyMessage> decode_emcy(const can::Frame& frame);
+// What CiA 301 says an EMCY must look like (object 0x1001, the error register, and the error code
+// classes): a non-zero code with the generic error bit (bit 0) set, the reserved bit 6 clear, and
+// a code of a class CiA 301 defines (not 0x0001..0x0FFF, 0xA000..0xEFFF or 0xF100..0xFEFF).
+// An EMCY that fails it is junk, not an error of the node.
+bool emcy_well_formed(const Emcy& emcy);
 // The CiA 301 error class of a code ("current", "voltage", "communication: heartbeat/life guard"...).
 const char* emcy_class_text(std::uint16_t code);
 

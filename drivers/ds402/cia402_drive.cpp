@@ -35,38 +35,78 @@ std::size_t Cia402Drive::write_rpdos(std::span<can::Frame> out) {
   return count;
 }
 
+// The TPDO intake, the rules of a careful master on a bus that may carry junk:
+// - a TPDO whose length differs from its mapping is not decoded (canopen::unpack_pdo), only counted;
+// - a statusword that decodes to no CiA 402 state is implausible;
+// - a sample that changes the CiA 402 state or the error code (0x603F) is taken only when the next
+//   sample of the same TPDO (one SYNC period later) agrees: a real change persists, one corrupted
+//   frame does not, and acting on it (a controlword for another state, an alarm) would be wrong;
+//   one the next sample contradicts counts as implausible;
+// - the owner's plausible() judges speed and torque against the last accepted sample.
+// An implausible sample leaves feedback() at the last good one.
 void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) noexcept {
   for (const auto& m : layout_.tpdos) {
     if (m.number != number || !m.enabled) continue;
     std::uint32_t values[8] = {};
-    if (!canopen::unpack_pdo(m, frame, values)) return;
-    const State previous_state = feedback_.state;
-    const std::uint16_t previous_error = feedback_.error_code;
+    if (!canopen::unpack_pdo(m, frame, values)) {
+      ++intake_.length_errors;
+      return;
+    }
+    Feedback candidate = feedback_;
+    bool has_statusword = false;
     for (std::uint8_t i = 0; i < m.count; ++i) {
       const std::uint32_t v = values[i];
       switch (m.entries[i].index) {
         case object::kStatusword:
-          feedback_.statusword = static_cast<std::uint16_t>(v);
-          feedback_.state = decode_statusword(feedback_.statusword);
+          candidate.statusword = static_cast<std::uint16_t>(v);
+          candidate.state = decode_statusword(candidate.statusword);
+          has_statusword = true;
           break;
-        case object::kVelocityActual: feedback_.velocity_actual = static_cast<std::int32_t>(v); break;
+        case object::kVelocityActual: candidate.velocity_actual = static_cast<std::int32_t>(v); break;
         case object::kTorqueActual:
-          feedback_.torque_actual = static_cast<std::int16_t>(static_cast<std::uint16_t>(v));
+          candidate.torque_actual = static_cast<std::int16_t>(static_cast<std::uint16_t>(v));
           break;
-        case object::kErrorCode: feedback_.error_code = static_cast<std::uint16_t>(v); break;
+        case object::kErrorCode: candidate.error_code = static_cast<std::uint16_t>(v); break;
         case object::kModesOfOperationDisplay:
-          feedback_.mode_display = static_cast<std::int8_t>(static_cast<std::uint8_t>(v));
+          candidate.mode_display = static_cast<std::int8_t>(static_cast<std::uint8_t>(v));
           break;
-        case object::kPositionActual: feedback_.position_actual = static_cast<std::int32_t>(v); break;
+        case object::kPositionActual: candidate.position_actual = static_cast<std::int32_t>(v); break;
         default: break;
       }
     }
-    feedback_.time = now;
-    ++feedback_.updates;
+    candidate.time = now;
+    if (has_statusword && candidate.state == State::kUnknown) {
+      implausible();
+      return;
+    }
+    Unconfirmed& waiting = unconfirmed_[number - 1];
+    const bool changes = candidate.state != feedback_.state || candidate.error_code != feedback_.error_code;
+    const bool confirms =
+        waiting.waiting && waiting.state == candidate.state && waiting.error_code == candidate.error_code;
+    if (waiting.waiting && !confirms) implausible();  // the change the last sample announced did not persist
+    waiting.waiting = false;
+    if (changes && !confirms && feedback_.updates > 0) {
+      waiting = Unconfirmed{true, candidate.state, candidate.error_code};
+      return;
+    }
+    if (feedback_.updates > 0 && !plausible(feedback_, candidate)) {
+      implausible();
+      return;
+    }
+    intake_.implausible_in_a_row = 0;
+    const State previous_state = feedback_.state;
+    const std::uint16_t previous_error = feedback_.error_code;
+    candidate.updates = feedback_.updates + 1;
+    feedback_ = candidate;
     if (feedback_.state != previous_state) on_state_change(previous_state, feedback_.state, now);
     if (feedback_.error_code != previous_error) on_error_code(previous_error, feedback_.error_code, now);
     return;
   }
+}
+
+void Cia402Drive::implausible() noexcept {
+  ++intake_.implausible;
+  ++intake_.implausible_in_a_row;
 }
 
 }  // namespace afsd::ds402

@@ -8,6 +8,7 @@
 // for, Operation Enabled; otherwise the RPDO carries 0, so enabling never starts with a jump.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -25,7 +26,7 @@ struct Cia402Layout {
   std::vector<canopen::SdoWrite> extra_boot_writes;
 };
 
-// Latest values from the TPDOs. `updates` counts TPDO frames decoded.
+// Latest accepted values from the TPDOs. `updates` counts TPDO frames accepted.
 struct Feedback {
   std::uint16_t statusword = 0;
   State state = State::kUnknown;
@@ -36,6 +37,13 @@ struct Feedback {
   std::int32_t position_actual = 0;  // 0x6064
   canopen::TimePoint time{};
   std::uint64_t updates = 0;
+};
+
+// What the TPDO intake dropped (drivers/ds402/cia402_drive.cpp says the rules).
+struct IntakeStatistics {
+  std::uint64_t length_errors = 0;  // TPDOs whose length differs from their mapping: not decoded
+  std::uint64_t implausible = 0;    // decoded, but implausible: feedback() held at the last good sample
+  std::uint32_t implausible_in_a_row = 0;  // since the last accepted sample
 };
 
 class Cia402Drive : public canopen::Driver {
@@ -55,6 +63,7 @@ class Cia402Drive : public canopen::Driver {
   const Feedback& feedback() const { return feedback_; }
   State state() const { return feedback_.state; }
   std::uint16_t last_controlword() const { return controlword_; }
+  const IntakeStatistics& intake() const { return intake_; }
 
   std::vector<canopen::SdoWrite> boot_script() const override;
   std::size_t write_rpdos(std::span<can::Frame> out) final;
@@ -68,6 +77,12 @@ class Cia402Drive : public canopen::Driver {
   virtual void on_error_code(std::uint16_t previous, std::uint16_t current, canopen::TimePoint now) noexcept {
     (void)previous, (void)current, (void)now;
   }
+  // The owner's plausibility rule for the continuous values of a decoded sample against the last
+  // accepted one (speed and torque limits, drivers/asda_a2); false: the sample is dropped.
+  virtual bool plausible(const Feedback& last, const Feedback& candidate) const noexcept {
+    (void)last, (void)candidate;
+    return true;
+  }
 
  private:
   Cia402Layout layout_;
@@ -75,6 +90,15 @@ class Cia402Drive : public canopen::Driver {
   std::int32_t target_velocity_ = 0;
   std::uint16_t controlword_ = controlword::kDisableVoltage;
   Feedback feedback_;
+  IntakeStatistics intake_;
+  // Per TPDO: a sample that changed the CiA 402 state or 0x603F, waiting for the next one to agree.
+  struct Unconfirmed {
+    bool waiting = false;
+    State state = State::kUnknown;
+    std::uint16_t error_code = 0;
+  };
+  std::array<Unconfirmed, 4> unconfirmed_{};
+  void implausible() noexcept;
 };
 
 }  // namespace afsd::ds402

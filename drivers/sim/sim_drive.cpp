@@ -354,7 +354,7 @@ canopen::PdoMapping SimDrive::mapping(PdoDirection direction, int number) {
 void SimDrive::apply_rpdo(int number, const can::Frame& frame) {
   const canopen::PdoMapping m = mapping(PdoDirection::kReceive, number);
   std::uint32_t values[8] = {};
-  if (!canopen::unpack_pdo(m, frame, values)) return;  // too short: not processed (CiA 301)
+  if (!canopen::unpack_pdo(m, frame, values)) return;  // wrong length: not processed (CiA 301)
   for (std::uint8_t i = 0; i < m.count; ++i) set(m.entries[i].index, m.entries[i].sub, values[i]);
   apply_controlword(static_cast<std::uint16_t>(get(obj::kControlword, 0)));
 }

@@ -91,6 +91,27 @@ TEST_F(ConfigFiles, IntegerOutOfRange) {
   EXPECT_NE(std::string(e.what()).find("1 <= value <= 127"), std::string::npos) << e.what();
 }
 
+TEST_F(ConfigFiles, PlausibilityLimitsLoadAndRefuseLimitsBelowWhatTheRigDoes) {
+  const FeederConfig c = load_feeder_config(config());
+  EXPECT_DOUBLE_EQ(c.plausibility.screw_speed_max_rpm, 300.0);
+  EXPECT_DOUBLE_EQ(c.plausibility.traverse_acceleration_max_mm_s2, 2000.0);
+  EXPECT_EQ(c.plausibility.implausible_in_a_row_max, 10);
+  edit(config(), "screw_speed_max_rpm: 300.0", "screw_speed_max_rpm: 100.0");  // omega_max_rpm is 120
+  ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "plausibility.screw_speed_max_rpm");
+  EXPECT_NE(std::string(e.what()).find("control.omega_max_rpm"), std::string::npos) << e.what();
+  edit(config(), "screw_speed_max_rpm: 100.0", "screw_speed_max_rpm: 300.0");
+  edit(config(), "torque_max_percent: 350.0", "torque_max_percent: 250.0");  // the sim saturates at 300
+  e = expect_error();
+  EXPECT_EQ(e.key(), "plausibility.torque_max_percent");
+  EXPECT_NE(std::string(e.what()).find("simulation.torque_limit_percent"), std::string::npos) << e.what();
+  edit(config(), "torque_max_percent: 250.0", "torque_max_percent: 350.0");
+  edit(config(), "implausible_in_a_row_max: 10", "implausible_in_a_row_max: 0");
+  e = expect_error();
+  EXPECT_EQ(e.key(), "plausibility.implausible_in_a_row_max");
+  EXPECT_NE(std::string(e.what()).find("1 <= value <= 100000"), std::string::npos) << e.what();
+}
+
 TEST_F(ConfigFiles, DuplicateNodeIds) {
   edit(config(), "node_id: 2 ", "node_id: 1 ");
   const ConfigError e = expect_error();

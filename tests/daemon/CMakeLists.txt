@@ -26,7 +26,7 @@ add_dependencies(test_daemon_closed_loop afsd-feederd afsd-cmd afsd-monitor)
 set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh)
 afsd_add_gtest(test_daemon_hil LABEL hil PREFIX vcan.
   SOURCES test_daemon_closed_loop.cpp
-  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS afsd_models afsd_asda_a2 nlohmann_json::nlohmann_json Threads::Threads)
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
 target_compile_definitions(test_daemon_hil PRIVATE AFSD_DAEMON_HIL=1)
 add_dependencies(test_daemon_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-drive)

@@ -10,15 +10,19 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include "daemon/alarm_codes.hpp"
+#include "drivers/asda_a2/asda_a2.hpp"
+#include "drivers/canopen/protocol.hpp"
 #include "models/feeder/feeder_model.hpp"
 #include "tests/support/daemon_fixture.hpp"
 
@@ -511,6 +515,165 @@ TEST_F(DaemonGone, HungDaemonTheDrivesStopByThemselvesAndStayStoppedWhenItResume
   enable_once_the_fault_is_gone(30.0);
   ok({"set", "--omega-rpm", "30", "--u-mm-s", "10"});
   EXPECT_TRUE(wait_for_sample("setpoint", omega_measured_near(30.0, 0.5), 30.0)) << "the screw never ran again";
+}
+
+// Junk on the bus, in the manner of `cangen vcan0 -g 0.5 -I r -L r -D r -n 8000` but seeded, so every
+// run replays the same burst (written as a candump log and replayed with canplayer): 8000 frames
+// 0.5 ms apart, random lengths 0..8 and data, random standard IDs, every fourth on one of the
+// drives' TPDO or EMCY COB-IDs (so the burst tests the rules, not luck). Left out: what no master
+// can tell from a real frame (docs/architecture.md section 6.2) - NMT commands, SDO requests and
+// RPDOs of the right length to the drives (they would act on them), well-formed heartbeats, and
+// EMCYs that are well-formed and of a code the drive sends.
+struct JunkBurst {
+  std::string log;  // candump log format: "(sec.usec) vcan0 ID#DATA"
+  std::uint64_t length_errors = 0;     // on a TPDO COB-ID with another length than its mapping
+  std::uint64_t right_length_tpdos = 0;  // decoded: each is at most one implausible sample
+  std::uint64_t emcys = 0;             // on an EMCY COB-ID: every one is junk
+  std::uint64_t frames = 0;
+};
+
+JunkBurst junk_burst(std::uint32_t seed, int count, double gap_s) {
+  constexpr std::uint32_t kAimed[] = {0x181, 0x182, 0x281, 0x282, 0x081, 0x082};
+  std::mt19937 random(seed);
+  auto uniform = [&random](std::uint32_t below) { return static_cast<std::uint32_t>(random() % below); };
+  JunkBurst burst;
+  std::ostringstream log;
+  double t_s = 1.0;
+  for (int i = 0; burst.frames < static_cast<std::uint64_t>(count); ++i) {
+    const std::uint32_t id = i % 4 == 0 ? kAimed[uniform(6)] : uniform(0x800);
+    const std::uint32_t len = uniform(9);
+    std::array<std::uint8_t, 8> data{};
+    for (std::uint32_t b = 0; b < len; ++b) data[b] = static_cast<std::uint8_t>(uniform(256));
+    const std::uint32_t node = id & 0x7F;
+    const std::uint32_t function = id & 0x780;
+    const bool drive = node == 1 || node == 2;
+    const std::uint8_t state = data[0] & 0x7F;
+    const bool heartbeat = function == 0x700 && len == 1 && (state == 0 || state == 4 || state == 5 || state == 0x7F);
+    const afsd::canopen::Emcy emcy{static_cast<std::uint16_t>(data[0] | data[1] << 8), data[2], {}};
+    const bool real_looking_emcy = function == 0x080 && drive && len == 8 &&
+                                   afsd::canopen::emcy_well_formed(emcy) &&
+                                   afsd::asda_a2::sends_emcy_code(emcy.code);
+    if (id == 0x000 || (drive && (function == 0x600 || (function == 0x200 && len == 6))) || heartbeat ||
+        real_looking_emcy) {
+      continue;
+    }
+    ++burst.frames;
+    if (drive && (function == 0x180 || function == 0x280)) {
+      const std::uint32_t mapped = function == 0x180 ? 6 : 5;
+      ++(len == mapped ? burst.right_length_tpdos : burst.length_errors);
+    }
+    if (drive && function == 0x080) ++burst.emcys;
+    char line[80];
+    std::snprintf(line, sizeof line, "(%.6f) vcan0 %03X#", t_s, id);
+    log << line;
+    for (std::uint32_t b = 0; b < len; ++b) {
+      std::snprintf(line, sizeof line, "%02X", data[b]);
+      log << line;
+    }
+    log << "\n";
+    t_s += gap_s;
+  }
+  burst.log = log.str();
+  return burst;
+}
+
+std::uint64_t junk_total(const json& health) {
+  return health["pdo_length_errors"].get<std::uint64_t>() + health["implausible_samples"].get<std::uint64_t>() +
+         health["emcy_junk"].get<std::uint64_t>();
+}
+
+TEST_F(Daemon, JunkBurstIsCountedAndChangesNothing) {
+  const JunkBurst burst = junk_burst(14, 8000, 0.0005);
+  std::ofstream(dir_ / "junk.log") << burst.log;
+  std::printf("junk burst: %llu frames, %llu on the drives' TPDO COB-IDs with another length, %llu with the "
+              "mapped length, %llu on their EMCY COB-IDs\n",
+              static_cast<unsigned long long>(burst.frames), static_cast<unsigned long long>(burst.length_errors),
+              static_cast<unsigned long long>(burst.right_length_tpdos), static_cast<unsigned long long>(burst.emcys));
+  start();
+  start_monitor();
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "50", "--u-mm-s", "10"});
+  ASSERT_TRUE(wait_for_sample(
+      "setpoint",
+      [](const json& s) {
+        return s["omega_cmd_rpm"].get<double>() == 50.0 && omega_measured_near(50.0)(s) &&
+               std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.05;
+      },
+      20.0))
+      << "the drives never reached 50 rpm and 10 mm/s";
+  ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 10.0));
+  ASSERT_TRUE(wait_for_sample("loop_health", [](const json& h) { return junk_total(h) == 0; }, 10.0))
+      << "junk before the burst";
+  const std::size_t burst_from = monitor_samples().size();
+  const json before = of_topic(monitor_samples(), "prediction").back();
+  const std::string clamp_before = of_topic(monitor_samples(), "setpoint").back()["clamp_reason"];
+
+  const auto replay_start = std::chrono::steady_clock::now();
+  const auto replay = run_process({"/usr/bin/canplayer", "-I", (dir_ / "junk.log").string()});
+  const double replay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - replay_start).count();
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  // The burst is over for the daemon once its junk warning is cleared (5 s without junk): every
+  // frame that reached it has been counted. Then one more health and prediction sample.
+  ASSERT_TRUE(wait_for_sample_from(
+      burst_from, "alarm",
+      [](const json& a) { return a["code"].get<std::uint32_t>() == alarm_code::kBusJunk && !a["active"].get<bool>(); },
+      60.0))
+      << "the junk warning was never cleared";
+  ASSERT_TRUE(wait_for_sample("loop_health", [](const json&) { return true; }, 10.0));
+  ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 10.0));
+  const auto& samples = monitor_samples();
+  const std::vector<json> during(samples.begin() + static_cast<std::ptrdiff_t>(burst_from), samples.end());
+  const json after = of_topic(during, "prediction").back();
+  const json health = of_topic(during, "loop_health").back();
+  std::printf("counted: %llu PDOs of another length, %llu implausible samples, %llu EMCYs (burst replayed in %.2f s, "
+              "%zu setpoint samples watched)\n",
+              static_cast<unsigned long long>(health["pdo_length_errors"].get<std::uint64_t>()),
+              static_cast<unsigned long long>(health["implausible_samples"].get<std::uint64_t>()),
+              static_cast<unsigned long long>(health["emcy_junk"].get<std::uint64_t>()), replay_s,
+              of_topic(during, "setpoint").size());
+
+  EXPECT_TRUE(daemon_->running());
+  // Counted, and nothing real counted as junk.
+  EXPECT_GT(health["pdo_length_errors"].get<std::uint64_t>(), 0u);
+  EXPECT_LE(health["pdo_length_errors"].get<std::uint64_t>(), burst.length_errors);
+  EXPECT_GT(health["implausible_samples"].get<std::uint64_t>(), 0u);
+  EXPECT_LE(health["implausible_samples"].get<std::uint64_t>(), burst.right_length_tpdos);
+  EXPECT_GT(health["emcy_junk"].get<std::uint64_t>(), 0u);
+  EXPECT_LE(health["emcy_junk"].get<std::uint64_t>(), burst.emcys);
+  // Reported once as a warning; no jam, no safe stop, no drive alarm.
+  int warnings = 0;
+  for (const auto& a : of_topic(during, "alarm")) {
+    const auto code = a["code"].get<std::uint32_t>();
+    if (code == alarm_code::kBusJunk && a["active"].get<bool>()) {
+      ++warnings;
+      EXPECT_EQ(a["severity"], "warning") << a.dump();
+      continue;
+    }
+    EXPECT_FALSE(a["active"].get<bool>() && code != alarm_code::kBusJunk) << "alarm during the burst: " << a.dump();
+  }
+  EXPECT_EQ(warnings, 1);
+  // The daemon in control throughout: the same commands, the screw feeding, no clearing manoeuvre.
+  for (const auto& s : of_topic(during, "setpoint")) {
+    ASSERT_EQ(s["omega_cmd_rpm"].get<double>(), 50.0) << s.dump();
+    ASSERT_EQ(s["u_cmd_mm_s"].get<double>(), 10.0) << s.dump();
+    ASSERT_TRUE(s["enabled"].get<bool>()) << s.dump();
+    ASSERT_EQ(s["clamp_reason"], clamp_before) << s.dump();
+    ASSERT_LT(std::abs(s["omega_measured_rpm"].get<double>() - 50.0), 1.0) << s.dump();
+    ASSERT_LT(std::abs(s["u_measured_mm_s"].get<double>() - 10.0), 0.05) << s.dump();
+  }
+  // The totals grew at the model's rate for 50 rpm and 10 mm/s, nothing more.
+  const double elapsed_s =
+      static_cast<double>(after["time_unix_ns"].get<std::uint64_t>() - before["time_unix_ns"].get<std::uint64_t>()) /
+      1e9;
+  const double expected_g = before["mfr_g_s"].get<double>() * elapsed_s;
+  const double deposited_g = after["deposited_g"].get<double>() - before["deposited_g"].get<double>();
+  const double travel_mm = after["travel_mm"].get<double>() - before["travel_mm"].get<double>();
+  std::printf("over %.2f s: deposited %.4f g (model: %.4f g), travel %.1f mm (10 mm/s: %.1f mm)\n", elapsed_s,
+              deposited_g, expected_g, travel_mm, 10.0 * elapsed_s);
+  // The stamps are taken when the samples are queued; the bridge's decimation shifts them by up
+  // to a telemetry period (20 ms of 50 Hz) each.
+  EXPECT_NEAR(deposited_g, expected_g, 0.02 * expected_g + before["mfr_g_s"].get<double>() * 0.04);
+  EXPECT_NEAR(travel_mm, 10.0 * elapsed_s, 0.02 * 10.0 * elapsed_s + 0.4);
 }
 
 TEST_F(Daemon, BusOffSafeStopsAndTheOperatorRestartsAfterRecovery) {

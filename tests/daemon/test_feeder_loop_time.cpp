@@ -2,7 +2,8 @@
 // simulated drives on an in-process bus stepped every millisecond, the loop every period), with a
 // real Fast DDS bridge for the operator's commands. A cycle that comes three periods after the last
 // (the cycle timer skipped two after an overrun) must ramp omega and add deposited mass for three
-// periods, not one.
+// periods, not one. And junk on the bus (frames on the drives' COB-IDs that they never sent) changes
+// neither the totals nor the commands, is counted, and many implausible samples in a row safe-stop.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "config/feeder_config.hpp"
@@ -58,14 +60,34 @@ class LoopOnASimulatedClock : public ::testing::Test {
     master_->boot(at(now_ns_));
   }
 
-  // The plant runs every millisecond; the loop cycles once after `periods` periods.
-  void cycle_after(int periods) {
+  // The plant runs every millisecond; the loop cycles once after `periods` periods. `before_cycle`
+  // runs just before the loop's cycle (after the drives' frames of the period are on the bus).
+  void cycle_after(int periods, const std::function<void()>& before_cycle = {}) {
     const std::int64_t until = now_ns_ + periods * period_ns_;
     while (now_ns_ < until) {
       now_ns_ += 1'000'000;
       rig_->step(at(now_ns_));
     }
+    if (before_cycle) before_cycle();
     loop_->step(now_ns_);
+  }
+  void running_at_30_rpm_and_10_mm_s() {
+    ASSERT_TRUE(cycle_until([](const LoopStatus& s) { return s.lifecycle == Lifecycle::kRunning; }));
+    command(msg::COMMAND_ENABLE);
+    ASSERT_TRUE(cycle_until([](const LoopStatus& s) { return s.enabled; }));
+    command(msg::COMMAND_SET, 30.0, 10.0);
+    ASSERT_TRUE(cycle_until(
+        [](const LoopStatus& s) { return std::abs(s.omega_rpm - 30.0) < 0.05 && std::abs(s.u_mm_s - 10.0) < 0.01; }));
+    for (int i = 0; i < 10; ++i) cycle_after(1);
+  }
+  // A frame on the bus from an endpoint of the test's own, as a tool on the wrong bus would send it.
+  void junk(std::uint32_t id, std::initializer_list<std::uint8_t> data) {
+    if (!junk_bus_) junk_bus_ = bus_.open();
+    can::Frame f;
+    f.id = id;
+    f.len = static_cast<std::uint8_t>(data.size());
+    std::copy(data.begin(), data.end(), f.data.begin());
+    ASSERT_EQ(junk_bus_->send(f), can::SendStatus::kOk);
   }
   // Cycles (one period apart) until `done`; commands arrive over real DDS, so each cycle also lets a
   // little real time pass. The bound only ends a hang.
@@ -95,7 +117,7 @@ class LoopOnASimulatedClock : public ::testing::Test {
   std::int64_t period_ns_ = 0;
   std::int64_t now_ns_ = 1'000'000'000'000;
   can::InProcessBus bus_;
-  std::unique_ptr<can::CanBus> screw_bus_, traverse_bus_, master_bus_;
+  std::unique_ptr<can::CanBus> screw_bus_, traverse_bus_, master_bus_, junk_bus_;
   std::unique_ptr<feeder::FeederModel> model_;
   std::unique_ptr<sim::SimRig> rig_;
   std::unique_ptr<canopen::Master> master_;
@@ -135,6 +157,78 @@ TEST_F(LoopOnASimulatedClock, ACycleAfterSkippedPeriodsRampsAndDepositsForTheTim
   cmd_before = loop_->status().omega_cmd_rpm;
   cycle_after(3);
   EXPECT_NEAR(loop_->status().omega_cmd_rpm - cmd_before, 3.0 * ramp_step_rpm, 1e-9);
+}
+
+// Each cycle: the traverse's TPDO1 with a speed of 100,000 rpm (kilograms of deposited mass within
+// seconds, as issue 14 saw, if taken), the screw's TPDO2 with 3000 % torque, a screw TPDO1 of 3 bytes, and a malformed
+// overload EMCY (no generic error bit) from the screw. Fewer in a row than the bus-integrity limit.
+TEST_F(LoopOnASimulatedClock, JunkOnTheDrivesCobIdsChangesNeitherTheTotalsNorTheCommandsAndIsCounted) {
+  running_at_30_rpm_and_10_mm_s();
+  double before = loop_->status().deposited_g;
+  cycle_after(1);
+  const double one_period_g = loop_->status().deposited_g - before;
+  ASSERT_GT(one_period_g, 0.0);
+  const BusJunk clean = loop_->status().bus_junk;
+  EXPECT_EQ(clean.total(), 0u);
+
+  before = loop_->status().deposited_g;
+  constexpr int kCycles = 50;
+  for (int i = 0; i < kCycles; ++i) {
+    cycle_after(1, [&] {
+      junk(0x182, {0x37, 0x02, 0x40, 0x42, 0x0F, 0x00});  // operation enabled, 1,000,000 x 0.1 rpm
+      junk(0x281, {0x30, 0x75, 0x00, 0x00, 0x03});        // 30000 x 0.1 %
+      junk(0x181, {0x37, 0x02, 0x00});
+      junk(0x081, {0x30, 0x32, 0x00, 0, 0, 0, 0, 0});  // 0x3230 with error register 0
+    });
+    const LoopStatus s = loop_->status();
+    ASSERT_EQ(s.lifecycle, Lifecycle::kRunning) << "cycle " << i << ": " << s.failure.data;
+    ASSERT_EQ(s.omega_cmd_rpm, 30.0) << "cycle " << i;
+    ASSERT_EQ(s.u_cmd_mm_s, 10.0) << "cycle " << i;
+    ASSERT_EQ(s.jams, 0u) << "cycle " << i;
+    ASSERT_EQ(s.jam_phase, control::JamPhase::kMonitoring) << "cycle " << i;
+  }
+  EXPECT_NEAR(loop_->status().deposited_g - before, kCycles * one_period_g, 1e-3 * kCycles * one_period_g);
+  const BusJunk counted = loop_->status().bus_junk;
+  EXPECT_EQ(counted.pdo_length_errors, static_cast<std::uint64_t>(kCycles));
+  EXPECT_EQ(counted.implausible_samples, static_cast<std::uint64_t>(2 * kCycles));
+  EXPECT_EQ(counted.emcy_junk, static_cast<std::uint64_t>(kCycles));
+}
+
+TEST_F(LoopOnASimulatedClock, AWellFormedEmcyIsReportedButOnlyUpToTheRate) {
+  running_at_30_rpm_and_10_mm_s();
+  const double limit = config_.plausibility.emcy_max_per_s;
+  cycle_after(1, [&] {
+    for (int i = 0; i < static_cast<int>(limit) + 3; ++i) junk(0x081, {0x10, 0x23, 0x01, 0, 0, 0, 0, 0});  // AL001
+  });
+  EXPECT_EQ(loop_->status().bus_junk.emcy_junk, 3u);
+  // A second later, a well-formed overload EMCY is taken (reported), but it is one frame: no jam
+  // without the drive's 0x603F saying so.
+  for (int i = 0; i < 600; ++i) cycle_after(1);
+  cycle_after(1, [&] { junk(0x081, {0x30, 0x32, 0x01, 0, 0, 0, 0, 0}); });
+  for (int i = 0; i < 10; ++i) cycle_after(1);
+  EXPECT_EQ(loop_->status().bus_junk.emcy_junk, 3u);
+  EXPECT_EQ(loop_->status().jams, 0u);
+  EXPECT_EQ(loop_->status().lifecycle, Lifecycle::kRunning);
+}
+
+TEST_F(LoopOnASimulatedClock, ImplausibleSamplesInARowAreABusIntegritySafeStop) {
+  running_at_30_rpm_and_10_mm_s();
+  const long limit = config_.plausibility.implausible_in_a_row_max;
+  // One fewer than the limit after the drive's real sample: held, counted, still running.
+  cycle_after(1, [&] {
+    for (long i = 0; i + 1 < limit; ++i) junk(0x181, {0x37, 0x02, 0x40, 0x42, 0x0F, 0x00});
+  });
+  EXPECT_EQ(loop_->status().lifecycle, Lifecycle::kRunning);
+  EXPECT_NEAR(loop_->status().omega_rpm, 30.0, 0.05);
+  cycle_after(1, [&] {
+    for (long i = 0; i < limit; ++i) junk(0x181, {0x37, 0x02, 0x40, 0x42, 0x0F, 0x00});
+  });
+  const LoopStatus s = loop_->status();
+  EXPECT_EQ(s.lifecycle, Lifecycle::kSafeStop);
+  EXPECT_NE(std::string(s.failure.data).find("bus integrity"), std::string::npos) << s.failure.data;
+  EXPECT_FALSE(s.enabled);
+  // The screw stops on its own good samples.
+  EXPECT_TRUE(cycle_until([](const LoopStatus& st) { return std::abs(st.omega_rpm) < 0.5; }));
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 afsd_add_gtest(afsd_drivers_unit_tests LABEL unit
-  SOURCES codec_test.cpp in_process_bus_test.cpp
+  SOURCES codec_test.cpp in_process_bus_test.cpp intake_test.cpp
   LIBS afsd_asda_a2)
 afsd_add_gtest(afsd_drivers_integration_tests LABEL integration
   SOURCES integration_test.cpp

@@ -96,6 +96,31 @@ TEST(Emcy, ClassTexts) {
   EXPECT_STREQ(emcy_class_text(0x8611), "monitoring");
 }
 
+TEST(Emcy, WellFormedByCia301ErrorRegisterAndCodeClass) {
+  EXPECT_TRUE(emcy_well_formed({0x3230, 0x01, {}}));  // AL006, generic error
+  EXPECT_TRUE(emcy_well_formed({0x8130, 0x11, {}}));  // heartbeat error, generic + communication
+  EXPECT_TRUE(emcy_well_formed({0x0000, 0x00, {}}));  // error reset
+  EXPECT_TRUE(emcy_well_formed({0x0000, 0x01, {}}));  // a reset while another error remains
+  EXPECT_TRUE(emcy_well_formed({0xFF01, 0x81, {}}));  // device specific
+  EXPECT_TRUE(emcy_well_formed({0xF001, 0x01, {}}));  // additional functions
+  EXPECT_FALSE(emcy_well_formed({0x3230, 0x00, {}}));  // an error without the generic error bit
+  EXPECT_FALSE(emcy_well_formed({0x3230, 0x41, {}}));  // reserved bit 6 set
+  EXPECT_FALSE(emcy_well_formed({0x0000, 0x40, {}}));
+  EXPECT_FALSE(emcy_well_formed({0x0123, 0x01, {}}));  // no class 0x0xxx besides 0x0000
+  EXPECT_FALSE(emcy_well_formed({0xA000, 0x01, {}}));  // 0xA000..0xEFFF: undefined
+  EXPECT_FALSE(emcy_well_formed({0xEFFF, 0x01, {}}));
+  EXPECT_FALSE(emcy_well_formed({0xF500, 0x01, {}}));  // 0xF100..0xFEFF: undefined
+}
+
+TEST(Emcy, CodesTheAsdaA2Sends) {
+  EXPECT_TRUE(asda_a2::sends_emcy_code(0x0000));
+  EXPECT_TRUE(asda_a2::sends_emcy_code(0x3230));  // in the alarm table
+  EXPECT_TRUE(asda_a2::sends_emcy_code(0x8130));
+  EXPECT_TRUE(asda_a2::sends_emcy_code(0x8210));  // CiA 301 protocol error: PDO length
+  EXPECT_FALSE(asda_a2::sends_emcy_code(0x4210));  // a CiA 301 class, but not a code of this drive
+  EXPECT_FALSE(asda_a2::sends_emcy_code(0x1000));
+}
+
 TEST(Sdo, ExpeditedDownloadCommandBytesBySize) {
   expect_frame(encode_sdo_download(1, 0x6060, 0x00, 0x03, 1), 0x601, {0x2F, 0x60, 0x60, 0x00, 0x03, 0, 0, 0});
   expect_frame(encode_sdo_download(1, 0x1017, 0x00, 100, 2), 0x601, {0x2B, 0x17, 0x10, 0x00, 0x64, 0x00, 0, 0});
@@ -232,6 +257,8 @@ TEST(Pdo, PackAndUnpackLittleEndian) {
   EXPECT_EQ(out[1], 0x3230u);
   f.len = 4;
   EXPECT_FALSE(unpack_pdo(m, f, out));  // short PDOs are not processed
+  f.len = 6;
+  EXPECT_FALSE(unpack_pdo(m, f, out));  // nor longer ones: a frame of another length is not this PDO
 }
 
 TEST(CanErrorFrames, DecodeToBusStates) {
