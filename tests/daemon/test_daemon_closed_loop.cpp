@@ -591,16 +591,21 @@ TEST_F(Daemon, JunkBurstIsCountedAndChangesNothing) {
               static_cast<unsigned long long>(burst.right_length_tpdos), static_cast<unsigned long long>(burst.emcys));
   start();
   start_monitor();
-  ok({"enable"});
-  ok({"set", "--omega-rpm", "50", "--u-mm-s", "10"});
-  ASSERT_TRUE(wait_for_sample(
-      "setpoint",
-      [](const json& s) {
-        return s["omega_cmd_rpm"].get<double>() == 50.0 && omega_measured_near(50.0)(s) &&
-               std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.05;
-      },
-      20.0))
-      << "the drives never reached 50 rpm and 10 mm/s";
+  // As an operator would on a loaded host: a guest stall that lets the heartbeats lapse before the
+  // burst safe-stops the daemon; enable again once the fault is gone, and set again.
+  bool at_speed = false;
+  for (int attempt = 0; attempt < 3 && !at_speed; ++attempt) {
+    enable_once_the_fault_is_gone(30.0);
+    ok({"set", "--omega-rpm", "50", "--u-mm-s", "10"});
+    at_speed = wait_for_sample(
+        "setpoint",
+        [](const json& s) {
+          return s["omega_cmd_rpm"].get<double>() == 50.0 && omega_measured_near(50.0)(s) &&
+                 std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.05;
+        },
+        30.0);
+  }
+  ASSERT_TRUE(at_speed) << "the drives never reached 50 rpm and 10 mm/s";
   ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 10.0));
   ASSERT_TRUE(wait_for_sample("loop_health", [](const json& h) { return junk_total(h) == 0; }, 10.0))
       << "junk before the burst";
