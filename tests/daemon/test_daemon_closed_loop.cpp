@@ -638,7 +638,8 @@ TEST_F(Daemon, JunkBurstIsCountedAndChangesNothing) {
               of_topic(during, "setpoint").size());
 
   EXPECT_TRUE(daemon_->running());
-  // Counted, and nothing real counted as junk.
+  // Counted, and nothing real counted as junk. A guest stalled long enough for its socket buffer
+  // to overflow may see fewer frames than were sent, hence at most, not equal.
   EXPECT_GT(health["pdo_length_errors"].get<std::uint64_t>(), 0u);
   EXPECT_LE(health["pdo_length_errors"].get<std::uint64_t>(), burst.length_errors);
   EXPECT_GT(health["implausible_samples"].get<std::uint64_t>(), 0u);

@@ -71,6 +71,7 @@ class LoopOnASimulatedClock : public ::testing::Test {
     if (before_cycle) before_cycle();
     loop_->step(now_ns_);
   }
+  // Running, enabled, at a steady 30 rpm and 10 mm/s for ten more cycles.
   void running_at_30_rpm_and_10_mm_s() {
     ASSERT_TRUE(cycle_until([](const LoopStatus& s) { return s.lifecycle == Lifecycle::kRunning; }));
     command(msg::COMMAND_ENABLE);
@@ -129,15 +130,9 @@ class LoopOnASimulatedClock : public ::testing::Test {
 };
 
 TEST_F(LoopOnASimulatedClock, ACycleAfterSkippedPeriodsRampsAndDepositsForTheTimeThatPassed) {
-  ASSERT_TRUE(cycle_until([](const LoopStatus& s) { return s.lifecycle == Lifecycle::kRunning; }));
-  command(msg::COMMAND_ENABLE);
-  ASSERT_TRUE(cycle_until([](const LoopStatus& s) { return s.enabled; }));
-  command(msg::COMMAND_SET, 30.0, 10.0);
-  ASSERT_TRUE(cycle_until(
-      [](const LoopStatus& s) { return std::abs(s.omega_rpm - 30.0) < 0.05 && std::abs(s.u_mm_s - 10.0) < 0.01; }));
+  running_at_30_rpm_and_10_mm_s();
 
   // Deposited mass at a steady operating point: three periods' worth in the late cycle.
-  for (int i = 0; i < 10; ++i) cycle_after(1);
   double before = loop_->status().deposited_g;
   cycle_after(1);
   const double one_period_g = loop_->status().deposited_g - before;
