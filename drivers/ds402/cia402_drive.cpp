@@ -53,7 +53,8 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
       return;
     }
     Feedback candidate = feedback_;
-    bool has_statusword = false;
+    bool has_statusword = false;  // what this TPDO maps of the state and 0x603F
+    bool has_error_code = false;
     for (std::uint8_t i = 0; i < m.count; ++i) {
       const std::uint32_t v = values[i];
       switch (m.entries[i].index) {
@@ -66,7 +67,10 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
         case object::kTorqueActual:
           candidate.torque_actual = static_cast<std::int16_t>(static_cast<std::uint16_t>(v));
           break;
-        case object::kErrorCode: candidate.error_code = static_cast<std::uint16_t>(v); break;
+        case object::kErrorCode:
+          candidate.error_code = static_cast<std::uint16_t>(v);
+          has_error_code = true;
+          break;
         case object::kModesOfOperationDisplay:
           candidate.mode_display = static_cast<std::int8_t>(static_cast<std::uint8_t>(v));
           break;
@@ -80,9 +84,11 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
       return;
     }
     Unconfirmed& waiting = unconfirmed_[number - 1];
-    const bool changes = candidate.state != feedback_.state || candidate.error_code != feedback_.error_code;
-    const bool confirms =
-        waiting.waiting && waiting.state == candidate.state && waiting.error_code == candidate.error_code;
+    // Only what this TPDO carries: another TPDO may change the rest meanwhile.
+    const bool changes = (has_statusword && candidate.state != feedback_.state) ||
+                         (has_error_code && candidate.error_code != feedback_.error_code);
+    const bool confirms = waiting.waiting && (!has_statusword || waiting.state == candidate.state) &&
+                          (!has_error_code || waiting.error_code == candidate.error_code);
     if (waiting.waiting && !confirms) implausible();  // the change the last sample announced did not persist
     waiting.waiting = false;
     if (changes && !confirms && feedback_.updates > 0) {

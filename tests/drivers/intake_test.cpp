@@ -144,5 +144,25 @@ TEST_F(Intake, AnErrorCodeChangeIsTakenOnlyWhenTheNextSampleAgrees) {
   EXPECT_STREQ(drive_.alarm()->id, "AL006");
 }
 
+// A fault changes the state (TPDO1) and 0x603F (TPDO2) together, and the state moves on (fault
+// reaction active, then fault) while 0x603F waits for its second sample: each is confirmed by
+// its own TPDO.
+TEST_F(Intake, StateAndErrorCodeAreConfirmedEachByItsOwnTpdo) {
+  running_at(50.0);
+  tpdo2(20.0);
+  constexpr std::uint16_t kFaultReactionActive = 0x020F;
+  tpdo1(kFaultReactionActive, 40.0);
+  tpdo2(20.0, 0x8611);
+  tpdo1(kFaultReactionActive, 20.0);
+  EXPECT_EQ(drive_.state(), ds402::State::kFaultReactionActive);
+  tpdo2(20.0, 0x8611);
+  tpdo1(kFault, 0.0);
+  ASSERT_NE(drive_.alarm(), nullptr);
+  EXPECT_STREQ(drive_.alarm()->id, "AL009");
+  tpdo1(kFault, 0.0);
+  EXPECT_EQ(drive_.state(), ds402::State::kFault);
+  EXPECT_EQ(drive_.intake().implausible, 0u);
+}
+
 }  // namespace
 }  // namespace afsd::asda_a2
