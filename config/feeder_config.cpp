@@ -154,23 +154,25 @@ PlausibilityConfig read_plausibility(YamlMap& root, const FeederConfig& f) {
                              ": the rig's real samples would count as implausible");
     }
   };
-  c.screw_speed_max_rpm = optional_number(m, "screw_speed_max_rpm", {0.0, 100000.0, "rpm", true}, c.screw_speed_max_rpm);
+  c.screw_speed_max_rpm =
+      optional_number(m, "screw_speed_max_rpm", {0.0, 100000.0, "rpm", true}, c.screw_speed_max_rpm);
   at_least("screw_speed_max_rpm", c.screw_speed_max_rpm,
            std::max({f.control.omega_max_rpm, f.jam.reverse_rpm, f.jam.forward_rpm}),
            "the fastest the screw is commanded (control.omega_max_rpm, jam.reverse_rpm, jam.forward_rpm)");
-  c.screw_acceleration_max_rpm_s = optional_number(m, "screw_acceleration_max_rpm_s", {0.0, 1e7, "rpm/s", true},
-                                                   c.screw_acceleration_max_rpm_s);
+  c.screw_acceleration_max_rpm_s =
+      optional_number(m, "screw_acceleration_max_rpm_s", {0.0, 1e7, "rpm/s", true}, c.screw_acceleration_max_rpm_s);
   at_least("screw_acceleration_max_rpm_s", c.screw_acceleration_max_rpm_s,
            f.simulation.acceleration_limit_rpm_s / f.screw_drive.gear_ratio,
            "the simulated drive's ramp (simulation.acceleration_limit_rpm_s at the screw)");
   c.traverse_speed_max_mm_s =
       optional_number(m, "traverse_speed_max_mm_s", {0.0, 100000.0, "mm/s", true}, c.traverse_speed_max_mm_s);
   at_least("traverse_speed_max_mm_s", c.traverse_speed_max_mm_s, f.control.u_max_mm_s, "control.u_max_mm_s");
-  c.traverse_acceleration_max_mm_s2 = optional_number(m, "traverse_acceleration_max_mm_s2",
-                                                      {0.0, 1e7, "mm/s^2", true}, c.traverse_acceleration_max_mm_s2);
-  at_least("traverse_acceleration_max_mm_s2", c.traverse_acceleration_max_mm_s2,
-           f.simulation.acceleration_limit_rpm_s / f.traverse_drive.gear_ratio / 60.0 * f.traverse_drive.lead_mm_per_rev,
-           "the simulated drive's ramp (simulation.acceleration_limit_rpm_s at the traverse)");
+  c.traverse_acceleration_max_mm_s2 = optional_number(m, "traverse_acceleration_max_mm_s2", {0.0, 1e7, "mm/s^2", true},
+                                                      c.traverse_acceleration_max_mm_s2);
+  at_least(
+      "traverse_acceleration_max_mm_s2", c.traverse_acceleration_max_mm_s2,
+      f.simulation.acceleration_limit_rpm_s / f.traverse_drive.gear_ratio / 60.0 * f.traverse_drive.lead_mm_per_rev,
+      "the simulated drive's ramp (simulation.acceleration_limit_rpm_s at the traverse)");
   c.torque_max_percent = optional_number(m, "torque_max_percent", {0.0, 3276.7, "%", true}, c.torque_max_percent);
   at_least("torque_max_percent", c.torque_max_percent, f.simulation.torque_limit_percent,
            "the drives' saturation (simulation.torque_limit_percent)");

@@ -54,10 +54,10 @@ struct PlausibilityConfig {
   double screw_acceleration_max_rpm_s = 20000.0;  // faster rise from one sample to the next: implausible
   double traverse_speed_max_mm_s = 100.0;
   double traverse_acceleration_max_mm_s2 = 2000.0;
-  double torque_max_percent = 350.0;              // either drive
-  double torque_slew_max_percent_s = 300000.0;    // either drive: faster change between samples: implausible
-  long implausible_in_a_row_max = 10;             // from one drive: bus-integrity alarm, safe stop
-  double emcy_max_per_s = 10.0;                   // EMCYs of one drive beyond this in one second: junk
+  double torque_max_percent = 350.0;            // either drive
+  double torque_slew_max_percent_s = 300000.0;  // either drive: faster change between samples: implausible
+  long implausible_in_a_row_max = 10;           // from one drive: bus-integrity alarm, safe stop
+  double emcy_max_per_s = 10.0;                 // EMCYs of one drive beyond this in one second: junk
 };
 
 struct DriveConfig {

@@ -19,8 +19,8 @@ inline constexpr std::uint32_t kDriveFault = 0xA013;           // critical: safe
 inline constexpr std::uint32_t kDriveEmcy = 0xA014;            // reserved: an EMCY goes out under its own code
 inline constexpr std::uint32_t kBootFailed = 0xA015;           // critical: a drive did not boot
 inline constexpr std::uint32_t kDriveNotOperational = 0xA016;  // critical: a drive left NMT operational
-inline constexpr std::uint32_t kBusJunk = 0xA017;       // warning: frames dropped as junk, once per burst
-inline constexpr std::uint32_t kBusIntegrity = 0xA018;  // critical: implausible samples in a row, safe stop
+inline constexpr std::uint32_t kBusJunk = 0xA017;              // warning: frames dropped as junk, once per burst
+inline constexpr std::uint32_t kBusIntegrity = 0xA018;         // critical: implausible samples in a row, safe stop
 
 // Operator and configuration.
 inline constexpr std::uint32_t kCommandRejected = 0xA020;  // warning: a command failed validation

@@ -339,11 +339,11 @@ void FeederLoop::advance_lifecycle() {
                       drive->role() == dds::DriveRole::kScrew ? "screw" : "traverse", "",
                       "bus integrity: %u implausible samples in a row from the %s drive (node %u, limit %ld): "
                       "its feedback cannot be believed",
-                      drive->intake().implausible_in_a_row, drive->role() == dds::DriveRole::kScrew ? "screw" : "traverse",
-                      drive->node_id(), options_.implausible_in_a_row_max);
+                      drive->intake().implausible_in_a_row,
+                      drive->role() == dds::DriveRole::kScrew ? "screw" : "traverse", drive->node_id(),
+                      options_.implausible_in_a_row_max);
         enter_safe_stop("bus integrity lost: implausible samples in a row");
-      }
-      else if (screw_.state() == ds402::State::kFault) enter_safe_stop("screw drive fault");
+      } else if (screw_.state() == ds402::State::kFault) enter_safe_stop("screw drive fault");
       else enter_safe_stop("traverse drive fault");
       break;
     }

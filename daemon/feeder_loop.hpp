@@ -75,9 +75,9 @@ struct LoopStatus {
 struct LoopOptions {
   double loop_rate_hz = 500.0;
   int rt_priority = 80;
-  bool simulated_bus = false;      // reported as bus state "simulated"
-  double enable_timeout_s = 10.0;  // boot done to Operation Enabled
-  double stop_timeout_s = 10.0;    // SIGTERM to drives disabled, at most
+  bool simulated_bus = false;          // reported as bus state "simulated"
+  double enable_timeout_s = 10.0;      // boot done to Operation Enabled
+  double stop_timeout_s = 10.0;        // SIGTERM to drives disabled, at most
   long implausible_in_a_row_max = 10;  // plausibility.implausible_in_a_row_max: bus-integrity safe stop
 };
 
@@ -177,7 +177,7 @@ class FeederLoop {
   std::uint64_t jams_ = 0;
 
   DepositedPowder powder_;  // the digital twin's
-  BusJunk junk_seen_;          // as last reported
+  BusJunk junk_seen_;       // as last reported
   bool junk_warning_active_ = false;
   double junk_quiet_s_ = 0.0;  // since the last junk
 

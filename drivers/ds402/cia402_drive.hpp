@@ -41,8 +41,8 @@ struct Feedback {
 
 // What the TPDO intake dropped (drivers/ds402/cia402_drive.cpp says the rules).
 struct IntakeStatistics {
-  std::uint64_t length_errors = 0;  // TPDOs whose length differs from their mapping: not decoded
-  std::uint64_t implausible = 0;    // decoded, but implausible: feedback() held at the last good sample
+  std::uint64_t length_errors = 0;         // TPDOs whose length differs from their mapping: not decoded
+  std::uint64_t implausible = 0;           // decoded, but implausible: feedback() held at the last good sample
   std::uint32_t implausible_in_a_row = 0;  // since the last accepted sample
 };
 

@@ -525,10 +525,10 @@ TEST_F(DaemonGone, HungDaemonTheDrivesStopByThemselvesAndStayStoppedWhenItResume
 // RPDOs of the right length to the drives (they would act on them), well-formed heartbeats, and
 // EMCYs that are well-formed and of a code the drive sends.
 struct JunkBurst {
-  std::string log;  // candump log format: "(sec.usec) vcan0 ID#DATA"
-  std::uint64_t length_errors = 0;     // on a TPDO COB-ID with another length than its mapping
+  std::string log;                       // candump log format: "(sec.usec) vcan0 ID#DATA"
+  std::uint64_t length_errors = 0;       // on a TPDO COB-ID with another length than its mapping
   std::uint64_t right_length_tpdos = 0;  // decoded: each is at most one implausible sample
-  std::uint64_t emcys = 0;             // on an EMCY COB-ID: every one is junk
+  std::uint64_t emcys = 0;               // on an EMCY COB-ID: every one is junk
   std::uint64_t frames = 0;
 };
 
@@ -550,8 +550,7 @@ JunkBurst junk_burst(std::uint32_t seed, int count, double gap_s) {
     const std::uint8_t state = data[0] & 0x7F;
     const bool heartbeat = function == 0x700 && len == 1 && (state == 0 || state == 4 || state == 5 || state == 0x7F);
     const afsd::canopen::Emcy emcy{static_cast<std::uint16_t>(data[0] | data[1] << 8), data[2], {}};
-    const bool real_looking_emcy = function == 0x080 && drive && len == 8 &&
-                                   afsd::canopen::emcy_well_formed(emcy) &&
+    const bool real_looking_emcy = function == 0x080 && drive && len == 8 && afsd::canopen::emcy_well_formed(emcy) &&
                                    afsd::asda_a2::sends_emcy_code(emcy.code);
     if (id == 0x000 || (drive && (function == 0x600 || (function == 0x200 && len == 6))) || heartbeat ||
         real_looking_emcy) {
@@ -585,10 +584,11 @@ std::uint64_t junk_total(const json& health) {
 TEST_F(Daemon, JunkBurstIsCountedAndChangesNothing) {
   const JunkBurst burst = junk_burst(14, 8000, 0.0005);
   std::ofstream(dir_ / "junk.log") << burst.log;
-  std::printf("junk burst: %llu frames, %llu on the drives' TPDO COB-IDs with another length, %llu with the "
-              "mapped length, %llu on their EMCY COB-IDs\n",
-              static_cast<unsigned long long>(burst.frames), static_cast<unsigned long long>(burst.length_errors),
-              static_cast<unsigned long long>(burst.right_length_tpdos), static_cast<unsigned long long>(burst.emcys));
+  std::printf(
+      "junk burst: %llu frames, %llu on the drives' TPDO COB-IDs with another length, %llu with the "
+      "mapped length, %llu on their EMCY COB-IDs\n",
+      static_cast<unsigned long long>(burst.frames), static_cast<unsigned long long>(burst.length_errors),
+      static_cast<unsigned long long>(burst.right_length_tpdos), static_cast<unsigned long long>(burst.emcys));
   start();
   start_monitor();
   // As an operator would on a loaded host: a guest stall that lets the heartbeats lapse before the
@@ -606,8 +606,10 @@ TEST_F(Daemon, JunkBurstIsCountedAndChangesNothing) {
         30.0);
   }
   ASSERT_TRUE(at_speed) << "the drives never reached 50 rpm and 10 mm/s";
-  ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 10.0));
-  ASSERT_TRUE(wait_for_sample("loop_health", [](const json& h) { return junk_total(h) == 0; }, 10.0))
+  ASSERT_TRUE(wait_for_sample(
+      "prediction", [](const json&) { return true; }, 10.0));
+  ASSERT_TRUE(wait_for_sample(
+      "loop_health", [](const json& h) { return junk_total(h) == 0; }, 10.0))
       << "junk before the burst";
   const std::size_t burst_from = monitor_samples().size();
   const json before = of_topic(monitor_samples(), "prediction").back();
@@ -624,18 +626,21 @@ TEST_F(Daemon, JunkBurstIsCountedAndChangesNothing) {
       [](const json& a) { return a["code"].get<std::uint32_t>() == alarm_code::kBusJunk && !a["active"].get<bool>(); },
       60.0))
       << "the junk warning was never cleared";
-  ASSERT_TRUE(wait_for_sample("loop_health", [](const json&) { return true; }, 10.0));
-  ASSERT_TRUE(wait_for_sample("prediction", [](const json&) { return true; }, 10.0));
+  ASSERT_TRUE(wait_for_sample(
+      "loop_health", [](const json&) { return true; }, 10.0));
+  ASSERT_TRUE(wait_for_sample(
+      "prediction", [](const json&) { return true; }, 10.0));
   const auto& samples = monitor_samples();
   const std::vector<json> during(samples.begin() + static_cast<std::ptrdiff_t>(burst_from), samples.end());
   const json after = of_topic(during, "prediction").back();
   const json health = of_topic(during, "loop_health").back();
-  std::printf("counted: %llu PDOs of another length, %llu implausible samples, %llu EMCYs (burst replayed in %.2f s, "
-              "%zu setpoint samples watched)\n",
-              static_cast<unsigned long long>(health["pdo_length_errors"].get<std::uint64_t>()),
-              static_cast<unsigned long long>(health["implausible_samples"].get<std::uint64_t>()),
-              static_cast<unsigned long long>(health["emcy_junk"].get<std::uint64_t>()), replay_s,
-              of_topic(during, "setpoint").size());
+  std::printf(
+      "counted: %llu PDOs of another length, %llu implausible samples, %llu EMCYs (burst replayed in %.2f s, "
+      "%zu setpoint samples watched)\n",
+      static_cast<unsigned long long>(health["pdo_length_errors"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(health["implausible_samples"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(health["emcy_junk"].get<std::uint64_t>()), replay_s,
+      of_topic(during, "setpoint").size());
 
   EXPECT_TRUE(daemon_->running());
   // Counted, and nothing real counted as junk. A guest stalled long enough for its socket buffer

@@ -97,12 +97,12 @@ TEST(Emcy, ClassTexts) {
 }
 
 TEST(Emcy, WellFormedByCia301ErrorRegisterAndCodeClass) {
-  EXPECT_TRUE(emcy_well_formed({0x3230, 0x01, {}}));  // AL006, generic error
-  EXPECT_TRUE(emcy_well_formed({0x8130, 0x11, {}}));  // heartbeat error, generic + communication
-  EXPECT_TRUE(emcy_well_formed({0x0000, 0x00, {}}));  // error reset
-  EXPECT_TRUE(emcy_well_formed({0x0000, 0x01, {}}));  // a reset while another error remains
-  EXPECT_TRUE(emcy_well_formed({0xFF01, 0x81, {}}));  // device specific
-  EXPECT_TRUE(emcy_well_formed({0xF001, 0x01, {}}));  // additional functions
+  EXPECT_TRUE(emcy_well_formed({0x3230, 0x01, {}}));   // AL006, generic error
+  EXPECT_TRUE(emcy_well_formed({0x8130, 0x11, {}}));   // heartbeat error, generic + communication
+  EXPECT_TRUE(emcy_well_formed({0x0000, 0x00, {}}));   // error reset
+  EXPECT_TRUE(emcy_well_formed({0x0000, 0x01, {}}));   // a reset while another error remains
+  EXPECT_TRUE(emcy_well_formed({0xFF01, 0x81, {}}));   // device specific
+  EXPECT_TRUE(emcy_well_formed({0xF001, 0x01, {}}));   // additional functions
   EXPECT_FALSE(emcy_well_formed({0x3230, 0x00, {}}));  // an error without the generic error bit
   EXPECT_FALSE(emcy_well_formed({0x3230, 0x41, {}}));  // reserved bit 6 set
   EXPECT_FALSE(emcy_well_formed({0x0000, 0x40, {}}));
@@ -116,7 +116,7 @@ TEST(Emcy, CodesTheAsdaA2Sends) {
   EXPECT_TRUE(asda_a2::sends_emcy_code(0x0000));
   EXPECT_TRUE(asda_a2::sends_emcy_code(0x3230));  // in the alarm table
   EXPECT_TRUE(asda_a2::sends_emcy_code(0x8130));
-  EXPECT_TRUE(asda_a2::sends_emcy_code(0x8210));  // CiA 301 protocol error: PDO length
+  EXPECT_TRUE(asda_a2::sends_emcy_code(0x8210));   // CiA 301 protocol error: PDO length
   EXPECT_FALSE(asda_a2::sends_emcy_code(0x4210));  // a CiA 301 class, but not a code of this drive
   EXPECT_FALSE(asda_a2::sends_emcy_code(0x1000));
 }

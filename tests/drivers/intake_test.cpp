@@ -33,9 +33,14 @@ class Intake : public ::testing::Test {
     f.id = 0x181;
     f.len = len;
     const auto v = static_cast<std::uint32_t>(static_cast<std::int32_t>(rpm * 10.0));
-    f.data = {static_cast<std::uint8_t>(statusword), static_cast<std::uint8_t>(statusword >> 8),
-              static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8), static_cast<std::uint8_t>(v >> 16),
-              static_cast<std::uint8_t>(v >> 24), 0, 0};
+    f.data = {static_cast<std::uint8_t>(statusword),
+              static_cast<std::uint8_t>(statusword >> 8),
+              static_cast<std::uint8_t>(v),
+              static_cast<std::uint8_t>(v >> 8),
+              static_cast<std::uint8_t>(v >> 16),
+              static_cast<std::uint8_t>(v >> 24),
+              0,
+              0};
     now_ += milliseconds(10);
     drive_.on_tpdo(1, f, now_);
   }
@@ -44,8 +49,14 @@ class Intake : public ::testing::Test {
     f.id = 0x281;
     f.len = 5;
     const auto t = static_cast<std::uint16_t>(static_cast<std::int16_t>(torque_percent * 10.0));
-    f.data = {static_cast<std::uint8_t>(t), static_cast<std::uint8_t>(t >> 8), static_cast<std::uint8_t>(error_code),
-              static_cast<std::uint8_t>(error_code >> 8), 3, 0, 0, 0};
+    f.data = {static_cast<std::uint8_t>(t),
+              static_cast<std::uint8_t>(t >> 8),
+              static_cast<std::uint8_t>(error_code),
+              static_cast<std::uint8_t>(error_code >> 8),
+              3,
+              0,
+              0,
+              0};
     now_ += milliseconds(10);
     drive_.on_tpdo(2, f, now_);
   }
@@ -117,7 +128,7 @@ TEST_F(Intake, AStateChangeIsTakenOnlyWhenTheNextSampleAgrees) {
   tpdo1(kOperationEnabled, 50.0);
   EXPECT_EQ(drive_.state(), ds402::State::kOperationEnabled);
   EXPECT_EQ(drive_.intake().implausible, 1u);  // the change did not persist
-  tpdo1(kFault, 50.0);  // a real fault persists
+  tpdo1(kFault, 50.0);                         // a real fault persists
   tpdo1(kFault, 50.0);
   EXPECT_EQ(drive_.state(), ds402::State::kFault);
   EXPECT_EQ(drive_.intake().implausible, 1u);
