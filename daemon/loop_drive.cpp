@@ -11,6 +11,7 @@ const char* role_name(dds::DriveRole role) { return role == dds::DriveRole::kScr
 }  // namespace
 
 void LoopDrive::on_boot(const canopen::BootResult& result) noexcept {
+  restart_intake();
   boot_done_ = true;
   boot_ok_ = result.ok();
   operational_ = result.ok();

@@ -42,7 +42,8 @@ std::size_t Cia402Drive::write_rpdos(std::span<can::Frame> out) {
 //   sample of the same TPDO (one SYNC period later) agrees: a real change persists, one corrupted
 //   frame does not, and acting on it (a controlword for another state, an alarm) would be wrong;
 //   one the next sample contradicts counts as implausible;
-// - the owner's plausible() judges speed and torque against the last accepted sample.
+// - the owner's plausible() judges speed and torque against the last accepted sample;
+// - the first sample of each TPDO after restart_intake() (a boot) is taken as it comes.
 // An implausible sample leaves feedback() at the last good one.
 void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) noexcept {
   for (const auto& m : layout_.tpdos) {
@@ -79,6 +80,8 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
       }
     }
     candidate.time = now;
+    const bool first = !tpdo_seen_[number - 1];
+    tpdo_seen_[number - 1] = true;
     if (has_statusword && candidate.state == State::kUnknown) {
       implausible();
       return;
@@ -91,11 +94,11 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
                           (!has_error_code || waiting.error_code == candidate.error_code);
     if (waiting.waiting && !confirms) implausible();  // the change the last sample announced did not persist
     waiting.waiting = false;
-    if (changes && !confirms && feedback_.updates > 0) {
+    if (changes && !confirms && !first) {
       waiting = Unconfirmed{true, candidate.state, candidate.error_code};
       return;
     }
-    if (feedback_.updates > 0 && !plausible(feedback_, candidate)) {
+    if (!first && !plausible(feedback_, candidate)) {
       implausible();
       return;
     }
@@ -108,6 +111,12 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
     if (feedback_.error_code != previous_error) on_error_code(previous_error, feedback_.error_code, now);
     return;
   }
+}
+
+void Cia402Drive::restart_intake() noexcept {
+  tpdo_seen_.fill(false);
+  unconfirmed_.fill(Unconfirmed{});
+  intake_.implausible_in_a_row = 0;
 }
 
 void Cia402Drive::implausible() noexcept {

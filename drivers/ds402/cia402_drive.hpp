@@ -64,6 +64,10 @@ class Cia402Drive : public canopen::Driver {
   State state() const { return feedback_.state; }
   std::uint16_t last_controlword() const { return controlword_; }
   const IntakeStatistics& intake() const { return intake_; }
+  // The node (re)booted: the first sample of each TPDO is taken as it comes (nothing of this boot
+  // to compare it with: a drive that stopped by itself reports why in it), the rules apply from
+  // the second on. The counts stay.
+  void restart_intake() noexcept;
 
   std::vector<canopen::SdoWrite> boot_script() const override;
   std::size_t write_rpdos(std::span<can::Frame> out) final;
@@ -98,6 +102,7 @@ class Cia402Drive : public canopen::Driver {
     std::uint16_t error_code = 0;
   };
   std::array<Unconfirmed, 4> unconfirmed_{};
+  std::array<bool, 4> tpdo_seen_{};  // since the last restart_intake()
   void implausible() noexcept;
 };
 

@@ -175,5 +175,22 @@ TEST_F(Intake, StateAndErrorCodeAreConfirmedEachByItsOwnTpdo) {
   EXPECT_EQ(drive_.intake().implausible, 0u);
 }
 
+// A drive that stopped by itself reports why in its first samples after the boot, and the master's
+// enable may clear it in the next period: that first sample is taken as it comes.
+TEST_F(Intake, TheFirstSampleOfEachTpdoAfterABootIsTakenAsItComes) {
+  running_at(50.0);
+  tpdo2(20.0);
+  drive_.restart_intake();
+  constexpr std::uint16_t kSwitchOnDisabled = 0x0240;
+  tpdo1(kSwitchOnDisabled, 0.0);
+  tpdo2(0.0, 0x8130);
+  EXPECT_EQ(drive_.state(), ds402::State::kSwitchOnDisabled);
+  ASSERT_NE(drive_.alarm(), nullptr);
+  EXPECT_STREQ(drive_.alarm()->id, "AL180");
+  tpdo2(0.0, 0);  // from the second sample on, a change waits for confirmation again
+  EXPECT_EQ(drive_.feedback().error_code, 0x8130);
+  EXPECT_EQ(drive_.intake().implausible, 0u);
+}
+
 }  // namespace
 }  // namespace afsd::asda_a2
