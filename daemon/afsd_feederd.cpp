@@ -235,6 +235,7 @@ int run(const std::string& config_path, double duration_s) {
   };
   afsd::recorder::FlightRecorder flight(std::move(recording));
 
+  options.implausible_in_a_row_max = config.plausibility.implausible_in_a_row_max;
   afsd::daemon::FeederLoop loop(master, bridge, afsd::drivers::screw_profile(config),
                                 static_cast<afsd::canopen::NodeId>(config.screw_drive.node_id),
                                 afsd::drivers::traverse_profile(config),
