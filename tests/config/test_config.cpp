@@ -100,17 +100,17 @@ TEST_F(ConfigFiles, PlausibilityLimitsLoadAndRefuseLimitsBelowWhatTheRigDoes) {
   EXPECT_DOUBLE_EQ(c.plausibility.screw_speed_max_rpm, 300.0);
   EXPECT_DOUBLE_EQ(c.plausibility.traverse_acceleration_max_mm_s2, 2000.0);
   EXPECT_EQ(c.plausibility.implausible_in_a_row_max, 10);
-  edit(config(), "screw_speed_max_rpm: 300.0", "screw_speed_max_rpm: 100.0");  // omega_max_rpm is 120
+  set("plausibility.screw_speed_max_rpm", 100.0);  // omega_max_rpm is 120
   ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "plausibility.screw_speed_max_rpm");
   EXPECT_NE(std::string(e.what()).find("control.omega_max_rpm"), std::string::npos) << e.what();
-  edit(config(), "screw_speed_max_rpm: 100.0", "screw_speed_max_rpm: 300.0");
-  edit(config(), "torque_max_percent: 350.0", "torque_max_percent: 250.0");  // the sim saturates at 300
+  set("plausibility.screw_speed_max_rpm", 300.0);
+  set("plausibility.torque_max_percent", 250.0);  // the sim saturates at 300
   e = expect_error();
   EXPECT_EQ(e.key(), "plausibility.torque_max_percent");
   EXPECT_NE(std::string(e.what()).find("simulation.torque_limit_percent"), std::string::npos) << e.what();
-  edit(config(), "torque_max_percent: 250.0", "torque_max_percent: 350.0");
-  edit(config(), "implausible_in_a_row_max: 10", "implausible_in_a_row_max: 0");
+  set("plausibility.torque_max_percent", 350.0);
+  set("plausibility.implausible_in_a_row_max", 0);
   e = expect_error();
   EXPECT_EQ(e.key(), "plausibility.implausible_in_a_row_max");
   EXPECT_NE(std::string(e.what()).find("1 <= value <= 100000"), std::string::npos) << e.what();
@@ -208,21 +208,21 @@ TEST_F(ConfigFiles, RecorderKeysLoadAndAreValidated) {
   EXPECT_EQ(c.recorder.event_log_rotate_mb, 16);
   EXPECT_EQ(c.recorder.event_log_files, 5);
   EXPECT_EQ(c.recorder.state_dir, "");
-  edit(config(), "  # state_dir: /var/lib/afsd-feeder", "  state_dir: run/state");
+  set("recorder.state_dir", "run/state");
   c = load_feeder_config(config());
   EXPECT_EQ(fs::path(c.recorder.state_dir), (config().parent_path() / "run/state").lexically_normal());
   EXPECT_EQ(state_dir(c.recorder), fs::path(c.recorder.state_dir));
 
-  edit(config(), "  window_s: 30.0", "  window_s: 0.5");
+  set("recorder.window_s", 0.5);
   ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "recorder.window_s");
   EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
-  edit(config(), "  window_s: 0.5", "  window_s: 30.0");
-  edit(config(), "  event_fsync_interval_ms: 100", "  event_fsync_interval_ms: 0");
+  set("recorder.window_s", 30.0);
+  set("recorder.event_fsync_interval_ms", 0);
   e = expect_error();
   EXPECT_EQ(e.key(), "recorder.event_fsync_interval_ms");
-  edit(config(), "  event_fsync_interval_ms: 0", "  event_fsync_interval_ms: 100");
-  edit(config(), "  max_recordings: 20", "  max_recordings: 0");
+  set("recorder.event_fsync_interval_ms", 100);
+  set("recorder.max_recordings", 0);
   e = expect_error();
   EXPECT_EQ(e.key(), "recorder.max_recordings");
 }
