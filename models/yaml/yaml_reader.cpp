@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace afsd::config {
@@ -23,6 +24,42 @@ std::string locate(const std::string& file, int line, const std::string& key, co
   message.append(problem);
   return message;
 }
+
+// yaml-cpp keeps every entry of a mapping, and node[key] finds the first: a key given twice would
+// silently keep the value the engineer did not edit last. So the whole document is checked once,
+// at load, and the second occurrence is an error naming both lines. `visited` holds the positions
+// of the collections already checked: an alias refers to its anchor's node, and checking that
+// again for every alias would take exponential time on nested aliases.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& file, const std::string& prefix,
+                           std::set<int>& visited) {
+  if (!node.IsMap() && !node.IsSequence()) return;
+  if (!visited.insert(node.Mark().pos).second) return;
+  if (node.IsSequence()) {
+    std::size_t index = 0;
+    for (const auto& element : node) {
+      refuse_duplicate_keys(element, file, prefix + "[" + std::to_string(index++) + "]", visited);
+    }
+    return;
+  }
+  std::map<std::string, int> first_line;
+  for (const auto& entry : node) {
+    if (!entry.first.IsScalar()) continue;  // a complex key: finish() refuses it as unknown
+    const std::string& key = entry.first.Scalar();
+    const std::string full = prefix.empty() ? key : prefix + "." + key;
+    const int line = entry.first.Mark().line + 1;
+    const auto [it, inserted] = first_line.emplace(key, line);
+    if (!inserted) {
+      throw ConfigError(file, line, full,
+                        "given twice: first at " + file + ":" + std::to_string(it->second) + ", again at " + file +
+                            ":" + std::to_string(line) + "; keep one");
+    }
+    refuse_duplicate_keys(entry.second, file, full, visited);
+  }
+}
+
+// A quoted scalar ("0.2", '0.2') or one tagged !!str is text, whatever it looks like: where a
+// number or a boolean belongs it is refused, not converted (yaml-cpp's as<double>() would take it).
+bool is_text(const YAML::Node& value) { return value.Tag() == "!" || value.Tag() == "tag:yaml.org,2002:str"; }
 
 }  // namespace
 
@@ -51,6 +88,8 @@ YamlMap::YamlMap(YAML::Node node, std::shared_ptr<const std::string> file, std::
 YamlMap YamlMap::from_root(const YAML::Node& root, const std::string& origin) {
   auto file = std::make_shared<const std::string>(origin);
   if (!root.IsMap()) throw ConfigError(origin, root.Mark().line + 1, "", "the top level must be a mapping of keys");
+  std::set<int> visited;
+  refuse_duplicate_keys(root, origin, "", visited);
   return YamlMap(root, file, "");
 }
 
@@ -95,6 +134,10 @@ YAML::Node YamlMap::scalar(const std::string& key) {
 
 double YamlMap::number(const std::string& key, const Range& range) {
   const YAML::Node value = scalar(key);
+  if (is_text(value)) {
+    throw error(key, "\"" + value.Scalar() + "\" is quoted text, not a number (write it without quotes); " +
+                         range.describe());
+  }
   double v = 0.0;
   try {
     v = value.as<double>();
@@ -109,22 +152,25 @@ double YamlMap::number(const std::string& key, const Range& range) {
 
 long YamlMap::integer(const std::string& key, long min, long max) {
   const YAML::Node value = scalar(key);
+  const std::string allowed = "allowed " + std::to_string(min) + " <= value <= " + std::to_string(max);
+  if (is_text(value)) {
+    throw error(key, "\"" + value.Scalar() + "\" is quoted text, not an integer (write it without quotes); " + allowed);
+  }
   long v = 0;
   try {
     v = value.as<long>();
   } catch (const YAML::BadConversion&) {
-    throw error(key, "'" + value.Scalar() + "' is not an integer; allowed " + std::to_string(min) +
-                         " <= value <= " + std::to_string(max));
+    throw error(key, "'" + value.Scalar() + "' is not an integer; " + allowed);
   }
-  if (v < min || v > max) {
-    throw error(key, std::to_string(v) + " is out of range; allowed " + std::to_string(min) +
-                         " <= value <= " + std::to_string(max));
-  }
+  if (v < min || v > max) throw error(key, std::to_string(v) + " is out of range; " + allowed);
   return v;
 }
 
 bool YamlMap::boolean(const std::string& key) {
   const YAML::Node value = scalar(key);
+  if (is_text(value)) {
+    throw error(key, "\"" + value.Scalar() + "\" is quoted text, not a boolean (write it without quotes); allowed true or false");
+  }
   try {
     return value.as<bool>();
   } catch (const YAML::BadConversion&) {

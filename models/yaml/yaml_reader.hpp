@@ -1,5 +1,7 @@
 // Strict YAML reading for configuration files: every value is looked up by key, type-checked and
-// range-checked, and keys nobody asked for are rejected. Every error names the file, the line, the
+// range-checked, and keys nobody asked for are rejected. A key given twice in one mapping is refused
+// at load (naming both lines), and a quoted value ("0.2") where a number or boolean belongs is text,
+// refused with the allowed range. Every error names the file, the line, the
 // full key and what is allowed, so an engineer can fix the file without reading code.
 // Its own library (afsd_yaml) below config/ and models/dem/io, which both read YAML files through it;
 // the names stay in afsd::config, the namespace of everything an engineer writes to configure a run.

@@ -98,6 +98,76 @@ TEST_F(ConfigFiles, DuplicateNodeIds) {
   EXPECT_NE(std::string(e.what()).find("distinct"), std::string::npos) << e.what();
 }
 
+// Two lines for one key: yaml-cpp keeps both and a lookup finds the first, so the value in force
+// would be the one the engineer did not edit last. Refused, naming both lines.
+TEST_F(ConfigFiles, KeyGivenTwiceNamesBothLines) {
+  edit(config(), "  jam_margin_fraction: 0.2", "  jam_margin_fraction: 0.2\n  jam_margin_fraction: 0.5");
+  const ConfigError e = expect_error();
+  const int first = line_of(config(), "jam_margin_fraction: 0.2");
+  const int second = line_of(config(), "jam_margin_fraction: 0.5");
+  EXPECT_EQ(e.key(), "control.jam_margin_fraction");
+  EXPECT_EQ(e.line(), second);
+  EXPECT_NE(std::string(e.what()).find("given twice: first at " + config().string() + ":" + std::to_string(first) +
+                                       ", again at " + config().string() + ":" + std::to_string(second)),
+            std::string::npos)
+      << e.what();
+}
+
+TEST_F(ConfigFiles, SectionGivenTwiceIsRefused) {
+  edit(config(), "control:", "control:\n  omega_max_rpm: 100.0\ncontrol:");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "control");
+  EXPECT_NE(std::string(e.what()).find("given twice"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, QuotedNumberIsRefusedWithTheRange) {
+  edit(config(), "jam_margin_fraction: 0.2", "jam_margin_fraction: \"0.2\"");
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "control.jam_margin_fraction");
+  EXPECT_EQ(e.line(), line_of(config(), "jam_margin_fraction"));
+  EXPECT_NE(std::string(e.what()).find("\"0.2\" is quoted text, not a number"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
+}
+
+TEST_F(ConfigFiles, QuotedIntegerAndBooleanAreRefused) {
+  edit(config(), "node_id: 1 ", "node_id: '1' ");
+  ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "drives.screw.node_id");
+  EXPECT_NE(std::string(e.what()).find("\"1\" is quoted text, not an integer"), std::string::npos) << e.what();
+  EXPECT_NE(std::string(e.what()).find("1 <= value <= 127"), std::string::npos) << e.what();
+
+  edit(config(), "node_id: '1' ", "node_id: 1 ");
+  edit(config(), "clean_shm_on_start: true", "clean_shm_on_start: \"true\"");
+  e = expect_error();
+  EXPECT_NE(std::string(e.what()).find("clean_shm_on_start: \"true\" is quoted text, not a boolean"),
+            std::string::npos)
+      << e.what();
+}
+
+TEST_F(ConfigFiles, PowderKeyGivenTwiceOrQuotedIsRefused) {
+  edit(powder("A"), "rf_crit: 5.0", "rf_crit: 5.0\nrf_crit: 6.0");
+  try {
+    load_powder(powder("A"));
+    ADD_FAILURE() << "loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "rf_crit");
+    EXPECT_EQ(e.file(), powder("A").string());
+    EXPECT_EQ(e.line(), line_of(powder("A"), "rf_crit: 6.0"));
+    EXPECT_NE(std::string(e.what()).find("first at " + powder("A").string() + ":" +
+                                         std::to_string(line_of(powder("A"), "rf_crit: 5.0"))),
+              std::string::npos)
+        << e.what();
+  }
+  edit(powder("A"), "rf_crit: 5.0\nrf_crit: 6.0", "rf_crit: \"5.0\"");
+  try {
+    load_powder(powder("A"));
+    ADD_FAILURE() << "loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "rf_crit");
+    EXPECT_NE(std::string(e.what()).find("quoted text, not a number"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ConfigFiles, ShaftWiderThanBlade) {
   edit(config(), "shaft_diameter_mm: 8.0", "shaft_diameter_mm: 17.0");
   const ConfigError e = expect_error();
