@@ -15,6 +15,7 @@ option(AFSD_WERROR "Treat compiler warnings as errors" OFF)
 option(AFSD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AFSD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AFSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(AFSD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; the fuzz preset)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(AFSD_WERROR)
@@ -23,6 +24,20 @@ endif()
 if(AFSD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(AFSD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AFSD_FUZZ needs clang (libFuzzer): configure with the fuzz preset")
+  endif()
+  # Everything is instrumented for coverage and the sanitizers; only the fuzz targets link
+  # libFuzzer's main (tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+  # The DEM engine's GCC vectorisation hints (#pragma GCC ivdep) mean nothing to clang, and its
+  # target_clones are left out under ASan, which GCC announces with __SANITIZE_ADDRESS__ and clang 14
+  # does not: say it the GCC way.
+  add_compile_options(-Wno-unknown-pragmas)
+  add_compile_definitions(__SANITIZE_ADDRESS__=1)
 endif()
 
 # All dependencies come from Debian 12 packages (scripts/install-deps.sh installs them).
@@ -62,4 +77,7 @@ if(AFSD_BUILD_TESTS)
 endif()
 if(AFSD_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(AFSD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

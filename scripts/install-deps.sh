@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   cmake ninja-build g++ pkg-config git clang-format
+  # the fuzz targets (docs/fuzzing.md): clang 14 and its libFuzzer and sanitizer runtimes
+  clang libclang-rt-14-dev
   # libraries (docs/architecture.md section 9)
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libspdlog-dev libyaml-cpp-dev

@@ -150,7 +150,6 @@ class SimDrive {
   std::array<std::uint32_t, 4> tpdo_sync_count_{};
   std::array<std::array<std::uint8_t, 8>, 4> tpdo_last_{};
   ds402::State state_ = ds402::State::kNotReadyToSwitchOn;
-  std::uint16_t controlword_ = 0;
   std::uint16_t previous_controlword_ = 0;
   double motor_rpm_ = 0.0;
   double torque_percent_ = 0.0;
