@@ -10,6 +10,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastcdr/exceptions/Exception.h>
 #include <map>
 #include <string>
 
@@ -50,6 +51,23 @@ inline constexpr int kCommandHistoryDepth = 32;
 eprosima::fastdds::dds::DataWriterQos writer_qos(TopicQos qos);
 eprosima::fastdds::dds::DataReaderQos reader_qos(TopicQos qos);
 
+// A fastddsgen type whose deserialize() does not throw. The generated one catches only
+// NotEnoughMemoryException: a sample with another encapsulation (its first byte not zero), which
+// any host on the domain can send, threw BadParamException out of take_next_sample() and ended the
+// reading process (found by tests/fuzz/fuzz_command). Such a sample now does not deserialize, and
+// Fast DDS drops it as it does a truncated one.
+template <typename PubSubType>
+class CheckedType : public PubSubType {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return PubSubType::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      return false;
+    }
+  }
+};
+
 // One DomainParticipant with a publisher and a subscriber, and the topics created on it. Not for the
 // real-time thread: creation allocates and talks to the network.
 class Participant {
@@ -61,16 +79,19 @@ class Participant {
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
-  // PubSubType is a fastddsgen-generated TopicDataType (e.g. afsd::msg::FeederSetpointPubSubType).
+  // PubSubType is a fastddsgen-generated TopicDataType (e.g. afsd::msg::FeederSetpointPubSubType),
+  // registered as its CheckedType.
   template <typename PubSubType>
   eprosima::fastdds::dds::DataWriter* make_writer(const char* topic_name, TopicQos qos,
                                                   eprosima::fastdds::dds::DataWriterListener* listener = nullptr) {
-    return make_writer(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())), qos, listener);
+    return make_writer(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new CheckedType<PubSubType>())), qos,
+                       listener);
   }
   template <typename PubSubType>
   eprosima::fastdds::dds::DataReader* make_reader(const char* topic_name, TopicQos qos,
                                                   eprosima::fastdds::dds::DataReaderListener* listener = nullptr) {
-    return make_reader(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new PubSubType())), qos, listener);
+    return make_reader(topic(topic_name, eprosima::fastdds::dds::TypeSupport(new CheckedType<PubSubType>())), qos,
+                       listener);
   }
 
   eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }

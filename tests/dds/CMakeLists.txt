@@ -1,7 +1,7 @@
 # DDS layer: the hand-off queue, decimation, shm cleanup and config (unit), and real Fast DDS
 # participants in-process and the tools as processes (integration). Each test uses its own domain ID.
 afsd_add_gtest(test_dds_units LABEL unit
-  SOURCES test_spsc_queue.cpp test_decimator.cpp test_shm_cleaner.cpp test_dds_config.cpp
+  SOURCES test_spsc_queue.cpp test_decimator.cpp test_shm_cleaner.cpp test_dds_config.cpp test_checked_type.cpp
   LIBS afsd_dds_bridge)
 afsd_add_gtest(test_dds_bridge LABEL integration
   SOURCES test_dds_bridge.cpp

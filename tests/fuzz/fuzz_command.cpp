@@ -1,5 +1,5 @@
 // The DDS command path of the daemon: a FeederCommand sample as it arrives on the wire (CDR bytes,
-// deserialized by the generated type), converted (dds/convert.hpp) and judged by apply_command()
+// deserialized by the type its reader registers), converted (dds/convert.hpp) and judged by apply_command()
 // (daemon/commands.hpp) against the loop parameters of the shipped config. Checks what that
 // validator promises: a rejected command names a field and a reason and changes nothing, and no
 // sequence of accepted commands leaves a setting outside its allowed range.
@@ -16,6 +16,7 @@
 #include "config/feeder_config.hpp"
 #include "daemon/commands.hpp"
 #include "dds/convert.hpp"
+#include "dds/topics.hpp"
 #include "idl/commandPubSubTypes.h"
 #include "tests/fuzz/fuzz_support.hpp"
 
@@ -116,7 +117,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   context.fault_present = data[0] & 4;
   context.jam_locked_out = data[0] & 8;
   daemon::OperatorSettings settings;
-  msg::FeederCommandPubSubType type;
+  // The type the daemon's reader registers (dds/topics.hpp).
+  dds::CheckedType<msg::FeederCommandPubSubType> type;
   for (std::size_t at = 1; at < size;) {
     const std::size_t length = data[at++];
     if (at + length > size) break;
