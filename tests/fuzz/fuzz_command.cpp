@@ -118,7 +118,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   context.jam_locked_out = data[0] & 8;
   daemon::OperatorSettings settings;
   // The type the daemon's reader registers (dds/topics.hpp).
-  dds::CheckedType<msg::FeederCommandPubSubType> type;
+  afsd::dds::CheckedType<msg::FeederCommandPubSubType> type;
   for (std::size_t at = 1; at < size;) {
     const std::size_t length = data[at++];
     if (at + length > size) break;
@@ -128,7 +128,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     at += length;
     msg::FeederCommand wire;
     if (!type.deserialize(&payload, &wire)) continue;  // the reader drops what does not deserialize
-    const dds::CommandSample command = dds::from_idl(wire);
+    const afsd::dds::CommandSample command = afsd::dds::from_idl(wire);
     const daemon::OperatorSettings before = settings;
     const daemon::CommandOutcome outcome = daemon::apply_command(command, p, context, settings);
     if (!outcome.accepted) {
