@@ -1,6 +1,7 @@
 // Files: STL round trips, checkpoint errors.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -117,6 +118,26 @@ TEST(DemIo, CheckpointMismatchesAreClearErrors) {
   EXPECT_NE(load_error(e, bytes).find("time step"), std::string::npos);
   EXPECT_EQ(load_error(*same, bytes), "");
   EXPECT_EQ(same->size(), 1u);
+}
+
+// tests/fuzz/fuzz_dem_checkpoint's first finding: a damaged array length (here 2^31 - 1 doubles,
+// 16 GiB, under the plausibility bound) in a file of a few kilobytes was allocated in full before
+// the read found the file short. Now it is the truncation it is, at the cost of one chunk.
+TEST(DemIo, DamagedArrayLengthIsTruncationNotAGiantAllocation) {
+  auto src = engine_with_walls(1);
+  std::stringstream out;
+  io::save_checkpoint(*src, out);
+  std::string bytes = out.str();
+  // The first particle array's length: after magic, version, byte order, the material, time step,
+  // skin, gravity, the wall "floor" (name, kind, primitives, material), step and next id.
+  const std::size_t at = 8 + 4 + 4 + 8 + sizeof(Material) + 8 + 8 + sizeof(Vec3) + 8 + (8 + 5 + 8 + 8 + 8) + 8 + 8;
+  std::uint64_t particles = 0;
+  std::memcpy(&particles, bytes.data() + at, sizeof particles);
+  ASSERT_EQ(particles, 1u);
+  std::uint64_t huge = (std::uint64_t{1} << 31) - 1;
+  bytes.replace(at, sizeof huge, reinterpret_cast<const char*>(&huge), sizeof huge);
+  auto same = engine_with_walls(1);
+  EXPECT_NE(load_error(*same, bytes).find("truncated while reading particle arrays"), std::string::npos);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "models/dem/io/checkpoint.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -51,9 +52,17 @@ class Reader {
   void vec(std::vector<T>& v, const char* what) {
     const auto n = pod<std::uint64_t>(what);
     if (n > (1ull << 34) / sizeof(T)) fail(std::string("implausible length of ") + what);
-    v.resize(n);
-    in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-    if (!in_) fail(std::string("truncated while reading ") + what);
+    // Grown as the bytes arrive: a damaged length in a small file costs one chunk before
+    // "truncated", not gigabytes up front (tests/fuzz/fuzz_dem_checkpoint asked for 11.8 GB).
+    constexpr std::uint64_t kChunk = (std::uint64_t{1} << 20) / sizeof(T) + 1;
+    v.clear();
+    while (v.size() < n) {
+      const std::size_t have = v.size();
+      const std::size_t more = static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, n - have));
+      v.resize(have + more);
+      in_.read(reinterpret_cast<char*>(v.data() + have), static_cast<std::streamsize>(more * sizeof(T)));
+      if (!in_) fail(std::string("truncated while reading ") + what);
+    }
   }
   std::string str(const char* what) {
     const auto n = pod<std::uint64_t>(what);
