@@ -140,5 +140,34 @@ TEST(DemIo, DamagedArrayLengthIsTruncationNotAGiantAllocation) {
   EXPECT_NE(load_error(*same, bytes).find("truncated while reading particle arrays"), std::string::npos);
 }
 
+// fuzz_dem_checkpoint's second finding: the wall list's offsets were checked only at the end, so a
+// damaged offset of the first particle made the first step read past the list's entries.
+TEST(DemIo, WallListOffsetsOutOfOrderAreRefused) {
+  EngineConfig cfg;
+  cfg.min_particle_radius_m = 0.4e-3;
+  Engine src(cfg);
+  src.add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  src.add_particle({{-1e-3, 0, 0.39e-3}, {}, {}, 0.4e-3, 0});  // both on the floor, apart
+  src.add_particle({{1e-3, 0, 0.39e-3}, {}, {}, 0.4e-3, 0});
+  src.run(1);
+  std::stringstream out;
+  io::save_checkpoint(src, out);
+  std::string bytes = out.str();
+  // The wall offsets: length 3, then 0, 1, 2 (one floor entry per particle).
+  const std::uint64_t three = 3;
+  const std::uint32_t offsets[3] = {0, 1, 2};
+  std::string pattern(reinterpret_cast<const char*>(&three), sizeof three);
+  pattern.append(reinterpret_cast<const char*>(offsets), sizeof offsets);
+  const auto at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  ASSERT_EQ(bytes.find(pattern, at + 1), std::string::npos);
+  const std::uint32_t past_the_entries = 5;
+  bytes.replace(at + sizeof three + sizeof(std::uint32_t), sizeof past_the_entries,
+                reinterpret_cast<const char*>(&past_the_entries), sizeof past_the_entries);
+  Engine same(cfg);
+  same.add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  EXPECT_EQ(load_error(same, bytes), "cp.bin: inconsistent wall list");
+}
+
 }  // namespace
 }  // namespace afsd::dem

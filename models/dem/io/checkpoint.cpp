@@ -237,6 +237,13 @@ struct CheckpointAccess {
         e.wc_hist_.size() != e.wc_entry_.size() || e.wc_active_.size() != e.wc_entry_.size()) {
       r.fail("inconsistent wall list");
     }
+    // Each particle's range of a list starts where the previous one's ends: offsets that go back
+    // (fuzz_dem_checkpoint: a wall offset past the entries) would index past the list.
+    auto ranges_in_order = [](const auto& offsets) {
+      return offsets.front() == 0 && std::is_sorted(offsets.begin(), offsets.end());
+    };
+    if (!ranges_in_order(e.nb_offset_)) r.fail("inconsistent neighbour list");
+    if (!ranges_in_order(e.wc_offset_)) r.fail("inconsistent wall list");
     for (const auto& we : e.wc_entry_) {
       if (we.wall >= nwalls || we.primitive >= e.walls_[we.wall].primitive_count()) r.fail("wall entry out of range");
     }
