@@ -2,6 +2,7 @@
 // bridge and the tools (afsd-monitor, afsd-cmd) so that both ends always agree.
 #pragma once
 
+#include <fastcdr/exceptions/Exception.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -10,7 +11,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastcdr/exceptions/Exception.h>
 #include <map>
 #include <string>
 

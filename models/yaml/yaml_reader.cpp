@@ -135,8 +135,8 @@ YAML::Node YamlMap::scalar(const std::string& key) {
 double YamlMap::number(const std::string& key, const Range& range) {
   const YAML::Node value = scalar(key);
   if (is_text(value)) {
-    throw error(key, "\"" + value.Scalar() + "\" is quoted text, not a number (write it without quotes); " +
-                         range.describe());
+    throw error(
+        key, "\"" + value.Scalar() + "\" is quoted text, not a number (write it without quotes); " + range.describe());
   }
   double v = 0.0;
   try {
@@ -169,7 +169,8 @@ long YamlMap::integer(const std::string& key, long min, long max) {
 bool YamlMap::boolean(const std::string& key) {
   const YAML::Node value = scalar(key);
   if (is_text(value)) {
-    throw error(key, "\"" + value.Scalar() + "\" is quoted text, not a boolean (write it without quotes); allowed true or false");
+    throw error(key, "\"" + value.Scalar() +
+                         "\" is quoted text, not a boolean (write it without quotes); allowed true or false");
   }
   try {
     return value.as<bool>();

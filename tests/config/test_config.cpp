@@ -139,8 +139,7 @@ TEST_F(ConfigFiles, QuotedIntegerAndBooleanAreRefused) {
   edit(config(), "node_id: '1' ", "node_id: 1 ");
   edit(config(), "clean_shm_on_start: true", "clean_shm_on_start: \"true\"");
   e = expect_error();
-  EXPECT_NE(std::string(e.what()).find("clean_shm_on_start: \"true\" is quoted text, not a boolean"),
-            std::string::npos)
+  EXPECT_NE(std::string(e.what()).find("clean_shm_on_start: \"true\" is quoted text, not a boolean"), std::string::npos)
       << e.what();
 }
 

@@ -111,15 +111,16 @@ TEST(DemCaseFile, MistakesNameFileLineKeyAndRange) {
 
 TEST(DemCaseFile, KeyGivenTwiceOrQuotedNumberIsRefused) {
   const std::string file = (std::filesystem::temp_directory_path() / "afsd-dem-case-test" / "bad.yaml").string();
-  EXPECT_EQ(error_of(with("radius_mm: 5", "radius_mm: 5\n    radius_mm: 6")),
-            file + ":26: walls.funnel.radius_mm: given twice: first at " + file + ":25, again at " + file +
-                ":26; keep one");
+  EXPECT_EQ(
+      error_of(with("radius_mm: 5", "radius_mm: 5\n    radius_mm: 6")),
+      file + ":26: walls.funnel.radius_mm: given twice: first at " + file + ":25, again at " + file + ":26; keep one");
   // Two walls of one name: the second would silently replace nothing and vanish.
   EXPECT_EQ(error_of(with("  funnel:\n", "  floor:\n")),
             file + ":21: walls.floor: given twice: first at " + file + ":17, again at " + file + ":21; keep one");
   EXPECT_EQ(error_of(with("radius_mm: 5", "radius_mm: \"5\"")),
-            file + ":25: walls.funnel.radius_mm: \"5\" is quoted text, not a number (write it without quotes); "
-                   "allowed 0 < value <= 10000 mm");
+            file +
+                ":25: walls.funnel.radius_mm: \"5\" is quoted text, not a number (write it without quotes); "
+                "allowed 0 < value <= 10000 mm");
 }
 
 }  // namespace

@@ -79,8 +79,7 @@ void run(const std::uint8_t* data, std::size_t size) {
         master.poll(now);
         break;
     }
-    while (drives_end->receive(sent)) {
-    }
+    while (drives_end->receive(sent)) {}
     read_feedback(screw);
     read_feedback(traverse);
   }
@@ -100,7 +99,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     for (const auto& w : probe.boot_script()) script.push_back(w);
     for (const auto& w : script) {
       fuzz::append_record(boot, kFrame, canopen::encode_sdo_download_response(1, w.index, w.sub));
-      if (w.verify) fuzz::append_record(boot, kFrame, canopen::encode_sdo_upload_expedited(1, w.index, w.sub, w.value, w.size));
+      if (w.verify)
+        fuzz::append_record(boot, kFrame, canopen::encode_sdo_upload_expedited(1, w.index, w.sub, w.value, w.size));
     }
     fuzz::append_record(boot, kFrame, canopen::encode_heartbeat(1, canopen::NmtState::kOperational));
     can::Frame tpdo;

@@ -17,28 +17,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (std::size_t column = 0; column < table.header().size(); ++column) {
         try {
           (void)table.number(row, column);
-        } catch (const ConfigError&) {
-        }
+        } catch (const ConfigError&) {}
         try {
           (void)table.number(row, column, {0.0, 1000.0, "mm/s"});
-        } catch (const ConfigError&) {
-        }
+        } catch (const ConfigError&) {}
         try {
           (void)table.boolean(row, column);
-        } catch (const ConfigError&) {
-        }
+        } catch (const ConfigError&) {}
       }
     }
     (void)table.find_column("u_mm_s");
-  } catch (const ConfigError&) {
-  }
+  } catch (const ConfigError&) {}
   try {
     (void)afsd::config::load_measured_points(path, 0.91);
-  } catch (const ConfigError&) {
-  }
+  } catch (const ConfigError&) {}
   try {
     (void)afsd::config::load_jam_observations(path, 0.91);
-  } catch (const ConfigError&) {
-  }
+  } catch (const ConfigError&) {}
   return 0;
 }

@@ -43,7 +43,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     }
     bed->run(200);
     auto bytes = [](const std::string& s) { return std::vector<std::uint8_t>(s.begin(), s.end()); };
-    return std::vector<afsd::fuzz::Seed>{{"empty", bytes(checkpoint_of(*empty))}, {"six-particles", bytes(checkpoint_of(*bed))}};
+    return std::vector<afsd::fuzz::Seed>{{"empty", bytes(checkpoint_of(*empty))},
+                                         {"six-particles", bytes(checkpoint_of(*bed))}};
   });
   return 0;
 }

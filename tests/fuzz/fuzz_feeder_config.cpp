@@ -7,8 +7,8 @@
 #include <filesystem>
 
 #include "config/feeder_config.hpp"
-#include "models/yaml/yaml_reader.hpp"
 #include "daemon/loop_parameters.hpp"
+#include "models/yaml/yaml_reader.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -23,7 +23,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const afsd::config::FeederConfig config = afsd::config::load_feeder_config(path);
     (void)afsd::daemon::make_loop_parameters(config, 1);
-  } catch (const afsd::config::ConfigError&) {
-  }
+  } catch (const afsd::config::ConfigError&) {}
   return 0;
 }

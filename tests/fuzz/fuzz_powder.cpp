@@ -8,7 +8,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
     (void)afsd::config::load_powder(afsd::fuzz::write_input("P.yaml", data, size));
-  } catch (const afsd::config::ConfigError&) {
-  }
+  } catch (const afsd::config::ConfigError&) {}
   return 0;
 }

@@ -42,8 +42,7 @@ void run(const std::uint8_t* data, std::size_t size) {
       master_end->send(r.frame);
     }
     drive.step(now);
-    while (master_end->receive(answer)) {
-    }
+    while (master_end->receive(answer)) {}
     if (!std::isfinite(drive.motor_rpm()) || !std::isfinite(drive.torque_percent()) ||
         std::abs(drive.torque_percent()) > config.torque_limit_percent + 1e-9) {
       std::abort();
