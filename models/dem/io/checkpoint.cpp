@@ -1,5 +1,6 @@
 #include "models/dem/io/checkpoint.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -51,9 +52,17 @@ class Reader {
   void vec(std::vector<T>& v, const char* what) {
     const auto n = pod<std::uint64_t>(what);
     if (n > (1ull << 34) / sizeof(T)) fail(std::string("implausible length of ") + what);
-    v.resize(n);
-    in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-    if (!in_) fail(std::string("truncated while reading ") + what);
+    // Grown as the bytes arrive: a damaged length in a small file costs one chunk before
+    // "truncated", not gigabytes up front (tests/fuzz/fuzz_dem_checkpoint asked for 11.8 GB).
+    constexpr std::uint64_t kChunk = (std::uint64_t{1} << 20) / sizeof(T) + 1;
+    v.clear();
+    while (v.size() < n) {
+      const std::size_t have = v.size();
+      const std::size_t more = static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, n - have));
+      v.resize(have + more);
+      in_.read(reinterpret_cast<char*>(v.data() + have), static_cast<std::streamsize>(more * sizeof(T)));
+      if (!in_) fail(std::string("truncated while reading ") + what);
+    }
   }
   std::string str(const char* what) {
     const auto n = pod<std::uint64_t>(what);
@@ -228,6 +237,13 @@ struct CheckpointAccess {
         e.wc_hist_.size() != e.wc_entry_.size() || e.wc_active_.size() != e.wc_entry_.size()) {
       r.fail("inconsistent wall list");
     }
+    // Each particle's range of a list starts where the previous one's ends: offsets that go back
+    // (fuzz_dem_checkpoint: a wall offset past the entries) would index past the list.
+    auto ranges_in_order = [](const auto& offsets) {
+      return offsets.front() == 0 && std::is_sorted(offsets.begin(), offsets.end());
+    };
+    if (!ranges_in_order(e.nb_offset_)) r.fail("inconsistent neighbour list");
+    if (!ranges_in_order(e.wc_offset_)) r.fail("inconsistent wall list");
     for (const auto& we : e.wc_entry_) {
       if (we.wall >= nwalls || we.primitive >= e.walls_[we.wall].primitive_count()) r.fail("wall entry out of range");
     }
