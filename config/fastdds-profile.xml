@@ -4,9 +4,12 @@
   --profile-file). The programs look up the participant profile "afsd_participant"; the domain ID
   always comes from the config or the command line, not from here.
 
-  Transports: shared memory between processes on this host, UDPv4 to other hosts. Where /dev/shm is
-  missing or too small (some containers), delete the afsd_shm line from <userTransports> to run on
-  UDP alone. For DDS Security see security/README.md.
+  This host only: shared memory between processes on this host, and UDPv4 on the loopback interface
+  alone (interface whitelist 127.0.0.1; Fast DDS's builtin transports, which send and accept UDP on
+  every interface, are off). No other host can discover the daemon or reach its command reader, so
+  DDS Security is not needed here. To open the daemon to other hosts, use the profile with DDS
+  Security instead (docs/dds-security.md). Where /dev/shm is missing or too small (some containers),
+  delete the afsd_shm line from <userTransports> to run on loopback UDP alone.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -18,8 +21,11 @@
         <segment_size>1048576</segment_size>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>afsd_udp</transport_id>
+        <transport_id>afsd_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -28,7 +34,7 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <userTransports>
           <transport_id>afsd_shm</transport_id>
-          <transport_id>afsd_udp</transport_id>
+          <transport_id>afsd_udp_loopback</transport_id>
         </userTransports>
       </rtps>
     </participant>

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Development PKI for afsd-feeder DDS Security: one CA (identity and permissions), the three
 # identities of permissions.xml, signed governance and permissions, and one Fast DDS profile per
-# identity. For a rig, keep the CA key offline and issue identities per host and operator.
+# identity from the shipped network profile ../fastdds-profile-secure.xml.in. For a rig, keep the
+# CA key offline and issue identities per host and operator.
 #
 # Usage: make-dev-pki.sh OUT_DIR      (OUT_DIR is created; nothing is written beside this script)
 set -eu
@@ -23,7 +24,7 @@ for identity in afsd-feederd afsd-operator afsd-monitor; do
     -CAcreateserial -out "$identity-cert.pem" 2>/dev/null
   rm "$identity.csr"
   sed -e "s|@SECURITY_DIR@|$out|g" -e "s|@IDENTITY@|$identity|g" \
-    "$here/fastdds-secure-profile.xml.in" > "profile-$identity.xml"
+    "$here/../fastdds-profile-secure.xml.in" > "profile-$identity.xml"
 done
 
 # S/MIME signatures in text form, as the Access-Permissions plugin reads them.
