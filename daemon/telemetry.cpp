@@ -58,6 +58,7 @@ dds::SetpointSample setpoint_sample(std::uint64_t cycle, const OperatorSettings&
   s.omega_asked_rpm = setpoint.omega_asked_rpm;
   s.omega_cmd_rpm = setpoint.omega_cmd_rpm;
   s.omega_measured_rpm = plant.omega_rpm;
+  s.omega_limit_rpm = setpoint.omega_limit_rpm;
   s.u_asked_mm_s = setpoint.u_asked_mm_s;
   s.u_cmd_mm_s = setpoint.u_cmd_mm_s;
   s.u_measured_mm_s = plant.u_mm_s;

@@ -50,6 +50,7 @@ void to_idl(const SetpointSample& in, msg::FeederSetpoint& out) {
   out.omega_asked_rpm(in.omega_asked_rpm);
   out.omega_cmd_rpm(in.omega_cmd_rpm);
   out.omega_measured_rpm(in.omega_measured_rpm);
+  out.omega_limit_rpm(in.omega_limit_rpm);
   out.u_asked_mm_s(in.u_asked_mm_s);
   out.u_cmd_mm_s(in.u_cmd_mm_s);
   out.u_measured_mm_s(in.u_measured_mm_s);

@@ -90,6 +90,7 @@ struct SetpointSample {
   double omega_asked_rpm = 0.0;
   double omega_cmd_rpm = 0.0;
   double omega_measured_rpm = 0.0;
+  double omega_limit_rpm = 0.0;
   double u_asked_mm_s = 0.0;
   double u_cmd_mm_s = 0.0;
   double u_measured_mm_s = 0.0;

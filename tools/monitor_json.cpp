@@ -43,6 +43,7 @@ nlohmann::json to_json(const msg::FeederSetpoint& s) {
   AFSD_NUM(omega_asked_rpm);
   AFSD_NUM(omega_cmd_rpm);
   AFSD_NUM(omega_measured_rpm);
+  AFSD_NUM(omega_limit_rpm);
   AFSD_NUM(u_asked_mm_s);
   AFSD_NUM(u_cmd_mm_s);
   AFSD_NUM(u_measured_mm_s);

@@ -93,6 +93,8 @@ TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
   EXPECT_EQ(last["clamp_reason"], "jam_margin");
   EXPECT_DOUBLE_EQ(last["omega_asked_rpm"].get<double>(), 110.0);
   EXPECT_NEAR(last["omega_cmd_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0), 1e-6);
+  // The boundary it enforced goes out with the setpoint (bench/soak.sh checks omega against it).
+  EXPECT_NEAR(last["omega_limit_rpm"].get<double>(), 0.8 * kModelA.omega_jam_rpm(10.0, 3.0), 1e-6);
 }
 
 #endif
