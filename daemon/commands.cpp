@@ -33,7 +33,7 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
         return reject("kind", "jam lock-out after repeated jams: clear the jam (clear-jam) before enabling");
       }
       if (context.safe_stopped && context.fault_present) {
-        return reject("kind", "safe stop: the fault (lost heartbeat, bus-off or drive fault) is still present");
+        return reject("kind", "safe stop: the fault (lost heartbeat, CAN bus off or down) is still present");
       }
       if (!context.running && !context.safe_stopped) return reject("kind", "the drives are not ready yet");
       CommandOutcome out = accept();

@@ -20,7 +20,7 @@ struct OperatorSettings {
 struct CommandContext {
   bool running = false;        // drives enabled and the loop in control (not booting or stopping)
   bool safe_stopped = false;   // after a fault: enable asks for a restart of the drives
-  bool fault_present = false;  // the cause of the safe stop is still there
+  bool fault_present = false;  // the cause of the safe stop is still there (a heartbeat, the bus)
   bool jam_locked_out = false;
 };
 

@@ -217,11 +217,14 @@ void FeederLoop::write(canopen::TimePoint now) noexcept {
 
 // ---- lifecycle and faults ---------------------------------------------------------------------
 
+bool FeederLoop::link_fault_present() const {
+  return !screw_.heartbeat_ok() || !traverse_.heartbeat_ok() || !bus_usable(bus_state_);
+}
+
 bool FeederLoop::fault_present() const {
   const bool screw_fault = screw_.state() == ds402::State::kFault && jam_out_.phase == control::JamPhase::kMonitoring &&
                            !screw_.overloaded();
-  return !screw_.heartbeat_ok() || !traverse_.heartbeat_ok() || !bus_usable(bus_state_) || screw_fault ||
-         traverse_.state() == ds402::State::kFault;
+  return link_fault_present() || screw_fault || traverse_.state() == ds402::State::kFault;
 }
 
 void FeederLoop::enter_safe_stop(const char* why) {
@@ -313,7 +316,9 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
   CommandContext context;
   context.running = lifecycle_ == Lifecycle::kRunning;
   context.safe_stopped = lifecycle_ == Lifecycle::kSafeStop;
-  context.fault_present = fault_present();
+  // A drive in Fault does not refuse an enable: only the fault reset the enable sends tells whether
+  // its cause is gone (if not, the drive stays in Fault and the enable times out into a safe stop).
+  context.fault_present = link_fault_present();
   context.jam_locked_out = jam_out_.phase == control::JamPhase::kLockedOut;
 
   const std::size_t powder_before = settings_.powder_index;

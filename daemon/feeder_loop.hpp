@@ -136,6 +136,7 @@ class FeederLoop {
   // Disables both drives once both axes stand (or the stop timeout passed); true when it did now.
   bool disable_drives_once_stopped(bool stopped);
   bool fault_present() const;
+  bool link_fault_present() const;  // a heartbeat missing or the bus unusable
   void publish_telemetry();
   void publish_health();
   void publish_status();

@@ -227,6 +227,34 @@ TEST_F(Daemon, DriveThatMissesTheDaemonsHeartbeatStopsByItselfAndIsBootedAgainOn
 }
 
 #ifndef AFSD_DAEMON_HIL
+// A drive fault (the traverse trips with AL001): a safe stop; the operator's enable resets the fault
+// (only a fault reset can tell whether its cause is gone) and the drive runs again. bench/soak.sh found
+// the enable refused for ever instead, the drive's Fault state counted as a cause still present.
+TEST_F(Daemon, DriveFaultSafeStopsAndTheOperatorsEnableResetsIt) {
+  start();
+  start_monitor();
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
+  sim("alarm 2 0x2310");
+  ASSERT_TRUE(wait_for_sample(
+      "setpoint", [](const json& s) { return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>(); }, 20.0))
+      << "no safe stop";
+  ok({"enable"});
+  // The traverse that tripped runs again. (The screw may have to clear a jam first: the traverse
+  // stopped at once while the screw ran down, so the simulated powder packs the gap.)
+  EXPECT_TRUE(wait_for_sample(
+      "setpoint",
+      [](const json& s) {
+        return s["enabled"].get<bool>() && std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.5;
+      },
+      20.0))
+      << "the traverse did not run again";
+  bool tripped = false;
+  for (const auto& a : of_topic(samples_after(0.5), "alarm")) tripped |= a["code"].get<int>() == 0x2310;
+  EXPECT_TRUE(tripped) << "no EMCY 0x2310 (AL001) from the traverse drive";
+}
+
 TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   start();
   start_monitor();
