@@ -38,3 +38,11 @@ afsd_add_gtest(test_daemon_dem LABEL integration
   LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads
   PROPERTIES FIXTURES_REQUIRED dem_settled_bed RUN_SERIAL TRUE TIMEOUT 900)
 add_dependencies(test_daemon_dem afsd-feederd afsd-cmd afsd-monitor afsd-dem)
+
+# bench/soak.sh for two minutes: the daemon on simulated drives under random commands, jams, faults
+# and DEM points, with its checks (RSS, overruns against steal, alarms, jams, omega boundary). Serial:
+# it judges the loop's deadlines.
+add_test(NAME soak.TwoMinutes COMMAND ${CMAKE_SOURCE_DIR}/bench/soak.sh 120 ${CMAKE_BINARY_DIR})
+set_tests_properties(soak.TwoMinutes PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE
+                     FIXTURES_REQUIRED dem_settled_bed)
+add_dependencies(integration_tests afsd-feederd afsd-cmd afsd-monitor afsd-model)
