@@ -145,7 +145,9 @@ rss_samples.append((time.time(), next(int(l.split()[1]) for l in open(f"/proc/{d
 sampler = threading.Thread(target=sample_rss, daemon=True)
 sampler.start()
 
+# Only what the checks read: a 30-minute run brings some 400,000 samples.
 samples, read_bytes = [], 0
+kept_topics = {"setpoint", "alarm", "loop_health", "dem_result"}
 def monitor_samples():
     global read_bytes
     with open(monitor_path, "rb") as f:
@@ -154,7 +156,9 @@ def monitor_samples():
     end = chunk.rfind(b"\n") + 1
     for line in chunk[:end].splitlines():
         if line.strip():
-            samples.append(json.loads(line))
+            sample = json.loads(line)
+            if sample["topic"] in kept_topics:
+                samples.append(sample)
     read_bytes += end
     return samples
 
@@ -314,46 +318,36 @@ def recover_from(since):
     if not wait_for("setpoint", safe_stopped, 30, since):
         raise SystemExit("soak: no safe stop")
 
-def act_drive_fault():
-    node, code = rng.choice([1, 2]), rng.choice([0x2310, 0x8400, 0x8611, 0x5441])
+def fault_and_recovery(kind, fault, repair, codes):
+    """Feeding, the simulated drives get `fault`; once the daemon has safe-stopped, `repair` (if any)
+    after a pause, and the operator enables again."""
     def run():
         feed(rng.uniform(0.2, 0.8) * omega_max, rng.uniform(5, u_max))
         since = len(monitor_samples())
-        sim(f"alarm {node} {code:#06x}")
-        faults["drive"] += 1
+        sim(fault)
+        faults[kind] += 1
         recover_from(since)
+        if repair:
+            time.sleep(rng.uniform(0.5, 3))
+            sim(repair)
         enable()
         feed(rng.uniform(0.2, 0.8) * omega_max, rng.uniform(5, u_max))
     # A drive stopped at once while the other still turns can jam the powder: that jam's alarms too.
-    disturbance({code, 0xA013} | jam_codes, run)
+    disturbance(codes | jam_codes, run)
+
+def act_drive_fault():  # the enable's fault reset clears it
+    node, code = rng.choice([1, 2]), rng.choice([0x2310, 0x8400, 0x8611, 0x5441])
+    fault_and_recovery("drive", f"alarm {node} {code:#06x}", None, {code, 0xA013})
 
 def act_heartbeat():
     node = rng.choice([1, 2])
-    def run():
-        feed(rng.uniform(0.2, 0.8) * omega_max, rng.uniform(5, u_max))
-        since = len(monitor_samples())
-        sim(f"heartbeat {node} off")
-        faults["heartbeat"] += 1
-        recover_from(since)
-        time.sleep(rng.uniform(0.5, 3))
-        sim(f"heartbeat {node} on")
-        enable()
-        feed(rng.uniform(0.2, 0.8) * omega_max, rng.uniform(5, u_max))
-    disturbance({0xA010, 0xA011, 0xA013} | jam_codes, run)
+    fault_and_recovery("heartbeat", f"heartbeat {node} off", f"heartbeat {node} on", {0xA010, 0xA011, 0xA013})
 
 def act_master_heartbeat():
-    node = rng.choice([1, 2])
-    def run():
-        feed(rng.uniform(0.2, 0.8) * omega_max, rng.uniform(5, u_max))
-        since = len(monitor_samples())
-        sim(f"master-heartbeat {node} off")
-        faults["master_heartbeat"] += 1
-        recover_from(since)
-        sim(f"master-heartbeat {node} on")
-        enable()
-        feed(rng.uniform(0.2, 0.8) * omega_max, rng.uniform(5, u_max))
     # The drive's heartbeat consumer raises EMCY 0x8130 (AL180) and leaves operational (0xA016).
-    disturbance({0xA016, 0x8130, 0xA013} | jam_codes, run)
+    node = rng.choice([1, 2])
+    fault_and_recovery("master_heartbeat", f"master-heartbeat {node} off", f"master-heartbeat {node} on",
+                       {0xA016, 0x8130, 0xA013})
 
 actions = [(act_feed, 6), (act_mfr, 2), (act_u_profile, 3), (act_steady_for_dem, 2), (act_gap, 1), (act_powder, 1),
            (act_ack, 1), (act_forced_jam, 1), (act_drive_fault, 1), (act_heartbeat, 1), (act_master_heartbeat, 1)]
