@@ -394,6 +394,10 @@ print(f"# commands sent {counts['commands']}: accepted {counts['accepted']}, rej
 check("run", aborted is None, aborted or "every action did what it waited for")
 
 # rss
+with open(os.path.join(work, "rss.csv"), "w") as f:
+    f.write("t_s,rss_kib,steal_s\n")
+    for t, rss, steal in rss_samples:
+        f.write(f"{t - t_start:.1f},{rss},{steal:.2f}\n")
 mib = 1024.0
 warm_until = t_start + max(20.0, 0.2 * (t_stop - t_start))
 after = [(t, r) for t, r, _ in rss_samples if t >= warm_until]
