@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -68,9 +69,12 @@ class Daemon : public ::testing::Test {
  protected:
   void SetUp() override {
     const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() / ("afsd-daemon-" + std::to_string(::getpid()) + "-" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    // mkdtemp, not the process ID: User-Mode Linux guests see the host's /tmp, and their process IDs
+    // repeat from boot to boot, so two HIL runs at once (two checkouts, a loaded CI host) would
+    // share one directory and overwrite each other's config (seen under bench/hil-busy.sh).
+    std::string pattern = (fs::temp_directory_path() / ("afsd-daemon-" + name + "-XXXXXX")).string();
+    ASSERT_NE(::mkdtemp(pattern.data()), nullptr) << pattern;
+    dir_ = pattern;
     const fs::path shipped = fs::path(AFSD_SOURCE_DIR) / "config";
     fs::copy(shipped / "powders", dir_ / "powders", fs::copy_options::recursive);
     fs::copy_file(shipped / "fastdds-profile.xml", dir_ / "fastdds-profile.xml");
