@@ -157,6 +157,9 @@ class FeederLoop {
   BusJunk bus_junk() const;
   // Reports junk once per burst: a warning at the first dropped frame, cleared after a quiet spell.
   void watch_bus_junk(double dt_s);
+  // A heartbeat missing, the bus unusable or a drive whose samples cannot be believed: what an
+  // enable cannot cure (a drive fault it can: the enable resets it).
+  bool link_fault_present() const;
   void publish_telemetry();
   void publish_health();
   void publish_status();
