@@ -45,8 +45,12 @@ if(AFSD_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
-# The shipped configuration; tools default to it so they run straight from the build tree.
+# The shipped configuration: programs run from the build tree (build/bin) default to the source tree's
+# config/, installed ones to AFSD_INSTALLED_CONFIG_DIR (/etc/afsd-feeder for the package; docs/install.md).
+include(GNUInstallDirs)
 set(AFSD_CONFIG_DIR "${CMAKE_SOURCE_DIR}/config" CACHE PATH "Directory holding afsd-feeder.yaml and powders/")
+set(AFSD_INSTALLED_CONFIG_DIR "${CMAKE_INSTALL_FULL_SYSCONFDIR}/afsd-feeder" CACHE PATH
+    "Where the installed programs look for afsd-feeder.yaml")
 
 add_subdirectory(models)
 add_subdirectory(config)
@@ -55,6 +59,8 @@ add_subdirectory(idl)
 add_subdirectory(dds)
 add_subdirectory(daemon)
 add_subdirectory(tools)
+
+include(cmake/AfsdInstall.cmake)
 
 if(AFSD_BUILD_TESTS)
   enable_testing()

@@ -174,7 +174,14 @@ SimulationConfig read_simulation(YamlMap& root) {
 
 }  // namespace
 
-std::filesystem::path default_config_path() { return std::filesystem::path(AFSD_CONFIG_DIR) / "afsd-feeder.yaml"; }
+// A program run from the build tree reads the source tree's config/, an installed one the installed
+// config (docs/install.md): the rule is where the running executable lies.
+std::filesystem::path default_config_path() {
+  std::error_code error;
+  const std::filesystem::path executable = std::filesystem::read_symlink("/proc/self/exe", error);
+  const bool in_build_tree = !error && executable.parent_path() == std::filesystem::path(AFSD_BUILD_BIN_DIR);
+  return std::filesystem::path(in_build_tree ? AFSD_CONFIG_DIR : AFSD_INSTALLED_CONFIG_DIR) / "afsd-feeder.yaml";
+}
 
 PowderConfig load_powder(const std::filesystem::path& path) {
   YamlMap root = YamlMap::load_file(path.string());

@@ -158,7 +158,8 @@ struct FeederConfig {
   feeder::FeederModel model() const { return {geometry, powder.physics, powder.mfr}; }
 };
 
-// Default location of the shipped config (set at build time).
+// Default location of the shipped config: the source tree's config/ for a program in the build
+// tree's bin/, the installed config (/etc/afsd-feeder for the package) otherwise.
 std::filesystem::path default_config_path();
 
 // Loads and validates a powder file.

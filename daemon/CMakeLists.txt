@@ -18,4 +18,4 @@ target_link_libraries(afsd_daemon PUBLIC afsd_control afsd_rt afsd_dds_bridge af
 add_subdirectory(dem)
 
 add_executable(afsd-feederd afsd_feederd.cpp)
-target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_sim_drives afsd_systemd CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_sim_drives afsd_systemd afsd_journal CLI11::CLI11 spdlog::spdlog)

@@ -1,9 +1,9 @@
 // afsd-feederd: the feeder daemon. Wires the configuration, the CAN bus (SocketCAN, or the embedded
 // simulated drives on an in-process bus), the CANopen master, the DDS bridge, the real-time loop
 // (daemon/feeder_loop.cpp) and systemd. The main thread owns signals (SIGTERM/SIGINT stop in
-// sequence, SIGHUP reloads), logging and the systemd notifications; it never touches the loop's
-// state except through the loop's wait-free hand-offs.
-#include <spdlog/sinks/stdout_color_sinks.h>
+// sequence, SIGHUP reloads), logging (the journal under systemd, else stderr) and the systemd
+// notifications; it never touches the loop's state except through the loop's wait-free hand-offs.
+// --check validates the config and the files it names and exits (docs/install.md).
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
@@ -22,6 +22,7 @@
 #include "daemon/dem/dem_service.hpp"
 #include "daemon/feeder_loop.hpp"
 #include "daemon/loop_parameters.hpp"
+#include "daemon/systemd/journal.hpp"
 #include "daemon/systemd/notifier.hpp"
 #include "drivers/can/in_process_bus.hpp"
 #include "drivers/can/socketcan_bus.hpp"
@@ -95,29 +96,39 @@ std::optional<std::string> restart_only_change(const afsd::config::FeederConfig&
   return std::nullopt;
 }
 
-void drain_logs(afsd::daemon::FeederLoop& loop) {
+void drain_logs(afsd::daemon::FeederLoop& loop, const afsd::systemd::AlarmNodes& nodes) {
   afsd::daemon::LogEvent e;
-  while (loop.pop_log(e)) {
-    switch (e.level) {
-      case afsd::daemon::LogEvent::Level::kInfo: spdlog::info("{}", e.text.data); break;
-      case afsd::daemon::LogEvent::Level::kWarning: spdlog::warn("{}", e.text.data); break;
-      case afsd::daemon::LogEvent::Level::kError: spdlog::error("{}", e.text.data); break;
-    }
-  }
+  while (loop.pop_log(e)) afsd::systemd::write_log_event(e, nodes);
 }
 
-int run(const std::string& config_path, double duration_s) {
+// Everything the daemon validates before any thread starts (a ConfigError: exit 2); --check stops here.
+struct ValidatedConfig {
+  afsd::config::FeederConfig config;
+  afsd::daemon::LoopParameters parameters;
+  std::vector<afsd::config::MeasuredPoint> measured_points;
+};
+
+ValidatedConfig load_validated(const std::string& config_path) {
   afsd::config::FeederConfig config = afsd::config::load_feeder_config(config_path);
-  std::uint32_t version = 1;
-  const afsd::daemon::LoopParameters parameters = afsd::daemon::make_loop_parameters(config, version);
-  spdlog::info("config {} loaded: powder {}, gap {} mm, CAN {}, loop {} Hz", config_path, config.powder.name,
-               config.gap_mm, config.can.interface, config.control.loop_rate_hz);
-  // Validated now, before any thread starts: a bad row is a config error (exit 2).
+  afsd::daemon::LoopParameters parameters = afsd::daemon::make_loop_parameters(config, 1);
   std::vector<afsd::config::MeasuredPoint> measured_points;
   if (config.dem.mode != afsd::config::DemMode::kOff && !config.dem.measured_points_file.empty()) {
     measured_points =
         afsd::config::load_measured_points(config.dem.measured_points_file, config.powder.physics.particle_size_mm);
   }
+  return {std::move(config), std::move(parameters), std::move(measured_points)};
+}
+
+int run(const std::string& config_path, double duration_s) {
+  ValidatedConfig validated = load_validated(config_path);
+  afsd::config::FeederConfig config = std::move(validated.config);
+  std::uint32_t version = 1;
+  const afsd::daemon::LoopParameters& parameters = validated.parameters;
+  std::vector<afsd::config::MeasuredPoint> measured_points = std::move(validated.measured_points);
+  spdlog::info("config {} loaded: powder {}, gap {} mm, CAN {}, loop {} Hz", config_path, config.powder.name,
+               config.gap_mm, config.can.interface, config.control.loop_rate_hz);
+  const afsd::systemd::AlarmNodes nodes{static_cast<std::uint8_t>(config.screw_drive.node_id),
+                                        static_cast<std::uint8_t>(config.traverse_drive.node_id)};
 
   // Signals go to the main thread only: block them before any thread starts.
   sigset_t signals;
@@ -176,7 +187,7 @@ int run(const std::string& config_path, double duration_s) {
   for (;;) {
     const timespec wait{0, 50'000'000};
     const int signal = sigtimedwait(&signals, nullptr, &wait);
-    drain_logs(loop);
+    drain_logs(loop, nodes);
     if (simulation && simulation->control) simulation->control->serve(simulation->rig);
     const afsd::daemon::LoopStatus status = loop.status();
     if (status.lifecycle == Lifecycle::kStopped || status.lifecycle == Lifecycle::kFailed) break;
@@ -214,7 +225,7 @@ int run(const std::string& config_path, double duration_s) {
   }
   loop_thread.join();
   dem.reset();
-  drain_logs(loop);
+  drain_logs(loop, nodes);
   const afsd::daemon::LoopStatus last = loop.status();
   if (last.lifecycle == Lifecycle::kFailed) {
     spdlog::error("failed: {}", last.failure.data[0] ? last.failure.data : "drives did not come up");
@@ -227,15 +238,16 @@ int run(const std::string& config_path, double duration_s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // The log goes to stderr: journald takes it there, and stdout stays free.
-  // Thread-safe sink: the DEM thread logs too.
-  spdlog::set_default_logger(spdlog::stderr_color_mt("afsd-feederd"));
+  afsd::systemd::install_default_logger("afsd-feederd");
   CLI::App app{"afsd-feederd: AFSD powder screw feeder controller and digital twin"};
   std::string config_path = afsd::config::default_config_path().string();
   double duration_s = 0.0;
   app.add_option("--config", config_path, "feeder config YAML")->capture_default_str();
   app.add_option("--duration-s", duration_s, "stop in sequence after this many seconds (0: run until SIGTERM)")
       ->check(CLI::Range(0.0, 1e9));
+  bool check_only = false;
+  app.add_flag("--check", check_only,
+               "validate the config and the files it names, then exit: 0 valid, 2 not (FILE:LINE: the error)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -245,6 +257,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (check_only) {
+      const ValidatedConfig validated = load_validated(config_path);
+      std::printf("%s: valid (powder %s, CAN %s)\n", config_path.c_str(), validated.config.powder.name.c_str(),
+                  validated.config.can.interface.c_str());
+      return 0;
+    }
     return run(config_path, duration_s);
   } catch (const afsd::config::ConfigError& e) {
     spdlog::error("config: {}", e.what());

@@ -30,10 +30,7 @@ void AlarmBook::emit(dds::AlarmSample& a) noexcept {
     slot->code = a.code;
     slot->source = a.source;
   }
-  log_.line(a.severity >= dds::AlarmSeverity::kError     ? LogEvent::Level::kError
-            : a.severity == dds::AlarmSeverity::kWarning ? LogEvent::Level::kWarning
-                                                         : LogEvent::Level::kInfo,
-            "alarm 0x%04X [%s] %s", a.code, a.source.data, a.message.data);
+  log_.alarm(a);
 }
 
 void AlarmBook::clear(std::uint32_t code, const char* source) noexcept {

@@ -1,5 +1,7 @@
 #include "daemon/feeder_loop.hpp"
 
+#include <pthread.h>
+
 #include <cmath>
 
 #include "daemon/rt/cycle_timer.hpp"
@@ -70,6 +72,7 @@ FeederLoop::FeederLoop(canopen::Master& master, dds::DdsBridge& bridge, const as
 // ---- the loop -------------------------------------------------------------------------------
 
 void FeederLoop::run(const std::atomic<bool>& stop_requested) {
+  pthread_setname_np(pthread_self(), "afsd-loop");  // for top -H and /proc/PID/task
   std::string warning;
   timing_.fifo = rt::make_thread_fifo(options_.rt_priority, warning);
   if (!timing_.fifo) log_.line(LogEvent::Level::kWarning, "%s", warning.c_str());

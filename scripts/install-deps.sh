@@ -15,6 +15,8 @@ packages=(
   can-utils iproute2 user-mode-linux kmod
   # measurement peers: cyclictest (rt-tests) and LIGGGHTS; systemd-analyze for the unit check
   rt-tests liggghts systemd
+  # the Debian package (scripts/build-deb.sh, docs/install.md)
+  debhelper dpkg-dev lintian
 )
 
 missing=()

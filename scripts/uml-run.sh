@@ -6,6 +6,11 @@
 # CAN trace.
 #
 #   scripts/uml-run.sh COMMAND [ARGS...]
+#   scripts/uml-run.sh --systemd BUILD_DIR COMMAND [ARGS...]
+#
+# With --systemd the guest's PID 1 is systemd, on an overlay of the host's root (writes stay in the
+# guest's memory) holding the afsd-feeder package ($AFSD_DEB) or, without it, BUILD_DIR's `cmake
+# --install`; COMMAND runs as a unit of its own (scripts/uml-systemd-init.sh, docs/install.md).
 #
 # For machines and CI runners whose kernel has no AF_CAN (docs/hil.md, "CAN without kernel
 # CAN"). Needs the Debian packages user-mode-linux, kmod, iproute2, can-utils and a C compiler
@@ -15,8 +20,13 @@
 # the full trace is kept in hil-logs/ under the working directory.
 set -euo pipefail
 
+systemd_build=""
+if [ "${1:-}" = "--systemd" ]; then
+  systemd_build=$(cd "${2:?usage: $0 --systemd BUILD_DIR COMMAND [ARGS...]}" && pwd)
+  shift 2
+fi
 if [ $# -eq 0 ]; then
-  echo "usage: $0 COMMAND [ARGS...]" >&2
+  echo "usage: $0 [--systemd BUILD_DIR] COMMAND [ARGS...]" >&2
   exit 2
 fi
 for arg in "$@"; do
@@ -72,13 +82,23 @@ ip link add dev vcan0 type vcan >> $work/setup.log 2>&1
 ip link set up vcan0 >> $work/setup.log 2>&1
 candump -td -a -e vcan0,0:0,#FFFFFFFF > $work/candump.log 2>&1 &
 candump_pid=\$!
+echo \$candump_pid > $work/candump.pid
 sleep 0.2  # let candump bind before the first frame
+INIT
+if [ -n "$systemd_build" ]; then
+  cat >> "$work/init" <<INIT
+exec /bin/sh $(printf '%q' "$(cd "$(dirname "$0")" && pwd)/uml-systemd-init.sh") $work $modules \
+  $(printf '%q' "$systemd_build") $(printf '%q' "${AFSD_DEB:-}")
+INIT
+else
+  cat >> "$work/init" <<INIT
 /bin/bash $work/command.sh > $work/output.log 2>&1
 echo \$? > $work/rc
 sleep 0.1
 kill \$candump_pid
 poweroff -f
 INIT
+fi
 chmod +x "$work/init" "$work/command.sh"
 
 # Debian 12's UML sets its guest processes' FP registers with a fixed 2696-byte XSAVE buffer, which a
@@ -93,7 +113,7 @@ if ! cc -std=c11 -O2 -Wall -Wextra -Werror -shared -fPIC -o "$xstate_shim" \
 fi
 
 LD_PRELOAD="$xstate_shim" \
-  "$uml" mem="${AFSD_UML_MEM:-256M}" rootfstype=hostfs rootflags=/ rw init="$work/init" con=null con0=fd:0,fd:1 \
+  "$uml" mem="${AFSD_UML_MEM:-$([ -n "$systemd_build" ] && echo 768M || echo 256M)}" rootfstype=hostfs rootflags=/ rw init="$work/init" con=null con0=fd:0,fd:1 \
   < /dev/null > "$work/boot.log" 2>&1 || true
 
 [ -f "$work/output.log" ] && cat "$work/output.log"

@@ -18,6 +18,8 @@
 #include <memory>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "tests/support/dem_config.hpp"
 #include "tests/support/process.hpp"
@@ -61,6 +63,20 @@ inline std::vector<json> of_topic(const std::vector<json>& samples, const std::s
   return out;
 }
 
+// The shipped config's edits for a User-Mode Linux guest, as (from, to) pairs: the drives in
+// afsd-sim-drive on vcan0. The guest is one slow virtual CPU (every system call is a ptrace round
+// trip) and can stall for hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz
+// plant and longer heartbeat timeouts (the daemon's of the drives, the drives' of the daemon) keep
+// the guest's load and the test's verdicts apart.
+inline std::vector<std::pair<std::string, std::string>> guest_config_edits() {
+  return {{"  interface: sim ", "  interface: vcan0 "},
+          {"  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000"},
+          {"  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0"},
+          {"  sync_period_us: 2000 ", "  sync_period_us: 10000 "},
+          {"  screw_consumer_timeout_ms: 300 ", "  screw_consumer_timeout_ms: 1000 "},
+          {"  traverse_consumer_timeout_ms: 400 ", "  traverse_consumer_timeout_ms: 1200 "}};
+}
+
 inline void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
 // A private config directory, a daemon on it, and the tools pointed at it.
@@ -80,20 +96,11 @@ class Daemon : public ::testing::Test {
     replace("  domain_id: 0 ", "  domain_id: " + std::to_string(domain_) + " ");
     config_text_ += "\n";
     if (kHil) {
-      replace("  interface: sim ", "  interface: vcan0 ");
-      // A User-Mode Linux guest is one slow virtual CPU (every system call is a ptrace round trip) and
-      // can stall for hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant
-      // and a longer heartbeat timeout keep the guest's load and the test's verdicts apart.
       heartbeat_timeout_ms_ = 1000.0;
       loop_period_ms_ = 10.0;
       // DDS discovery between two participants in the guest takes seconds when it is slow.
       command_timeout_s_ = 60;
-      replace("  heartbeat_consumer_timeout_ms: 250", "  heartbeat_consumer_timeout_ms: 1000");
-      replace("  loop_rate_hz: 500.0", "  loop_rate_hz: 100.0");
-      replace("  sync_period_us: 2000 ", "  sync_period_us: 10000 ");
-      // The drives' consumers of the daemon's heartbeat get the same allowance for guest stalls.
-      replace("  screw_consumer_timeout_ms: 300 ", "  screw_consumer_timeout_ms: 1000 ");
-      replace("  traverse_consumer_timeout_ms: 400 ", "  traverse_consumer_timeout_ms: 1200 ");
+      for (const auto& [from, to] : guest_config_edits()) replace(from, to);
     } else {
       replace("simulation:\n", "simulation:\n  control_socket: " + (dir_ / "sim.sock").string() + "\n");
     }

@@ -1,0 +1,12 @@
+# The installed service under a real systemd: each test boots User-Mode Linux with systemd as PID 1
+# on an overlay holding this build's `cmake --install` ($AFSD_DEB: the package instead), through
+# scripts/uml-run.sh --systemd as the emulator (docs/install.md).
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh --systemd ${CMAKE_BINARY_DIR})
+afsd_add_gtest(test_systemd_service LABEL hil PREFIX systemd.
+  SOURCES test_systemd_service.cpp
+  LIBS nlohmann_json::nlohmann_json
+  PROPERTIES FIXTURES_REQUIRED dem_settled_bed TIMEOUT 900)
+unset(CMAKE_CROSSCOMPILING_EMULATOR)
+target_include_directories(test_systemd_service PRIVATE ${CMAKE_SOURCE_DIR})
+# Everything `cmake --install` installs.
+add_dependencies(test_systemd_service afsd-feederd afsd-model afsd-monitor afsd-cmd afsd-dem afsd-sim-drive afsd-plot)
