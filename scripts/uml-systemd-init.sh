@@ -81,6 +81,7 @@ for u in sysinit.target basic.target sockets.target paths.target timers.target s
   cp "$root/lib/systemd/system/$u" "$root$units/"
 done
 cp "$root$(grep '/afsd-feederd.service$' "$work/installed-files")" "$root$units/"
+: > "$work/output.log"  # appended to by the command and by --finish
 cat > "$root$units/afsd-guest.target" <<UNIT
 [Unit]
 Description=The test command and what it needs (scripts/uml-systemd-init.sh)
@@ -96,7 +97,7 @@ Type=oneshot
 TimeoutStartSec=infinity
 Environment=AFSD_GUEST_UNIT_DIR=$units AFSD_GUEST_INSTALLED_FILES=$work/installed-files
 ExecStart=/bin/bash $work/command.sh
-StandardOutput=truncate:$work/output.log
+StandardOutput=append:$work/output.log
 StandardError=inherit
 ExecStopPost=/bin/sh $0 --finish $work
 UNIT

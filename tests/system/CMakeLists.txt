@@ -10,3 +10,10 @@ unset(CMAKE_CROSSCOMPILING_EMULATOR)
 target_include_directories(test_systemd_service PRIVATE ${CMAKE_SOURCE_DIR})
 # Everything `cmake --install` installs.
 add_dependencies(test_systemd_service afsd-feederd afsd-model afsd-monitor afsd-cmd afsd-dem afsd-sim-drive afsd-plot)
+
+# afsd-feederd --check, and the default config of the build tree and of an installed program.
+afsd_add_gtest(test_feederd_check LABEL integration
+  SOURCES test_feederd_check.cpp)
+target_compile_definitions(test_feederd_check PRIVATE AFSD_INSTALLED_CONFIG_DIR="${AFSD_INSTALLED_CONFIG_DIR}")
+target_include_directories(test_feederd_check PRIVATE ${CMAKE_SOURCE_DIR})
+add_dependencies(test_feederd_check afsd-feederd)
