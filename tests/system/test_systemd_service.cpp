@@ -153,6 +153,21 @@ class SystemdService : public ::testing::Test {
               config_.string() + " --timeout-s 60 " + args);
   }
 
+  // Enables the drives; again while the daemon refuses because a guest stall let the heartbeats
+  // lapse (the drives then quick-stop and come back, docs/hil.md). Any other refusal fails at once.
+  void enable() {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    for (;;) {
+      const auto r = cmd("enable");
+      if (r.exit_code == 0) return;
+      ASSERT_TRUE(r.err.find("is still present") != std::string::npos ||
+                  r.err.find("not ready yet") != std::string::npos)
+          << "enable: " << r.err << r.out;
+      ASSERT_LT(std::chrono::steady_clock::now(), until) << "enable still refused: " << r.err;
+      sleep_s(0.5);
+    }
+  }
+
   pid_t main_pid() { return static_cast<pid_t>(std::stol(property("MainPID"))); }
 
   // The thread of the daemon named `name` (pthread_setname_np), or nullopt.
@@ -194,8 +209,7 @@ TEST_F(SystemdService, StartWaitsForReadyThenStatusReloadAndStopInSequence) {
   // Feeding, with the bus recorded from here on.
   const fs::path trace = fs::temp_directory_path() / "afsd-stop-sequence.candump";
   BackgroundProcess candump({"/usr/bin/candump", "-L", "vcan0"}, trace.string(), "/dev/null");
-  const auto enable = cmd("enable");
-  ASSERT_EQ(enable.exit_code, 0) << enable.err << enable.out;
+  ASSERT_NO_FATAL_FAILURE(enable());
   const auto set = cmd("set --omega-rpm 60 --u-mm-s 20");
   ASSERT_EQ(set.exit_code, 0) << set.err << set.out;
   // 0x181: the screw's velocity actual, 0.1 rpm units: running at 60 rpm.
@@ -249,7 +263,7 @@ TEST_F(SystemdService, StartWaitsForReadyThenStatusReloadAndStopInSequence) {
 TEST_F(SystemdService, AlarmsReachTheJournalAtTheirPriorityWithTheirFields) {
   start_sim_drives();
   start_daemon();
-  ASSERT_EQ(cmd("enable").exit_code, 0);
+  ASSERT_NO_FATAL_FAILURE(enable());
   // A command outside its range: a warning alarm from the command check (no drive: no NODE_ID).
   const auto rejected = cmd("set --omega-rpm 500");
   EXPECT_NE(rejected.exit_code, 0);
@@ -349,7 +363,7 @@ TEST_F(SystemdService, SandboxGivesTheLoopFifoAndTheDemThreadItsCache) {
   EXPECT_EQ(journal().find("SCHED_FIFO priority 80 refused"), std::string::npos) << journal();
   EXPECT_TRUE(thread_named(pid, "afsd-dem").has_value());
 
-  ASSERT_EQ(cmd("enable").exit_code, 0);
+  ASSERT_NO_FATAL_FAILURE(enable());
   ASSERT_EQ(cmd("set --omega-rpm 30 --u-mm-s 10").exit_code, 0);
   // The DEM thread runs the point from the bed in its cache: a result, no settling, no failure.
   ASSERT_TRUE(journal_has("dem: case ", 600.0)) << journal();
