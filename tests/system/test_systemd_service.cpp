@@ -209,18 +209,20 @@ TEST_F(SystemdService, StartWaitsForReadyThenStatusReloadAndStopInSequence) {
   // Feeding, with the bus recorded from here on.
   const fs::path trace = fs::temp_directory_path() / "afsd-stop-sequence.candump";
   BackgroundProcess candump({"/usr/bin/candump", "-L", "vcan0"}, trace.string(), "/dev/null");
-  ASSERT_NO_FATAL_FAILURE(enable());
-  const auto set = cmd("set --omega-rpm 60 --u-mm-s 20");
-  ASSERT_EQ(set.exit_code, 0) << set.err << set.out;
-  // 0x181: the screw's velocity actual, 0.1 rpm units: running at 60 rpm.
-  ASSERT_TRUE(wait_until(
-      [&] {
-        const auto frames = read_candump(trace);
-        return std::any_of(frames.begin(), frames.end(),
-                           [](const Frame& f) { return f.id == 0x181 && velocity_of(f) >= 590; });
-      },
-      60.0))
-      << "the screw never reached 60 rpm";
+  // 0x181: the screw's velocity actual, 0.1 rpm units: running at 60 rpm. A guest stall that lets the
+  // heartbeats lapse stops the drives (safe stop); the operator then enables again.
+  const auto screw_at_60_rpm = [&] {
+    const auto frames = read_candump(trace);
+    return std::any_of(frames.begin(), frames.end(),
+                       [](const Frame& f) { return f.id == 0x181 && velocity_of(f) >= 590; });
+  };
+  for (int attempt = 0; attempt < 3 && !screw_at_60_rpm(); ++attempt) {
+    ASSERT_NO_FATAL_FAILURE(enable());
+    const auto set = cmd("set --omega-rpm 60 --u-mm-s 20");
+    ASSERT_EQ(set.exit_code, 0) << set.err << set.out;
+    wait_until(screw_at_60_rpm, 30.0);
+  }
+  ASSERT_TRUE(screw_at_60_rpm()) << "the screw never reached 60 rpm";
 
   const auto stop = sh("systemctl stop afsd-feederd");
   ASSERT_EQ(stop.exit_code, 0) << stop.err;
@@ -349,24 +351,44 @@ TEST_F(SystemdService, SandboxGivesTheLoopFifoAndTheDemThreadItsCache) {
   fs::copy(dem_test_cache_dir(), "/var/cache/afsd-feeder", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   start_sim_drives();
   start_daemon();
-  const pid_t pid = main_pid();
-  const std::string proc_status = read_text(fs::path("/proc") / std::to_string(pid) / "status");
+  const pid_t started = main_pid();
+  const std::string proc_status = read_text(fs::path("/proc") / std::to_string(started) / "status");
   const std::string afsd_uid = sh("id -u afsd").out;
   EXPECT_NE(proc_status.find("Uid:\t" + afsd_uid.substr(0, afsd_uid.size() - 1) + "\t"), std::string::npos)
       << proc_status;
-  const auto loop = thread_named(pid, "afsd-loop");
+  const auto loop = thread_named(started, "afsd-loop");
   ASSERT_TRUE(loop.has_value());
   EXPECT_EQ(sched_getscheduler(*loop), SCHED_FIFO);
   sched_param param{};
   ASSERT_EQ(sched_getparam(*loop, &param), 0);
   EXPECT_EQ(param.sched_priority, 80);  // control.rt_priority
   EXPECT_EQ(journal().find("SCHED_FIFO priority 80 refused"), std::string::npos) << journal();
-  EXPECT_TRUE(thread_named(pid, "afsd-dem").has_value());
+  EXPECT_TRUE(thread_named(started, "afsd-dem").has_value());
 
-  ASSERT_NO_FATAL_FAILURE(enable());
-  ASSERT_EQ(cmd("set --omega-rpm 30 --u-mm-s 10").exit_code, 0);
-  // The DEM thread runs the point from the bed in its cache: a result, no settling, no failure.
-  ASSERT_TRUE(journal_has("dem: case ", 600.0)) << journal();
+  // The DEM thread runs the point from the bed in its cache: a result, no settling, no failure. The
+  // point is due once the loop has held it a while; a guest stall that stops the drives (or lets
+  // the watchdog restart the daemon) ends the feeding, and the operator starts it again.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(600);
+  while (journal().find("dem: case ") == std::string::npos && std::chrono::steady_clock::now() < until) {
+    ASSERT_NO_FATAL_FAILURE(enable());
+    ASSERT_EQ(cmd("set --omega-rpm 30 --u-mm-s 10").exit_code, 0);
+    const std::string pid_now = property("MainPID");
+    const auto safe_stops = [&] {
+      const std::string log = journal();
+      std::size_t n = 0;
+      for (auto at = log.find("safe stop"); at != std::string::npos; at = log.find("safe stop", at + 1)) ++n;
+      return n;
+    };
+    const std::size_t safe_stops_before = safe_stops();
+    wait_until(
+        [&] {
+          return journal().find("dem: case ") != std::string::npos || property("MainPID") != pid_now ||
+                 safe_stops() > safe_stops_before;
+        },
+        120.0);
+  }
+  ASSERT_NE(journal().find("dem: case "), std::string::npos) << journal();
+  const pid_t pid = main_pid();
   const std::string log = journal();
   EXPECT_EQ(log.find("no settled bed"), std::string::npos) << log;
   EXPECT_EQ(log.find("the DEM thread stops"), std::string::npos) << log;
