@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdarg>
 #include <cstdio>
 #include <ctime>
 #include <deque>
@@ -87,15 +88,23 @@ std::string clock_text(std::uint64_t unix_ns) {
   return text;
 }
 
-template <typename... Args>
-void line(std::string& out, const char* format, Args... args) {
+// A printf-style function rather than a template, so the compiler checks each format against its
+// arguments (and Debian's -Werror=format-security accepts the calls without arguments).
+[[gnu::format(printf, 2, 3)]] void line(std::string& out, const char* format, ...) {
+  va_list args;
+  va_start(args, format);
+  va_list sizing;
+  va_copy(sizing, args);
   // Sized first, so long alarm messages and paths are never cut.
-  const int size = std::snprintf(nullptr, 0, format, args...);
-  if (size <= 0) return;
-  const std::size_t at = out.size();
-  out.resize(at + static_cast<std::size_t>(size) + 1);
-  std::snprintf(out.data() + at, static_cast<std::size_t>(size) + 1, format, args...);
-  out.back() = '\n';
+  const int size = std::vsnprintf(nullptr, 0, format, sizing);
+  va_end(sizing);
+  if (size > 0) {
+    const std::size_t at = out.size();
+    out.resize(at + static_cast<std::size_t>(size) + 1);
+    std::vsnprintf(out.data() + at, static_cast<std::size_t>(size) + 1, format, args);
+    out.back() = '\n';
+  }
+  va_end(args);
 }
 
 // A coefficient in use and where it comes from: "0.266 +- 0.004 (fitted, 12 points)" or
