@@ -24,5 +24,5 @@ for f in deb buildinfo changes; do
 done
 echo "build-deb: out/afsd-feeder_${version}_${arch}.deb"
 
-lintian --fail-on error --display-info --tag-display-limit 0 "out/afsd-feeder_${version}_${arch}.changes"
+lintian --fail-on error --display-info --tag-display-limit 0 "out/afsd-feeder_${version}_${arch}.deb"
 echo "build-deb: lintian passed (no errors)"
