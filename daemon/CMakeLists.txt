@@ -20,4 +20,4 @@ add_subdirectory(dem)
 
 add_executable(afsd-feederd afsd_feederd.cpp)
 target_compile_definitions(afsd-feederd PRIVATE AFSD_VERSION="${PROJECT_VERSION}")
-target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_sim_drives afsd_systemd CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(afsd-feederd PRIVATE afsd_daemon afsd_dem_service afsd_sim_drives afsd_systemd afsd_journal CLI11::CLI11 spdlog::spdlog)

@@ -19,6 +19,8 @@ packages=(
   rt-tests liggghts systemd
   # a one-node Slurm for afsd-dem sweep's test (scripts/slurm-one-node.sh)
   slurmctld slurmd slurm-client munge
+  # the Debian package (scripts/build-deb.sh, docs/install.md)
+  debhelper dpkg-dev lintian
 )
 
 missing=()

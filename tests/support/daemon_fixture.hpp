@@ -19,6 +19,8 @@
 #include <memory>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "tests/support/dem_config.hpp"
 #include "tests/support/notify_socket.hpp"
@@ -64,6 +66,22 @@ inline std::vector<json> of_topic(const std::vector<json>& samples, const std::s
   return out;
 }
 
+// The shipped config's edits for a User-Mode Linux guest: the drives in afsd-sim-drive on vcan0.
+// The guest is one slow virtual CPU (every system call is a ptrace round trip) and can stall for
+// hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant and longer
+// heartbeat timeouts (the daemon's of the drives, the drives' of the daemon) keep the guest's load
+// and the test's verdicts apart.
+inline constexpr double kGuestHeartbeatTimeoutMs = 1000.0;
+inline constexpr double kGuestLoopPeriodMs = 10.0;
+inline void set_guest_config(YAML::Node config) {
+  set_key(config, "can.interface", "vcan0");
+  set_key(config, "canopen.heartbeat_consumer_timeout_ms", kGuestHeartbeatTimeoutMs);
+  set_key(config, "control.loop_rate_hz", 1000.0 / kGuestLoopPeriodMs);
+  set_key(config, "canopen.sync_period_us", 10000);
+  set_key(config, "canopen.screw_consumer_timeout_ms", 1000);
+  set_key(config, "canopen.traverse_consumer_timeout_ms", 1200);
+}
+
 inline void sleep_s(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
 
 // A private config directory, a daemon on it, and the tools pointed at it.
@@ -90,20 +108,11 @@ class Daemon : public ::testing::Test {
     // Linux, with the guest's heartbeats); tests/daemon/test_daemon_dem.cpp sets a reduced DEM case.
     set("dem", YAML::Load("{mode: off}"));
     if (kHil) {
-      set("can.interface", "vcan0");
-      // A User-Mode Linux guest is one slow virtual CPU (every system call is a ptrace round trip) and
-      // can stall for hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant
-      // and a longer heartbeat timeout keep the guest's load and the test's verdicts apart.
-      heartbeat_timeout_ms_ = 1000.0;
-      loop_period_ms_ = 10.0;
+      heartbeat_timeout_ms_ = kGuestHeartbeatTimeoutMs;
+      loop_period_ms_ = kGuestLoopPeriodMs;
       // DDS discovery between two participants in the guest takes seconds when it is slow.
       command_timeout_s_ = 60;
-      set("canopen.heartbeat_consumer_timeout_ms", heartbeat_timeout_ms_);
-      set("control.loop_rate_hz", 1000.0 / loop_period_ms_);
-      set("canopen.sync_period_us", 10000);
-      // The drives' consumers of the daemon's heartbeat get the same allowance for guest stalls.
-      set("canopen.screw_consumer_timeout_ms", 1000);
-      set("canopen.traverse_consumer_timeout_ms", 1200);
+      set_guest_config(config_yaml_);
     } else {
       set("simulation.control_socket", (dir_ / "sim.sock").string());
     }
