@@ -46,7 +46,7 @@ if [ -z "$DEM_CACHE" ]; then
   [ -d "$BUILD/test-dem-cache" ] && cp -r "$BUILD/test-dem-cache/." "$DEM_CACHE/"
 fi
 exec python3 - "$ROOT" "$BUILD" "$DURATION_S" "$WORK" "$DEM_CACHE" "${SEED:-$RANDOM}" "${RSS_EVERY_S:-2}" <<'PY'
-import atexit, json, os, random, re, shutil, signal, socket, statistics, subprocess, sys, threading, time
+import atexit, glob, json, os, random, re, shutil, signal, socket, statistics, subprocess, sys, threading, time
 
 root, build, duration_s, work, dem_cache, seed, rss_every_s = sys.argv[1:8]
 duration_s, seed, rss_every_s = float(duration_s), int(seed), float(rss_every_s)
@@ -514,22 +514,20 @@ dem_results = sum(1 for s in all_samples if s["topic"] == "dem_result")
 print(f"#          DEM points published: {dem_results}")
 check("exit", daemon_rc == 0, f"afsd-feederd exit {daemon_rc} after SIGTERM")
 
-# HOOK (issue 14, the daemon's append-only event log, added in parallel): once the daemon writes its
-# JSON-lines event log to the state directory, every alarm seen on DDS must be in it as well. This
-# check runs only when that file exists; until then it says so. Adjust EVENT_LOG and the field names
-# below to the log's format when it lands.
+# Every alarm seen on DDS is in the daemon's event log as well (docs/recorder.md): the same alarm_id,
+# code and active flag, in events.jsonl or a rotated events.N.jsonl of the state directory.
 def check_event_log():
-    path = os.environ.get("EVENT_LOG", os.path.join(state_dir, "events.jsonl"))
-    if not os.path.exists(path):
-        print(f"n/a  event log  no {path} (the event log of issue 14 adds it)")
-        return
     logged = set()
-    for line in open(path):
-        if line.strip():
-            e = json.loads(line)
-            logged.add((e.get("code"), e.get("message")))
-    absent = [a for a in alarms if a["active"] and (a["code"], a["message"]) not in logged]
-    check("event log", not absent, f"{len(alarms)} alarms on DDS, {len(absent)} not in {path}")
+    for path in glob.glob(os.path.join(state_dir, "events*.jsonl")):
+        for line in open(path):
+            if line.strip():
+                e = json.loads(line)
+                if e.get("kind") == "alarm":
+                    logged.add((e["alarm_id"], e["code"], e["active"]))
+    absent = [a for a in alarms if (a["alarm_id"], a["code"], a["active"]) not in logged]
+    check("event log", not absent,
+          f"{len(alarms)} alarm samples on DDS, {len(absent)} not in {state_dir}/events*.jsonl"
+          + (f" (the first: {absent[0]})" if absent else ""))
 check_event_log()
 
 print(f"# {'soak passed' if not failures else 'soak FAILED: ' + ', '.join(failures)}")
