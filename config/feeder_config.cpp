@@ -1,7 +1,7 @@
 #include "config/feeder_config.hpp"
 
-#include <cstdlib>
 #include <algorithm>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 

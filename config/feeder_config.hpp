@@ -99,10 +99,10 @@ struct CanopenConfig {
   long heartbeat_producer_period_ms = 100;   // written to each drive's 0x1017
   long heartbeat_consumer_timeout_ms = 250;  // no heartbeat this long: heartbeat lost
   // The master's own heartbeat, which each drive consumes (0x1016) and quick-stops without (0x6007).
-  long master_node_id = 127;                // must differ from both drives' node_id
-  long master_heartbeat_period_ms = 100;    // 0: none, and the drives do not stop by themselves
-  long screw_consumer_timeout_ms = 300;     // at least twice the period; not above the traverse's,
-  long traverse_consumer_timeout_ms = 400;  // so the screw stops no later than the traverse
+  long master_node_id = 127;                 // must differ from both drives' node_id
+  long master_heartbeat_period_ms = 100;     // 0: none, and the drives do not stop by themselves
+  long screw_consumer_timeout_ms = 300;      // at least twice the period; not above the traverse's,
+  long traverse_consumer_timeout_ms = 400;   // so the screw stops no later than the traverse
   ExpectedIdentityConfig screw_expected;     // canopen.screw_expected_*
   ExpectedIdentityConfig traverse_expected;  // canopen.traverse_expected_*
 };
@@ -168,13 +168,13 @@ struct DemConfig {
 // The flight recorder and the event log (daemon/recorder, docs/recorder.md). Optional section; these
 // are the defaults.
 struct RecorderConfig {
-  std::string state_dir;  // empty: $STATE_DIRECTORY, $XDG_STATE_HOME/afsd-feeder, ~/.local/state/afsd-feeder
-  double window_s = 30.0;          // the recorder keeps the last this many seconds of frames and samples
-  long max_recordings = 20;        // recordings kept; the oldest go first
-  long max_recordings_mb = 512;    // and all of them together at most this size
+  std::string state_dir;         // empty: $STATE_DIRECTORY, $XDG_STATE_HOME/afsd-feeder, ~/.local/state/afsd-feeder
+  double window_s = 30.0;        // the recorder keeps the last this many seconds of frames and samples
+  long max_recordings = 20;      // recordings kept; the oldest go first
+  long max_recordings_mb = 512;  // and all of them together at most this size
   long event_fsync_interval_ms = 100;  // the event log is written and fsync'ed in batches this often
-  long event_log_rotate_mb = 16;   // the event log is rotated at this size
-  long event_log_files = 5;        // rotated event logs kept besides the present one
+  long event_log_rotate_mb = 16;       // the event log is rotated at this size
+  long event_log_files = 5;            // rotated event logs kept besides the present one
   bool operator==(const RecorderConfig&) const = default;
 };
 

@@ -4,8 +4,8 @@
 // sequence, SIGHUP reloads), logging (the journal under systemd, else stderr) and the systemd
 // notifications; it never touches the loop's state except through the loop's wait-free hand-offs.
 // --check validates the config and the files it names and exits (docs/install.md).
-#include <spdlog/spdlog.h>
 #include <fastrtps/config.h>
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
 #include <signal.h>

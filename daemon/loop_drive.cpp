@@ -83,8 +83,9 @@ void FeederLoop::drive_booted(LoopDrive& drive, const canopen::BootResult& resul
                   "serial %u); drives not enabled",
                   drive.node_id(), role_name(drive.role()), canopen::identity_field_name(result.sub), result.written,
                   result.read_back, id.vendor_id, id.product_code, id.serial_number);
-    log_.line(LogEvent::Level::kError, "node %u answers vendor 0x%08X, product 0x%08X, revision 0x%08X, serial %u, '%s'",
-              drive.node_id(), id.vendor_id, id.product_code, id.revision, id.serial_number, id.device_name.data());
+    log_.line(LogEvent::Level::kError,
+              "node %u answers vendor 0x%08X, product 0x%08X, revision 0x%08X, serial %u, '%s'", drive.node_id(),
+              id.vendor_id, id.product_code, id.revision, id.serial_number, id.device_name.data());
     return;
   }
   alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kBootFailed, role_name(drive.role()), "",

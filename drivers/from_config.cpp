@@ -73,7 +73,8 @@ asda_a2::Profile screw_profile(const config::FeederConfig& c) {
 }
 
 asda_a2::Profile traverse_profile(const config::FeederConfig& c) {
-  asda_a2::Profile p = profile(c, c.traverse_drive, c.canopen.traverse_consumer_timeout_ms, c.canopen.traverse_expected);
+  asda_a2::Profile p =
+      profile(c, c.traverse_drive, c.canopen.traverse_consumer_timeout_ms, c.canopen.traverse_expected);
   p.lead_mm_per_rev = c.traverse_drive.lead_mm_per_rev;
   p.plausibility.speed_max_output_rpm = asda_a2::mm_s_to_output_rpm(p, c.plausibility.traverse_speed_max_mm_s);
   p.plausibility.acceleration_max_output_rpm_s =

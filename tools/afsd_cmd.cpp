@@ -160,7 +160,8 @@ int run(int argc, char** argv) {
     command.alarm_code(alarm_code);
   });
 
-  app.add_subcommand("dump", "write the flight recorder's last window (CAN frames, loop samples) to the state directory")
+  app.add_subcommand("dump",
+                     "write the flight recorder's last window (CAN frames, loop samples) to the state directory")
       ->callback([&] { command.kind(msg::COMMAND_DUMP); });
 
   CLI11_PARSE(app, argc, argv);

@@ -297,7 +297,8 @@ int run(int argc, char** argv) {
   app.add_option("--since", since,
                  "with --events: from this time on: ISO 8601 UTC (2026-12-16T18:40:00Z, or a date), an age (90s, "
                  "15m, 2h, 1d) or @unix_seconds");
-  app.add_option("--state-dir", state_dir, "with --events: the state directory (default: recorder.state_dir of --config)");
+  app.add_option("--state-dir", state_dir,
+                 "with --events: the state directory (default: recorder.state_dir of --config)");
   CLI11_PARSE(app, argc, argv);
   if ((!since.empty() || !state_dir.empty()) && !events) {
     std::cerr << "afsd-monitor: --since and --state-dir go with --events\n";

@@ -169,8 +169,9 @@ int main(int argc, char** argv) {
     ::signal(SIGINT, on_signal);
     ::signal(SIGTERM, on_signal);
     std::cerr << "afsd-sim-drive: screw node " << config.screw_drive.node_id << ", traverse node "
-              << config.traverse_drive.node_id << " on " << interface << " (serials " << config.simulation.screw_serial_number
-              << ", " << config.simulation.traverse_serial_number << ")" << std::endl;
+              << config.traverse_drive.node_id << " on " << interface << " (serials "
+              << config.simulation.screw_serial_number << ", " << config.simulation.traverse_serial_number << ")"
+              << std::endl;
     EventLog events;
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);

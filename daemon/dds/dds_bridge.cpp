@@ -134,22 +134,22 @@ DdsBridge::DdsBridge(const config::DdsConfig& config, const std::string& partici
   d.configuration_writer = p.make_writer<msg::FeederConfigurationPubSubType>(kConfigurationTopic, TopicQos::kState);
   d.reply_writer = p.make_writer<msg::CommandReplyPubSubType>(kCommandReplyTopic, TopicQos::kReply);
 
-  d.command_listener = std::make_unique<CommandListener>([this](const msg::FeederCommand& command,
-                                                                const fdds::SampleInfo& info) {
-    commands_received_.fetch_add(1, std::memory_order_relaxed);
-    CommandSample sample = from_idl(command);
-    std::ostringstream guid;
-    guid << info.sample_identity.writer_guid();
-    sample.sender_guid.set(guid.str());
-    if (command_queue_.try_push(sample)) return;
-    // The loop is not draining: refuse here rather than lose the command silently.
-    commands_dropped_.fetch_add(1, std::memory_order_relaxed);
-    msg::CommandReply reply;
-    CommandReplySample busy = make_reply(sample, false, "command_id", "daemon busy: command queue full");
-    busy.time_unix_ns = now_unix_ns();
-    to_idl(busy, reply);
-    impl_->reply_writer->write(&reply);
-  });
+  d.command_listener =
+      std::make_unique<CommandListener>([this](const msg::FeederCommand& command, const fdds::SampleInfo& info) {
+        commands_received_.fetch_add(1, std::memory_order_relaxed);
+        CommandSample sample = from_idl(command);
+        std::ostringstream guid;
+        guid << info.sample_identity.writer_guid();
+        sample.sender_guid.set(guid.str());
+        if (command_queue_.try_push(sample)) return;
+        // The loop is not draining: refuse here rather than lose the command silently.
+        commands_dropped_.fetch_add(1, std::memory_order_relaxed);
+        msg::CommandReply reply;
+        CommandReplySample busy = make_reply(sample, false, "command_id", "daemon busy: command queue full");
+        busy.time_unix_ns = now_unix_ns();
+        to_idl(busy, reply);
+        impl_->reply_writer->write(&reply);
+      });
   d.command_reader =
       p.make_reader<msg::FeederCommandPubSubType>(kCommandTopic, TopicQos::kCommand, d.command_listener.get());
 

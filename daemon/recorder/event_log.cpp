@@ -72,8 +72,12 @@ struct ToJson {
     return j;
   }
   json operator()(const CalibrationEvent& e) const {
-    return {{"kind", "calibration"},   {"version", e.version},           {"powder", e.powder_name.data},
-            {"phi_gap", e.phi_gap},    {"phi_screw_eta", e.phi_screw_eta}, {"model_version", e.model_version}};
+    return {{"kind", "calibration"},
+            {"version", e.version},
+            {"powder", e.powder_name.data},
+            {"phi_gap", e.phi_gap},
+            {"phi_screw_eta", e.phi_screw_eta},
+            {"model_version", e.model_version}};
   }
   json operator()(const ParametersEvent& e) const {
     return {{"kind", "parameters"},

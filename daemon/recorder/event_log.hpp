@@ -71,8 +71,8 @@ struct EventLogSettings {
 
 // What the log says about the run before this one.
 struct PreviousRun {
-  bool found = false;  // there was a log with at least one event
-  bool clean = false;  // its last event is the daemon's "stopped"
+  bool found = false;                       // there was a log with at least one event
+  bool clean = false;                       // its last event is the daemon's "stopped"
   std::vector<nlohmann::json> last_events;  // oldest first, at most the number asked for
 };
 

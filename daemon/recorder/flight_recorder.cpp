@@ -67,8 +67,8 @@ template <typename Record>
 void keep_window(std::vector<Record>& records, std::int64_t window_ns) {
   if (records.empty()) return;
   const std::int64_t from = records.back().time_unix_ns - window_ns;
-  const auto first = std::find_if(records.begin(), records.end(),
-                                  [from](const Record& r) { return r.time_unix_ns >= from; });
+  const auto first =
+      std::find_if(records.begin(), records.end(), [from](const Record& r) { return r.time_unix_ns >= from; });
   records.erase(records.begin(), first);
 }
 
@@ -176,7 +176,8 @@ void FlightRecorder::write_recording(std::uint32_t causes) {
 
   const std::int64_t now_ns = realtime_ns();
   std::string name = file_stamp_utc(now_ns) + "-" + causes_text(causes, '+');
-  for (int n = 2; fs::exists(dir_ / name); ++n) name = file_stamp_utc(now_ns) + "-" + causes_text(causes, '+') + "-" + std::to_string(n);
+  for (int n = 2; fs::exists(dir_ / name); ++n)
+    name = file_stamp_utc(now_ns) + "-" + causes_text(causes, '+') + "-" + std::to_string(n);
   const fs::path final_dir = dir_ / name;
   const fs::path partial = dir_ / (kPartialPrefix + name);
   fs::remove_all(partial);
@@ -212,8 +213,8 @@ void FlightRecorder::write_recording(std::uint32_t causes) {
   const std::string header_text = header.dump(2) + "\n";
   write_file_synced(partial / "header.json", [&](std::FILE* out) { std::fputs(header_text.c_str(), out); });
   publish_directory(partial, final_dir);
-  spdlog::info("flight recorder: {} written ({}, {} frames, {} samples)", final_dir.string(),
-               causes_text(causes, ','), frames.size(), samples.size());
+  spdlog::info("flight recorder: {} written ({}, {} frames, {} samples)", final_dir.string(), causes_text(causes, ','),
+               frames.size(), samples.size());
   prune();
   written_.fetch_add(1, std::memory_order_acq_rel);
   if (settings_.on_written) settings_.on_written(final_dir, causes_text(causes, '+'));

@@ -84,8 +84,8 @@ struct FlightRecorderSettings {
   double window_s = 30.0;
   std::size_t max_recordings = 20;
   std::uint64_t max_total_bytes = 512ull << 20;
-  double loop_rate_hz = 500.0;   // sizes the sample ring: window_s of cycles
-  double sync_rate_hz = 500.0;   // sizes the frame ring (see frame_capacity())
+  double loop_rate_hz = 500.0;     // sizes the sample ring: window_s of cycles
+  double sync_rate_hz = 500.0;     // sizes the frame ring (see frame_capacity())
   std::string interface = "can0";  // the interface name written into frames.log
   // Fixed part of header.json (config file and hash, versions, node IDs); the recorder adds time,
   // causes, model version and counts.

@@ -65,7 +65,11 @@ std::optional<std::int64_t> parse_since(const std::string& text, std::int64_t no
     const double amount = std::strtod(text.c_str(), &end);
     if (end != text.c_str() && end[0] != '\0' && end[1] == '\0' && std::isdigit(static_cast<unsigned char>(text[0])) &&
         amount >= 0.0 && amount < 1e7) {
-      const double unit_s = end[0] == 's' ? 1.0 : end[0] == 'm' ? 60.0 : end[0] == 'h' ? 3600.0 : end[0] == 'd' ? 86400.0 : 0.0;
+      const double unit_s = end[0] == 's'   ? 1.0
+                            : end[0] == 'm' ? 60.0
+                            : end[0] == 'h' ? 3600.0
+                            : end[0] == 'd' ? 86400.0
+                                            : 0.0;
       if (unit_s > 0.0) return now_unix_ns - static_cast<std::int64_t>(amount * unit_s * 1e9);
     }
   }

@@ -47,8 +47,8 @@ class OverwriteRing {
     const std::size_t first_out = out.size();
     out.resize(first_out + static_cast<std::size_t>(end - begin));
     for (std::uint64_t i = begin; i < end; ++i) {
-      std::memcpy(static_cast<void*>(&out[first_out + static_cast<std::size_t>(i - begin)]),
-                  &slots_[i % slots_.size()], sizeof(T));
+      std::memcpy(static_cast<void*>(&out[first_out + static_cast<std::size_t>(i - begin)]), &slots_[i % slots_.size()],
+                  sizeof(T));
     }
     std::atomic_thread_fence(std::memory_order_acquire);
     // Record i is intact unless the writer reached record i + slots (in its slot), and it may be

@@ -56,14 +56,13 @@ void write_log_event(const daemon::LogEvent& e, const AlarmNodes& nodes) {
     const unsigned node = source == "screw" ? nodes.screw : source == "traverse" ? nodes.traverse : 0;
     const int priority = priority_of(e.level);
     const char* severity = dds::to_string(e.alarm_severity);
-    const int rc = node != 0 ? sd_journal_send("MESSAGE=%s", e.text.data, "PRIORITY=%d", priority,
-                                               "ALARM_CODE=0x%04X", e.alarm_code, "SEVERITY=%s", severity,
-                                               "ALARM_SOURCE=%s", e.alarm_source.data, "NODE_ID=%u", node,
-                                               "SYSLOG_IDENTIFIER=afsd-feederd", nullptr)
-                             : sd_journal_send("MESSAGE=%s", e.text.data, "PRIORITY=%d", priority,
-                                               "ALARM_CODE=0x%04X", e.alarm_code, "SEVERITY=%s", severity,
-                                               "ALARM_SOURCE=%s", e.alarm_source.data,
-                                               "SYSLOG_IDENTIFIER=afsd-feederd", nullptr);
+    const int rc = node != 0
+                       ? sd_journal_send("MESSAGE=%s", e.text.data, "PRIORITY=%d", priority, "ALARM_CODE=0x%04X",
+                                         e.alarm_code, "SEVERITY=%s", severity, "ALARM_SOURCE=%s", e.alarm_source.data,
+                                         "NODE_ID=%u", node, "SYSLOG_IDENTIFIER=afsd-feederd", nullptr)
+                       : sd_journal_send("MESSAGE=%s", e.text.data, "PRIORITY=%d", priority, "ALARM_CODE=0x%04X",
+                                         e.alarm_code, "SEVERITY=%s", severity, "ALARM_SOURCE=%s", e.alarm_source.data,
+                                         "SYSLOG_IDENTIFIER=afsd-feederd", nullptr);
     if (rc >= 0) return;
     // The journal refused it: the line still goes out through spdlog (without the fields).
   }

@@ -6,8 +6,8 @@
 
 #include <chrono>
 #include <cstdint>
-#include <optional>
 #include <limits>
+#include <optional>
 #include <span>
 
 #include "drivers/ds402/cia402_drive.hpp"

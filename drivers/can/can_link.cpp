@@ -127,9 +127,10 @@ CanLink read_can_link(const std::string& interface) {
 std::string bitrate_mismatch(const CanLink& link, const std::string& interface, long bitrate_kbit_s) {
   if (!link.bitrate_bit_s || static_cast<long>(*link.bitrate_bit_s) == bitrate_kbit_s * 1000) return "";
   return "CAN interface " + interface + " runs at " + std::to_string(*link.bitrate_bit_s) +
-         " bit/s, can.bitrate_kbit_s is " + std::to_string(bitrate_kbit_s) +
-         " (" + std::to_string(bitrate_kbit_s * 1000) + " bit/s): set one to the other (ip link set " + interface +
-         " type can bitrate " + std::to_string(bitrate_kbit_s * 1000) + ", or the .network file) before the drives boot";
+         " bit/s, can.bitrate_kbit_s is " + std::to_string(bitrate_kbit_s) + " (" +
+         std::to_string(bitrate_kbit_s * 1000) + " bit/s): set one to the other (ip link set " + interface +
+         " type can bitrate " + std::to_string(bitrate_kbit_s * 1000) +
+         ", or the .network file) before the drives boot";
 }
 
 }  // namespace afsd::can

@@ -37,11 +37,11 @@ const char* to_string(BootStatus status);
 // What a node says it is (CiA 301 0x1018 identity object, 0x1008 manufacturer device name), read by
 // the master after its boot-up message, before any configuration write.
 struct NodeIdentity {
-  static constexpr std::size_t kDeviceNameCapacity = 48;  // characters kept of 0x1008, NUL-terminated
-  std::uint32_t vendor_id = 0;                            // 0x1018 sub 1
-  std::uint32_t product_code = 0;                         // sub 2
-  std::uint32_t revision = 0;                             // sub 3
-  std::uint32_t serial_number = 0;                        // sub 4
+  static constexpr std::size_t kDeviceNameCapacity = 48;    // characters kept of 0x1008, NUL-terminated
+  std::uint32_t vendor_id = 0;                              // 0x1018 sub 1
+  std::uint32_t product_code = 0;                           // sub 2
+  std::uint32_t revision = 0;                               // sub 3
+  std::uint32_t serial_number = 0;                          // sub 4
   std::array<char, kDeviceNameCapacity + 1> device_name{};  // empty when the node has no 0x1008
 };
 

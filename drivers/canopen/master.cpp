@@ -12,7 +12,8 @@ struct IdentityObject {
   std::uint16_t index;
   std::uint8_t sub;
 };
-constexpr std::array<IdentityObject, 5> kIdentityObjects{{{0x1018, 1}, {0x1018, 2}, {0x1018, 3}, {0x1018, 4}, {0x1008, 0}}};
+constexpr std::array<IdentityObject, 5> kIdentityObjects{
+    {{0x1018, 1}, {0x1018, 2}, {0x1018, 3}, {0x1018, 4}, {0x1008, 0}}};
 constexpr std::uint16_t kDeviceNameIndex = 0x1008;
 }  // namespace
 
@@ -170,7 +171,8 @@ void Master::finish_identity_sdo(Node& n, const SdoRequest& done, std::uint32_t 
   }
   if (abort_code == 0) {
     std::uint32_t value = 0;
-    for (std::size_t i = 0; i < 4 && i < n.upload_size; ++i) value |= static_cast<std::uint32_t>(n.upload[i]) << (8 * i);
+    for (std::size_t i = 0; i < 4 && i < n.upload_size; ++i)
+      value |= static_cast<std::uint32_t>(n.upload[i]) << (8 * i);
     switch (done.index == kDeviceNameIndex ? 0 : done.sub) {
       case 1: n.identity.vendor_id = value; break;
       case 2: n.identity.product_code = value; break;
@@ -179,7 +181,8 @@ void Master::finish_identity_sdo(Node& n, const SdoRequest& done, std::uint32_t 
       default: {
         // A visible string, possibly NUL-padded; longer names are cut to the capacity.
         const std::uint8_t* begin = n.upload.data();
-        const std::uint8_t* end = std::find(begin, begin + std::min(n.upload_size, NodeIdentity::kDeviceNameCapacity), 0);
+        const std::uint8_t* end =
+            std::find(begin, begin + std::min(n.upload_size, NodeIdentity::kDeviceNameCapacity), 0);
         std::copy(begin, end, n.identity.device_name.begin());
         n.identity.device_name[static_cast<std::size_t>(end - begin)] = '\0';
         break;
@@ -485,8 +488,8 @@ void Master::timers(Node& n, TimePoint now) {
     if (n.boot_attempts <= config_.boot_retries) {
       start_boot_attempt(n, now);
     } else {
-      boot_done(n, BootResult{n.boot == BootPhase::kWaitBootUp ? BootStatus::kNoBootUp : BootStatus::kNotOperational,
-                                0, 0, 0, 0});
+      boot_done(n, BootResult{n.boot == BootPhase::kWaitBootUp ? BootStatus::kNoBootUp : BootStatus::kNotOperational, 0,
+                              0, 0, 0});
     }
   }
   if (n.boot == BootPhase::kBooted && n.heartbeat_seen && !n.heartbeat_lost &&
@@ -567,9 +570,7 @@ bool Master::heartbeat_lost(NodeId node) const {
 TimePoint Master::last_heartbeat(NodeId node) const {
   return node <= kMaxNodeId ? nodes_[node].last_heartbeat : TimePoint{};
 }
-const NodeIdentity& Master::identity(NodeId node) const {
-  return nodes_[node <= kMaxNodeId ? node : 0].identity;
-}
+const NodeIdentity& Master::identity(NodeId node) const { return nodes_[node <= kMaxNodeId ? node : 0].identity; }
 NmtState Master::nmt_state(NodeId node) const { return node <= kMaxNodeId ? nodes_[node].nmt : NmtState::kBootUp; }
 
 }  // namespace afsd::canopen

@@ -35,14 +35,14 @@
 // tries), read its identity by SDO (0x1018 subs 1..4, then 0x1008 by segmented upload; an abort of
 // 0x1008, an optional object, leaves the name empty, any other failed read fails the boot with
 // kIdentityUnreadable) and compare it with Driver::expected_identity() (kIdentityMismatch: nothing
-// is written to a node that is not the one expected), write 0x1017 (heartbeat producer time), 0x1016 sub 1 (the node consumes the master's
-// heartbeat, when the master produces one) and the driver's boot script by SDO, NMT start, wait for
-// a heartbeat saying "operational"; the result, with the identity read, goes to Driver::on_boot(). Writes marked `verify`
-// (0x1016 and the drive's reaction to a lost master, 0x6007) are read back: a node that kept another
-// value fails the boot (kVerificationFailed). A booted node whose heartbeat reports a state other
-// than operational (boot-up: it reset itself; pre-operational or stopped: e.g. it lost the master's
-// heartbeat) reports on_nmt_state() and is un-booted: the owner calls boot_node() again when it
-// wants it back. (Re)booting a node drops the SDO transfers queued for it without a result.
+// is written to a node that is not the one expected), write 0x1017 (heartbeat producer time), 0x1016 sub 1 (the node
+// consumes the master's heartbeat, when the master produces one) and the driver's boot script by SDO, NMT start, wait
+// for a heartbeat saying "operational"; the result, with the identity read, goes to Driver::on_boot(). Writes marked
+// `verify` (0x1016 and the drive's reaction to a lost master, 0x6007) are read back: a node that kept another value
+// fails the boot (kVerificationFailed). A booted node whose heartbeat reports a state other than operational (boot-up:
+// it reset itself; pre-operational or stopped: e.g. it lost the master's heartbeat) reports on_nmt_state() and is
+// un-booted: the owner calls boot_node() again when it wants it back. (Re)booting a node drops the SDO transfers queued
+// for it without a result.
 //
 // Master heartbeat (CiA 301 heartbeat producer, COB-ID 0x700 + master_node_id, state operational):
 // sent from poll() every master_heartbeat_period, so it stops when the owner's loop stops (a crashed
@@ -161,7 +161,15 @@ class Master {
   const MasterConfig& config() const { return config_; }
 
  private:
-  enum class BootPhase : std::uint8_t { kIdle, kWaitBootUp, kReadingIdentity, kConfiguring, kWaitOperational, kBooted, kFailed };
+  enum class BootPhase : std::uint8_t {
+    kIdle,
+    kWaitBootUp,
+    kReadingIdentity,
+    kConfiguring,
+    kWaitOperational,
+    kBooted,
+    kFailed
+  };
   enum class SdoPhase : std::uint8_t { kIdle, kDownload, kUploadInit, kUploadSegment };
   struct SdoRequest {
     bool upload = false;
@@ -174,7 +182,7 @@ class Master {
   };
   struct Node {
     Driver* driver = nullptr;
-    std::vector<SdoWrite> script;  // 0x1017 + the driver's boot script, built at add_driver()
+    std::vector<SdoWrite> script;              // 0x1017 + the driver's boot script, built at add_driver()
     std::optional<ExpectedIdentity> expected;  // the driver's, taken at add_driver()
     BootPhase boot = BootPhase::kIdle;
     int boot_attempts = 0;

@@ -65,9 +65,9 @@ struct SimDriveConfig {
   std::uint32_t product_code = asda_a2::kProductCode;
   std::uint32_t revision = 1;
   std::uint32_t serial_number = 1;
-  double velocity_unit_rpm = 0.1;                   // 0x606C / 0x60FF unit
-  double torque_unit_percent = 0.1;                 // 0x6077 unit
-  double acceleration_limit_rpm_s = 6000.0;         // motor side, profile velocity ramps
+  double velocity_unit_rpm = 0.1;            // 0x606C / 0x60FF unit
+  double torque_unit_percent = 0.1;          // 0x6077 unit
+  double acceleration_limit_rpm_s = 6000.0;  // motor side, profile velocity ramps
   double quick_stop_deceleration_rpm_s = 20000.0;
   std::chrono::milliseconds boot_delay{300};  // power-on / NMT reset to boot-up message
   double torque_limit_percent = 300.0;        // the drive's torque saturation

@@ -6,8 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <vector>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "config/feeder_config.hpp"
 #include "models/yaml/yaml_reader.hpp"
@@ -19,6 +20,29 @@ namespace {
 namespace fs = std::filesystem;
 
 using ConfigFiles = test::ConfigFiles;
+
+// A key given twice and a quoted number are not expressible as edits of a parsed YAML node (a map
+// holds a key once, and a value keeps no quotes): these tests edit the text itself.
+void edit_text(const fs::path& file, const std::string& from, const std::string& to) {
+  std::stringstream text;
+  text << std::ifstream(file).rdbuf();
+  std::string s = text.str();
+  const auto at = s.find(from);
+  ASSERT_NE(at, std::string::npos) << file << ": no '" << from << "'";
+  s.replace(at, from.size(), to);
+  std::ofstream(file) << s;
+}
+
+// The 1-based line of `file` that holds `text`, 0 when none does.
+int line_with(const fs::path& file, const std::string& text) {
+  std::ifstream in(file);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.find(text) != std::string::npos) return n;
+  }
+  return 0;
+}
 
 TEST_F(ConfigFiles, ShippedConfigLoads) {
   const FeederConfig c = load_feeder_config(config());
@@ -126,10 +150,10 @@ TEST_F(ConfigFiles, DuplicateNodeIds) {
 // Two lines for one key: yaml-cpp keeps both and a lookup finds the first, so the value in force
 // would be the one the engineer did not edit last. Refused, naming both lines.
 TEST_F(ConfigFiles, KeyGivenTwiceNamesBothLines) {
-  edit(config(), "  jam_margin_fraction: 0.2", "  jam_margin_fraction: 0.2\n  jam_margin_fraction: 0.5");
+  edit_text(config(), "  jam_margin_fraction: 0.2", "  jam_margin_fraction: 0.2\n  jam_margin_fraction: 0.5");
   const ConfigError e = expect_error();
-  const int first = line_of(config(), "jam_margin_fraction: 0.2");
-  const int second = line_of(config(), "jam_margin_fraction: 0.5");
+  const int first = line_with(config(), "jam_margin_fraction: 0.2");
+  const int second = line_with(config(), "jam_margin_fraction: 0.5");
   EXPECT_EQ(e.key(), "control.jam_margin_fraction");
   EXPECT_EQ(e.line(), second);
   EXPECT_NE(std::string(e.what()).find("given twice: first at " + config().string() + ":" + std::to_string(first) +
@@ -139,50 +163,50 @@ TEST_F(ConfigFiles, KeyGivenTwiceNamesBothLines) {
 }
 
 TEST_F(ConfigFiles, SectionGivenTwiceIsRefused) {
-  edit(config(), "control:", "control:\n  omega_max_rpm: 100.0\ncontrol:");
+  edit_text(config(), "control:", "control:\n  omega_max_rpm: 100.0\ncontrol:");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "control");
   EXPECT_NE(std::string(e.what()).find("given twice"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, QuotedNumberIsRefusedWithTheRange) {
-  edit(config(), "jam_margin_fraction: 0.2", "jam_margin_fraction: \"0.2\"");
+  edit_text(config(), "jam_margin_fraction: 0.2", "jam_margin_fraction: \"0.2\"");
   const ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "control.jam_margin_fraction");
-  EXPECT_EQ(e.line(), line_of(config(), "jam_margin_fraction"));
+  EXPECT_EQ(e.line(), line_with(config(), "jam_margin_fraction"));
   EXPECT_NE(std::string(e.what()).find("\"0.2\" is quoted text, not a number"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("allowed"), std::string::npos) << e.what();
 }
 
 TEST_F(ConfigFiles, QuotedIntegerAndBooleanAreRefused) {
-  edit(config(), "node_id: 1 ", "node_id: '1' ");
+  edit_text(config(), "node_id: 1 ", "node_id: '1' ");
   ConfigError e = expect_error();
   EXPECT_EQ(e.key(), "drives.screw.node_id");
   EXPECT_NE(std::string(e.what()).find("\"1\" is quoted text, not an integer"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("1 <= value <= 127"), std::string::npos) << e.what();
 
-  edit(config(), "node_id: '1' ", "node_id: 1 ");
-  edit(config(), "clean_shm_on_start: true", "clean_shm_on_start: \"true\"");
+  edit_text(config(), "node_id: '1' ", "node_id: 1 ");
+  edit_text(config(), "clean_shm_on_start: true", "clean_shm_on_start: \"true\"");
   e = expect_error();
   EXPECT_NE(std::string(e.what()).find("clean_shm_on_start: \"true\" is quoted text, not a boolean"), std::string::npos)
       << e.what();
 }
 
 TEST_F(ConfigFiles, PowderKeyGivenTwiceOrQuotedIsRefused) {
-  edit(powder("A"), "rf_crit: 5.0", "rf_crit: 5.0\nrf_crit: 6.0");
+  edit_text(powder("A"), "rf_crit: 5.0", "rf_crit: 5.0\nrf_crit: 6.0");
   try {
     load_powder(powder("A"));
     ADD_FAILURE() << "loaded";
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "rf_crit");
     EXPECT_EQ(e.file(), powder("A").string());
-    EXPECT_EQ(e.line(), line_of(powder("A"), "rf_crit: 6.0"));
+    EXPECT_EQ(e.line(), line_with(powder("A"), "rf_crit: 6.0"));
     EXPECT_NE(std::string(e.what()).find("first at " + powder("A").string() + ":" +
-                                         std::to_string(line_of(powder("A"), "rf_crit: 5.0"))),
+                                         std::to_string(line_with(powder("A"), "rf_crit: 5.0"))),
               std::string::npos)
         << e.what();
   }
-  edit(powder("A"), "rf_crit: 5.0\nrf_crit: 6.0", "rf_crit: \"5.0\"");
+  edit_text(powder("A"), "rf_crit: 5.0\nrf_crit: 6.0", "rf_crit: \"5.0\"");
   try {
     load_powder(powder("A"));
     ADD_FAILURE() << "loaded";

@@ -42,7 +42,7 @@ add_dependencies(test_daemon_dem afsd-feederd afsd-cmd afsd-monitor afsd-dem)
 # The flight recorder and the event log with the daemon as a process (docs/recorder.md).
 afsd_add_gtest(test_daemon_recorder LABEL integration
   SOURCES test_daemon_recorder.cpp
-  LIBS afsd_recorder afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS afsd_recorder afsd_models afsd_config nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_daemon_recorder afsd-feederd afsd-cmd afsd-monitor afsd-replay)
 # bench/soak.sh for two minutes: the daemon on simulated drives under random commands, jams, faults
 # and DEM points, with its checks (RSS, overruns against steal, alarms, jams, omega boundary). Serial:

@@ -283,7 +283,6 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   EXPECT_DOUBLE_EQ(last["gap_mm"].get<double>(), 3.0);
 }
 
-
 // The simulated drives as ones with their node IDs swapped: the screw's node answers the serial the
 // config gives the traverse and vice versa. The daemon enables neither, names node, role, expected
 // and found in alarm 0xA017 and exits failed.

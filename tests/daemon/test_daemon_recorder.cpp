@@ -57,7 +57,8 @@ TEST_F(Recorder, ForcedJamIsRecordedAndAfsdReplayFindsItInTheTrace) {
   const std::string csv = read_text(*recording / "samples.csv");
   EXPECT_NE(csv.find(",running,1,"), std::string::npos) << "no sample of the loop feeding";
 
-  const auto replay = run_process({kBin + "/afsd-replay", "--json", "--config", config(), (*recording / "frames.log").string()});
+  const auto replay =
+      run_process({kBin + "/afsd-replay", "--json", "--config", config(), (*recording / "frames.log").string()});
   ASSERT_EQ(replay.exit_code, 0) << replay.err;
   std::vector<json> replayed;
   std::istringstream lines(replay.out);
@@ -82,7 +83,8 @@ TEST_F(Recorder, ForcedJamIsRecordedAndAfsdReplayFindsItInTheTrace) {
   ASSERT_TRUE(eventually(
       [&] {
         const auto e = events();
-        return count(e, [](const json& j) { return j["kind"] == "alarm" && j["code"] == alarm_code::kJamDetected; }) > 0 &&
+        return count(e, [](const json& j) { return j["kind"] == "alarm" && j["code"] == alarm_code::kJamDetected; }) >
+                   0 &&
                count(e, [](const json& j) { return j["kind"] == "recording"; }) > 0;
       },
       10.0));
@@ -93,7 +95,8 @@ TEST_F(Recorder, DumpCommandWritesARecordingAndTheEventLogNamesItsSender) {
   ok({"dump"});
   std::optional<fs::path> recording;
   ASSERT_TRUE(eventually([&] { return (recording = recording_with("operator")).has_value(); }, 30.0));
-  for (const char* file : {"frames.log", "samples.csv", "header.json"}) EXPECT_TRUE(fs::exists(*recording / file)) << file;
+  for (const char* file : {"frames.log", "samples.csv", "header.json"})
+    EXPECT_TRUE(fs::exists(*recording / file)) << file;
   // can-utils reads the trace.
   const auto asc = run_process({"/usr/bin/log2asc", "-I", (*recording / "frames.log").string(), "sim"});
   ASSERT_EQ(asc.exit_code, 0) << asc.err;
@@ -149,7 +152,8 @@ TEST_F(Recorder, EventLogSurvivesSigkillAndTheRestartReportsTheEnd) {
       EXPECT_NE(e["reason"].get<std::string>().find("out of range"), std::string::npos) << e.dump();
     }
   }
-  EXPECT_GE(count(after_kill, [](const json& e) { return e["kind"] == "alarm" && e["code"] == alarm_code::kCommandRejected; }),
+  EXPECT_GE(count(after_kill,
+                  [](const json& e) { return e["kind"] == "alarm" && e["code"] == alarm_code::kCommandRejected; }),
             static_cast<std::size_t>(rejected - 1));
   EXPECT_EQ(count(after_kill, [](const json& e) { return e["kind"] == "daemon" && e["event"] == "stopped"; }), 0u);
 
@@ -159,8 +163,9 @@ TEST_F(Recorder, EventLogSurvivesSigkillAndTheRestartReportsTheEnd) {
   ASSERT_TRUE(eventually(
       [&] {
         const auto e = events();
-        return count(e, [](const json& j) { return j["kind"] == "alarm" && j["code"] == alarm_code::kPreviousRunUnclean; }) ==
-               1;
+        return count(e, [](const json& j) {
+                 return j["kind"] == "alarm" && j["code"] == alarm_code::kPreviousRunUnclean;
+               }) == 1;
       },
       10.0));
   const auto restarted = events();
@@ -179,7 +184,9 @@ TEST_F(Recorder, EventLogSurvivesSigkillAndTheRestartReportsTheEnd) {
   ASSERT_TRUE(eventually(
       [&] {
         const auto e = events();
-        return count(e, [](const json& j) { return j["kind"] == "alarm" && j["code"] == alarm_code::kPreviousRunClean; }) == 1;
+        return count(e, [](const json& j) {
+                 return j["kind"] == "alarm" && j["code"] == alarm_code::kPreviousRunClean;
+               }) == 1;
       },
       10.0));
 }

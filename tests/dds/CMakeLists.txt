@@ -17,5 +17,5 @@ add_dependencies(test_dds_security afsd-monitor afsd-cmd)
 # The shipped default profile against a participant in another network namespace (root: ip netns).
 afsd_add_gtest(test_dds_host_only LABEL integration
   SOURCES test_dds_host_only.cpp
-  LIBS afsd_models nlohmann_json::nlohmann_json Threads::Threads)
+  LIBS afsd_models afsd_config nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_dds_host_only afsd-feederd afsd-cmd afsd-monitor)

@@ -150,7 +150,8 @@ TEST_F(EventLogTest, AFullQueueIsCountedAndTheLossLogged) {
   {
     EventLog log(settings_);
     std::size_t refused = 0;
-    for (std::uint64_t i = 0; i < EventLog::kQueueCapacity + 44; ++i) refused += log.push(command_event(i, true)) ? 0 : 1;
+    for (std::uint64_t i = 0; i < EventLog::kQueueCapacity + 44; ++i)
+      refused += log.push(command_event(i, true)) ? 0 : 1;
     EXPECT_EQ(refused, 44u);
     EXPECT_EQ(log.events_dropped(), 44u);
   }

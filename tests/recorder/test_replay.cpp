@@ -101,12 +101,14 @@ class ReplayTrace : public ::testing::Test {
   // One SYNC period of the screw drive at `t_s`: the daemon's target, SYNC, the drive's answer.
   void period(afsd::replay::Replayer& r, double t_s, double cmd_rpm, double rpm, double torque_percent,
               std::uint16_t statusword = 0x0237) const {
-    const auto units = [&](double v) { return static_cast<std::uint32_t>(afsd::asda_a2::output_rpm_to_units(screw_, v)); };
+    const auto units = [&](double v) {
+      return static_cast<std::uint32_t>(afsd::asda_a2::output_rpm_to_units(screw_, v));
+    };
     r.feed(at(t_s, pdo(mapping(true, 1), {0x000F, units(cmd_rpm)})));
     r.feed(at(t_s, afsd::canopen::encode_sync()));
     r.feed(at(t_s + 0.0005, pdo(mapping(false, 1), {statusword, units(rpm)})));
-    const auto torque = static_cast<std::uint32_t>(static_cast<std::uint16_t>(
-        static_cast<std::int16_t>(torque_percent / screw_.torque_unit_percent)));
+    const auto torque = static_cast<std::uint32_t>(
+        static_cast<std::uint16_t>(static_cast<std::int16_t>(torque_percent / screw_.torque_unit_percent)));
     r.feed(at(t_s + 0.0005, pdo(mapping(false, 2), {torque, 0, 3})));
   }
 
@@ -136,7 +138,8 @@ TEST_F(ReplayTrace, ReportsStatesEmcysAHeartbeatLossAndAJamAsTheDaemonSeesThem) 
     if (e.kind == "heartbeat_lost") lost = &e;
   }
   auto has = [&](const std::string& text) {
-    return std::any_of(kinds.begin(), kinds.end(), [&](const std::string& k) { return k.find(text) != std::string::npos; });
+    return std::any_of(kinds.begin(), kinds.end(),
+                       [&](const std::string& k) { return k.find(text) != std::string::npos; });
   };
   EXPECT_TRUE(has("screw state unknown -> operation enabled")) << ::testing::PrintToString(kinds);
   EXPECT_TRUE(has("screw nmt_state NMT unknown -> operational"));

@@ -32,8 +32,8 @@ TEST(TimeText, SinceTakesIsoTimesAgesAndUnixSeconds) {
 }
 
 TEST(TimeText, SinceRefusesAnythingElse) {
-  for (const char* bad : {"", "yesterday", "15", "15x", "-5m", "2026-13-01", "2026-12-16T25:00:00Z", "2026-12-16T18:40:00Zjunk",
-                          "@", "@abc", "2026/12/16"}) {
+  for (const char* bad : {"", "yesterday", "15", "15x", "-5m", "2026-13-01", "2026-12-16T25:00:00Z",
+                          "2026-12-16T18:40:00Zjunk", "@", "@abc", "2026/12/16"}) {
     EXPECT_FALSE(parse_since(bad, 0).has_value()) << bad;
   }
 }

@@ -4,7 +4,7 @@
 set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh --systemd ${CMAKE_BINARY_DIR})
 afsd_add_gtest(test_systemd_service LABEL hil PREFIX systemd.
   SOURCES test_systemd_service.cpp
-  LIBS nlohmann_json::nlohmann_json
+  LIBS afsd_config nlohmann_json::nlohmann_json
   PROPERTIES FIXTURES_REQUIRED dem_settled_bed TIMEOUT 900)
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
 target_include_directories(test_systemd_service PRIVATE ${CMAKE_SOURCE_DIR})
@@ -13,7 +13,7 @@ add_dependencies(test_systemd_service afsd-feederd afsd-model afsd-monitor afsd-
 
 # afsd-feederd --check, and the default config of the build tree and of an installed program.
 afsd_add_gtest(test_feederd_check LABEL integration
-  SOURCES test_feederd_check.cpp)
+  SOURCES test_feederd_check.cpp LIBS afsd_config)
 target_compile_definitions(test_feederd_check PRIVATE AFSD_INSTALLED_CONFIG_DIR="${AFSD_INSTALLED_CONFIG_DIR}")
 target_include_directories(test_feederd_check PRIVATE ${CMAKE_SOURCE_DIR})
 add_dependencies(test_feederd_check afsd-feederd)

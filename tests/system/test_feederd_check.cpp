@@ -21,9 +21,8 @@ const fs::path kShippedConfig = fs::path(AFSD_SOURCE_DIR) / "config" / "afsd-fee
 class FeederdCheck : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("afsd-check-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("afsd-check-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::copy(fs::path(AFSD_SOURCE_DIR) / "config", dir_, fs::copy_options::recursive);
   }

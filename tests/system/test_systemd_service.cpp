@@ -341,7 +341,8 @@ TEST_F(SystemdService, SandboxGivesTheLoopFifoAndTheDemThreadItsCache) {
   set_key(config_yaml_, "dem", dem);
   // The reduced case's settled bed (the dem_settled_bed fixture's), where the unit's cache will be.
   fs::create_directories("/var/cache/afsd-feeder");
-  fs::copy(dem_test_cache_dir(), "/var/cache/afsd-feeder", fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::copy(dem_test_cache_dir(), "/var/cache/afsd-feeder",
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   start_sim_drives();
   start_daemon();
   const pid_t started = main_pid();

@@ -73,8 +73,9 @@ class ReplayDrive final : public asda_a2::AsdaA2Drive {
     const asda_a2::Alarm* a = asda_a2::find_alarm(current);
     report("error_code",
            "0x603F " + hex4(previous) + " -> " + hex4(current) +
-               (current == 0 ? std::string(" (no error)")
-                             : a != nullptr ? std::string(" ") + a->id + " " + a->name : " (not in the ASD-A2 table)"),
+               (current == 0   ? std::string(" (no error)")
+                : a != nullptr ? std::string(" ") + a->id + " " + a->name
+                               : " (not in the ASD-A2 table)"),
            current);
   }
 
@@ -87,7 +88,8 @@ class ReplayDrive final : public asda_a2::AsdaA2Drive {
 
 struct Replayer::Impl {
   Impl(const config::FeederConfig& config, std::vector<ReplayEvent>& events)
-      : screw(events, "screw", static_cast<canopen::NodeId>(config.screw_drive.node_id), drivers::screw_profile(config)),
+      : screw(events, "screw", static_cast<canopen::NodeId>(config.screw_drive.node_id),
+              drivers::screw_profile(config)),
         traverse(events, "traverse", static_cast<canopen::NodeId>(config.traverse_drive.node_id),
                  drivers::traverse_profile(config)),
         jam(daemon::make_loop_parameters(config, 1).jam),
@@ -126,8 +128,9 @@ void Replayer::feed(const LoggedFrame& logged) {
     if (t > due) {
       drive->heartbeat_lost = true;
       drive->now_ns = due;
-      drive->report("heartbeat_lost", "no heartbeat for " + std::to_string(d.heartbeat_timeout_ns / 1'000'000) +
-                                          " ms (canopen.heartbeat_consumer_timeout_ms)",
+      drive->report("heartbeat_lost",
+                    "no heartbeat for " + std::to_string(d.heartbeat_timeout_ns / 1'000'000) +
+                        " ms (canopen.heartbeat_consumer_timeout_ms)",
                     daemon::alarm_code::kHeartbeatLost);
       drive->now_ns = t;
     }
@@ -142,10 +145,14 @@ void Replayer::feed(const LoggedFrame& logged) {
   if (f.id == canopen::kNmtCobId) {
     if (const auto nmt = canopen::decode_nmt(f)) {
       ReplayDrive* target = d.drive(nmt->node);
-      events_.push_back({t, target != nullptr ? target->role() : "master", "nmt_command",
+      events_.push_back({t,
+                         target != nullptr ? target->role() : "master",
+                         "nmt_command",
                          std::string("NMT ") + canopen::to_string(nmt->command) + " to " +
                              (nmt->node == 0 ? std::string("all nodes") : "node " + std::to_string(nmt->node)),
-                         0, {}, {}});
+                         0,
+                         {},
+                         {}});
     }
     return;
   }
@@ -213,8 +220,8 @@ void Replayer::feed(const LoggedFrame& logged) {
         drive->report("emcy",
                       "EMCY " + hex4(emcy->emcy.code) + " " +
                           (emcy->emcy.code == 0 ? std::string("error reset")
-                           : a != nullptr      ? std::string(a->id) + " " + a->name
-                                               : canopen::emcy_class_text(emcy->emcy.code)),
+                           : a != nullptr       ? std::string(a->id) + " " + a->name
+                                                : canopen::emcy_class_text(emcy->emcy.code)),
                       emcy->emcy.code);
         return;
       }

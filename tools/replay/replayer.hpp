@@ -20,10 +20,10 @@ namespace afsd::replay {
 
 struct ReplayEvent {
   std::int64_t time_unix_ns = 0;
-  std::string source;  // "screw", "traverse", "master", "bus"
-  std::string kind;    // "state", "error_code", "emcy", "nmt_state", "nmt_command", "heartbeat_lost",
-                       // "heartbeat_regained", "jam_detected", "jam_cleared", "jam_locked_out"
-  std::string text;    // what a person reads
+  std::string source;      // "screw", "traverse", "master", "bus"
+  std::string kind;        // "state", "error_code", "emcy", "nmt_state", "nmt_command", "heartbeat_lost",
+                           // "heartbeat_regained", "jam_detected", "jam_cleared", "jam_locked_out"
+  std::string text;        // what a person reads
   std::uint32_t code = 0;  // EMCY / 0x603F code, the daemon's alarm code for the jam events
   std::string from;        // state changes
   std::string to;
