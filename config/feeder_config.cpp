@@ -298,7 +298,7 @@ PowderConfig load_powder(const std::filesystem::path& path) {
 }
 
 std::filesystem::path resolve_powder(const std::filesystem::path& config_file, const std::string& name_or_path) {
-  const std::filesystem::path given(name_or_path);
+  std::filesystem::path given(name_or_path);
   if (name_or_path.find('/') != std::string::npos || given.extension() == ".yaml") return given;
   return config_file.parent_path() / "powders" / (name_or_path + ".yaml");
 }

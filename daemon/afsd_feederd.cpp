@@ -153,7 +153,7 @@ ValidatedConfig load_validated(const std::string& config_path) {
     measured_points =
         afsd::config::load_measured_points(config.dem.measured_points_file, config.powder.physics.particle_size_mm);
   }
-  return {std::move(config), std::move(parameters), std::move(measured_points)};
+  return {std::move(config), parameters, std::move(measured_points)};
 }
 
 int run(const std::string& config_path, double duration_s) {

@@ -117,6 +117,7 @@ std::vector<fs::path> event_log_files(const fs::path& state_dir) {
   }
   std::sort(rotated.begin(), rotated.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<fs::path> out;
+  out.reserve(rotated.size() + 1);
   for (auto& [n, p] : rotated) out.push_back(p);
   if (fs::exists(state_dir / kCurrentName, ec)) out.push_back(state_dir / kCurrentName);
   return out;

@@ -10,17 +10,19 @@ using afsd::recorder::parse_since;
 
 constexpr std::int64_t kS = 1'000'000'000;
 constexpr std::int64_t k2026_12_16 = 1797379200;  // 2026-12-16T00:00:00Z
+constexpr std::int64_t kHourS = 3600;
+constexpr std::int64_t kMinuteS = 60;
 
 TEST(TimeText, IsoUtcWithMicroseconds) {
-  EXPECT_EQ(iso_utc(k2026_12_16 * kS + 18 * 3600 * kS + 40 * 60 * kS + 123456789), "2026-12-16T18:40:00.123456Z");
+  EXPECT_EQ(iso_utc(k2026_12_16 * kS + 18 * kHourS * kS + 40 * kMinuteS * kS + 123456789), "2026-12-16T18:40:00.123456Z");
   EXPECT_EQ(afsd::recorder::file_stamp_utc(k2026_12_16 * kS + 5 * kS + 7'000'000), "20261216T000005.007Z");
 }
 
 TEST(TimeText, SinceTakesIsoTimesAgesAndUnixSeconds) {
   const std::int64_t now = (k2026_12_16 + 86400) * kS;
-  EXPECT_EQ(parse_since("2026-12-16T18:40:00Z", now), (k2026_12_16 + 18 * 3600 + 40 * 60) * kS);
-  EXPECT_EQ(parse_since("2026-12-16 18:40:00.5", now), (k2026_12_16 + 18 * 3600 + 40 * 60) * kS + kS / 2);
-  EXPECT_EQ(parse_since("2026-12-16T18:40", now), (k2026_12_16 + 18 * 3600 + 40 * 60) * kS);
+  EXPECT_EQ(parse_since("2026-12-16T18:40:00Z", now), (k2026_12_16 + 18 * kHourS + 40 * kMinuteS) * kS);
+  EXPECT_EQ(parse_since("2026-12-16 18:40:00.5", now), (k2026_12_16 + 18 * kHourS + 40 * kMinuteS) * kS + kS / 2);
+  EXPECT_EQ(parse_since("2026-12-16T18:40", now), (k2026_12_16 + 18 * kHourS + 40 * kMinuteS) * kS);
   EXPECT_EQ(parse_since("2026-12-16", now), k2026_12_16 * kS);
   EXPECT_EQ(parse_since("90s", now), now - 90 * kS);
   EXPECT_EQ(parse_since("15m", now), now - 900 * kS);
