@@ -31,6 +31,7 @@ install(FILES config/afsd-feeder.tmpfiles.conf DESTINATION ${AFSD_TMPFILES_DIR} 
 install(FILES README.md DESTINATION ${AFSD_DOC_DIR})
 install(DIRECTORY docs/ DESTINATION ${AFSD_DOC_DIR}/docs)
 install(FILES config/security/README.md config/security/governance.xml config/security/permissions.xml
-              config/security/fastdds-secure-profile.xml.in
         DESTINATION ${AFSD_DOC_DIR}/security)
+# Beside security/, where make-dev-pki.sh looks for it (../fastdds-profile-secure.xml.in).
+install(FILES config/fastdds-profile-secure.xml.in DESTINATION ${AFSD_DOC_DIR})
 install(PROGRAMS config/security/make-dev-pki.sh DESTINATION ${AFSD_DOC_DIR}/security)
