@@ -93,7 +93,8 @@ TEST_F(HostOnlyDds, AnotherHostReachesTheCommandReaderOnlyWhenTheProfileOpensIt)
   ASSERT_EQ(daemon_->wait(), 0);
   const std::string log = read_text(dir_ / "daemon.err");
   EXPECT_NE(log.find("this-host"), std::string::npos) << log;
-  EXPECT_EQ(log.find("other-host"), std::string::npos) << log;
+  EXPECT_EQ(log.find("from 'other-host'"), std::string::npos) << log;  // its command (the event log's
+  // report of the previous run, printed at start, names the earlier daemon's)
 }
 
 }  // namespace
