@@ -14,7 +14,8 @@ constexpr std::int64_t kHourS = 3600;
 constexpr std::int64_t kMinuteS = 60;
 
 TEST(TimeText, IsoUtcWithMicroseconds) {
-  EXPECT_EQ(iso_utc(k2026_12_16 * kS + 18 * kHourS * kS + 40 * kMinuteS * kS + 123456789), "2026-12-16T18:40:00.123456Z");
+  EXPECT_EQ(iso_utc(k2026_12_16 * kS + 18 * kHourS * kS + 40 * kMinuteS * kS + 123456789),
+            "2026-12-16T18:40:00.123456Z");
   EXPECT_EQ(afsd::recorder::file_stamp_utc(k2026_12_16 * kS + 5 * kS + 7'000'000), "20261216T000005.007Z");
 }
 
