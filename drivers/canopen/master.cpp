@@ -405,13 +405,22 @@ void Master::handle_heartbeat(Node& n, NmtState state, TimePoint now) {
   n.nmt = state;
   if (state != previous || state == NmtState::kBootUp) n.driver->on_nmt_state(state);
   if (state == NmtState::kBootUp) {
+    if (n.boot == BootPhase::kReadingIdentity || n.boot == BootPhase::kConfiguring ||
+        n.boot == BootPhase::kWaitOperational) {
+      // A boot-up while the master boots the node: the one before was stale (sent before our
+      // reset, received after it) and the node has only now come up, or it reset once more. What
+      // was read or written went to a node that forgot it: begin again from this boot-up, not idle
+      // (which would leave the boot waiting forever).
+      n.sdo = SdoPhase::kIdle;
+      n.queue_size = 0;
+      n.boot = BootPhase::kWaitBootUp;
+    }
     if (n.boot == BootPhase::kWaitBootUp) {
       n.boot = BootPhase::kReadingIdentity;
       n.identity_step = 0;
       n.identity = NodeIdentity{};
       read_identity_step(n, now);
-    } else if (n.boot == BootPhase::kBooted || n.boot == BootPhase::kWaitOperational ||
-               n.boot == BootPhase::kConfiguring || n.boot == BootPhase::kReadingIdentity) {
+    } else if (n.boot == BootPhase::kBooted) {
       n.boot = BootPhase::kIdle;  // the node reset itself: it lost its configuration
       n.sdo = SdoPhase::kIdle;
       n.queue_size = 0;

@@ -160,6 +160,26 @@ TEST(MasterVsSim, SlowDriveBootsWithLongTimeoutButNotWithShortOne) {
   patient.boot();
 }
 
+// A boot-up the drives sent before the master's reset, received after it, starts the identity read
+// early, against drives still resetting (300 ms); their real boot-up then arrives mid-read. The
+// master begins again from it and boots them, instead of waiting forever (seen in the HIL suite).
+TEST(MasterVsSim, AStaleBootUpBeforeTheRealOneStillBootsTheDrives) {
+  canopen::MasterConfig c = master_config();
+  c.sdo_timeout = 150ms;  // the early read times out once and is retried into the real boot-up
+  c.sdo_retries = 2;
+  Bench b(c);
+  b.master.boot(b.now);
+  can::Frame stale;
+  stale.len = 1;  // boot-up: NMT state 0
+  stale.id = 0x700 + 1;
+  ASSERT_EQ(b.screw_bus->send(stale), can::SendStatus::kOk);
+  stale.id = 0x700 + 2;
+  ASSERT_EQ(b.traverse_bus->send(stale), can::SendStatus::kOk);
+  ASSERT_TRUE(b.run_until([&] { return b.screw.boot && b.traverse.boot; }, 10s)) << "the boot never ended";
+  EXPECT_TRUE(b.screw.boot->ok()) << static_cast<int>(b.screw.boot->status);
+  EXPECT_TRUE(b.traverse.boot->ok()) << static_cast<int>(b.traverse.boot->status);
+}
+
 TEST(MasterVsSim, ReachesOperationEnabledAndTracksVelocity) {
   Bench b;
   b.enable_both();
