@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "models/dem/engine.hpp"
@@ -57,6 +58,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const io::CheckpointError&) {
     return 0;
   }
-  e->run(2);
+  // A checkpoint that loads may still hold a state that overflows in the first steps (a velocity of
+  // 1e300 m/s): the engine refuses it with its documented error naming the particle
+  // (Engine::throw_non_finite_particle), which is the answer wanted, not a crash.
+  try {
+    e->run(2);
+  } catch (const std::runtime_error& error) {
+    if (std::string(error.what()).find("DEM step") != 0) throw;
+  }
   return 0;
 }
