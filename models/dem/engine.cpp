@@ -285,9 +285,9 @@ void Engine::throw_non_finite_particle() const {
                   "(%g, %g, %g) m, velocity (%g, %g, %g) m/s; the run cannot go on",
                   static_cast<unsigned long long>(step_), time_s(), static_cast<unsigned long long>(id_[i]), r_[i],
                   x_[i], y_[i], z_[i], vx_[i], vy_[i], vz_[i]);
-    throw std::runtime_error(text);
+    throw NonFiniteStateError(text);
   }
-  throw std::runtime_error("DEM step " + std::to_string(step_) + ": a displacement is not finite");
+  throw NonFiniteStateError("DEM step " + std::to_string(step_) + ": a displacement is not finite");
 }
 
 void Engine::reduce_wall_loads() {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "models/dem/contact.hpp"
@@ -22,6 +23,13 @@
 #include "models/dem/walls.hpp"
 
 namespace afsd::dem {
+
+// Engine::run stops with this when a particle's state is no longer a number (a time step too large
+// for the stiffness, a force that overflowed, a damaged checkpoint): the message names the particle.
+class NonFiniteStateError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct EngineConfig {
   std::vector<Material> materials{table2_material()};

@@ -60,11 +60,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // A checkpoint that loads may still hold a state that overflows in the first steps (a velocity of
   // 1e300 m/s): the engine refuses it with its documented error naming the particle
-  // (Engine::throw_non_finite_particle), which is the answer wanted, not a crash.
+  // (NonFiniteStateError), which is the answer wanted, not a crash.
   try {
     e->run(2);
-  } catch (const std::runtime_error& error) {
-    if (std::string(error.what()).find("DEM step") != 0) throw;
-  }
+  } catch (const NonFiniteStateError&) {}
   return 0;
 }
