@@ -62,7 +62,7 @@ struct EmbeddedSimulation {
         thread(rig, std::chrono::milliseconds(1)) {}
 };
 
-std::string status_line(const afsd::daemon::LoopStatus& s) {
+std::string loop_status_line(const afsd::daemon::LoopStatus& s) {
   char line[256];
   if (s.lifecycle != Lifecycle::kRunning) {
     std::snprintf(line, sizeof line, "%s%s%s", afsd::daemon::to_string(s.lifecycle), s.failure.data[0] ? ": " : "",
@@ -76,6 +76,16 @@ std::string status_line(const afsd::daemon::LoopStatus& s) {
                 afsd::control::to_string(s.clamp_reason), s.u_mm_s, s.rf, s.rf_crit,
                 static_cast<unsigned long long>(s.jams), static_cast<unsigned long long>(s.overruns));
   return line;
+}
+
+// The loop's line, then the DEM thread's activity when there is one: `systemctl status` shows whether
+// a point is being simulated, and a test waits for it instead of reading the log.
+std::string status_line(const afsd::daemon::LoopStatus& s, const afsd::daemon::DemService* dem) {
+  std::string line = loop_status_line(s);
+  if (dem == nullptr) return line;
+  const afsd::daemon::DemActivity activity = dem->activity();
+  return line + "; DEM " + (activity.running ? "running" : "idle") + ", " + std::to_string(activity.points_begun) +
+         " points begun";
 }
 
 // A reload may change the model, the limits and the jam settings; what the bus and the loop were
@@ -269,12 +279,14 @@ int run(const std::string& config_path, double duration_s) {
   const auto watchdog_interval = afsd::systemd::Notifier::watchdog_interval();
   if (watchdog_interval.count() > 0) {
     watchdog = std::make_unique<afsd::systemd::WatchdogSupervisor>(
-        notifier, loop.heartbeat(), [&loop] { return status_line(loop.status()); }, watchdog_interval / 2);
+        notifier, loop.heartbeat(), [&loop, &dem] { return status_line(loop.status(), dem.get()); },
+        watchdog_interval / 2);
   }
 
   const auto started = std::chrono::steady_clock::now();
   bool ready_sent = false;
   bool stopping = false;
+  afsd::daemon::DemActivity dem_activity;
   for (;;) {
     const timespec wait{0, 50'000'000};
     const int signal = sigtimedwait(&signals, nullptr, &wait);
@@ -283,9 +295,14 @@ int run(const std::string& config_path, double duration_s) {
     const afsd::daemon::LoopStatus status = loop.status();
     if (status.lifecycle == Lifecycle::kStopped || status.lifecycle == Lifecycle::kFailed) break;
     if (!ready_sent && loop.ready()) {
-      notifier.ready(status_line(status));
+      notifier.ready(status_line(status, dem.get()));
       ready_sent = true;
-      spdlog::info("ready: {}", status_line(status));
+      spdlog::info("ready: {}", status_line(status, dem.get()));
+    }
+    // A point begun or ended shows at once, not only at the next watchdog check.
+    if (dem && ready_sent && dem->activity() != dem_activity) {
+      dem_activity = dem->activity();  // a change between the two reads shows at the next turn
+      notifier.status(status_line(status, dem.get()));
     }
     const bool duration_over =
         duration_s > 0.0 && std::chrono::steady_clock::now() - started > std::chrono::duration<double>(duration_s);
@@ -317,7 +334,7 @@ int run(const std::string& config_path, double duration_s) {
         spdlog::error("reload refused, the running config stays: {}", e.what());
         events.append("daemon", {{"event", "reload_refused"}, {"reason", e.what()}});
       }
-      notifier.ready(status_line(loop.status()));
+      notifier.ready(status_line(loop.status(), dem.get()));
     }
   }
   loop_thread.join();

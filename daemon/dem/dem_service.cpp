@@ -128,13 +128,23 @@ void DemService::follow_loop() {
     const bool model_jam = status.rf > status.rf_crit;
     const config::FeederConfig case_config = config::with_powder(config_, powder);
     spdlog::info("dem: running {} (powder {}, {} s simulated)", describe(point), powder, config_.dem.duration_s);
-    const DemRun run = runner_->run(case_config, point);
+    const DemRun run = run_counted(case_config, point);
     if (run.result.cancelled) return;
     have_last_run_ = true;
     last_run_ = point;
     last_run_powder_ = powder;
     handle(powder, run, model_jam, status);
   }
+}
+
+DemRun DemService::run_counted(const config::FeederConfig& case_config, const dem::FeederPoint& point) {
+  struct Running {  // idle again however the run ends, a throw included
+    std::atomic<bool>& flag;
+    ~Running() { flag = false; }
+  } running{running_};
+  ++points_begun_;
+  running_ = true;
+  return runner_->run(case_config, point);
 }
 
 // True when the loop has held one operating point for kSteadyS and it differs from the last point

@@ -33,6 +33,13 @@
 
 namespace afsd::daemon {
 
+// What the DEM thread is doing, for the systemd STATUS= line (`systemctl status`) and tests.
+struct DemActivity {
+  bool running = false;            // a point (or the settle before the first) is being simulated
+  std::uint64_t points_begun = 0;  // points begun since start, the running one included
+  bool operator==(const DemActivity&) const = default;
+};
+
 // One finished operating point, as the table keeps it.
 struct DemTableEntry {
   std::string powder_name;
@@ -62,9 +69,13 @@ class DemService {
   // the thread; join happens in the destructor.
   void request_stop();
 
+  // Wait-free; any thread.
+  DemActivity activity() const noexcept { return {running_.load(), points_begun_.load()}; }
+
  private:
   void run();
   void follow_loop();
+  DemRun run_counted(const config::FeederConfig& case_config, const dem::FeederPoint& point);  // activity() too
   bool point_due(const LoopStatus& status, std::chrono::steady_clock::time_point now);
   void handle(const std::string& powder, const DemRun& run, bool model_jam_predicted, const LoopStatus& status);
   void calibrate(const std::string& powder);
@@ -93,6 +104,8 @@ class DemService {
   dem::FeederPoint last_run_;
   std::string last_run_powder_;
 
+  std::atomic<bool> running_{false};
+  std::atomic<std::uint64_t> points_begun_{0};
   std::atomic<bool> stop_{false};  // also the FeederHooks cancel flag
   std::mutex wake_mutex_;
   std::condition_variable wake_;

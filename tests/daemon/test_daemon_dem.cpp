@@ -56,16 +56,13 @@ class DemDaemon : public Daemon {
     ok({"set", "--omega-rpm", omega_rpm, "--u-mm-s", u_mm_s});
   }
 
-  // Feeds, waits until the DEM thread has begun its first point, lets it work a second and sends
-  // SIGTERM; returns the seconds to the daemon's exit (expected: 0, in sequence).
+  // Feeds, waits until the DEM thread has begun its first point (the daemon's STATUS= says so), lets it work a second
+  // and sends SIGTERM; returns the seconds to the daemon's exit (expected: 0, in sequence).
   double sigterm_once_the_dem_runs() {
     feed_at("100", "20");
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (read_text(dir_ / "daemon.err").find("dem: running") == std::string::npos &&
-           std::chrono::steady_clock::now() < until) {
-      sleep_s(0.2);
-    }
-    EXPECT_NE(read_text(dir_ / "daemon.err").find("dem: running"), std::string::npos) << read_text(dir_ / "daemon.err");
+    EXPECT_TRUE(wait_for_notification(
+        0, [](const std::string& m) { return m.find("; DEM running, 1 points begun") != std::string::npos; }, 30.0))
+        << read_text(dir_ / "daemon.err");
     sleep_s(1.0);
     const auto t0 = std::chrono::steady_clock::now();
     daemon_->signal(SIGTERM);
