@@ -15,7 +15,7 @@ set(AFSD_TMPFILES_DIR "${CMAKE_INSTALL_PREFIX}/lib/tmpfiles.d")
 set(AFSD_DOC_DIR "${CMAKE_INSTALL_DATAROOTDIR}/doc/afsd-feeder")
 set(AFSD_FULL_DOC_DIR "${CMAKE_INSTALL_FULL_DATAROOTDIR}/doc/afsd-feeder")
 
-install(TARGETS afsd-feederd afsd-model afsd-monitor afsd-cmd afsd-dem afsd-sim-drive afsd-plot
+install(TARGETS afsd-feederd afsd-model afsd-monitor afsd-cmd afsd-dem afsd-sim-drive afsd-plot afsd-web
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The shipped config, its Fast DDS profile and the powders (conffiles in the package).

@@ -24,6 +24,7 @@
 #include "models/feeder/rf_fit.hpp"
 #include "models/yaml/yaml_reader.hpp"
 #include "tools/plot/feeder_figures.hpp"
+#include "tools/plot/placement_json.hpp"
 
 namespace {
 
@@ -381,22 +382,14 @@ void write_figure(const Options& opt, afsd::plot::Format format, const std::func
 
 // What --json says of every figure: the file, and where values lie in it (tools/plot/feeder_figures.hpp).
 nlohmann::json placement_json(const Options& opt, const Setup& s, const afsd::plot::Placement& p) {
-  auto axis = [](const afsd::plot::AxisPlacement& a) {
-    return nlohmann::json{{"quantity", a.quantity}, {"min", a.min}, {"max", a.max}, {"scale", "linear"}};
-  };
-  return {{"out", opt.out_path},
-          {"width_px", opt.width_px},
-          {"height_px", opt.height_px},
-          {"plot_area_px",
-           {{"left", p.plot_area_px.x0},
-            {"top", p.plot_area_px.y0},
-            {"right", p.plot_area_px.x1},
-            {"bottom", p.plot_area_px.y1}}},
-          {"x", axis(p.x)},
-          {"y", axis(p.y)},
-          {"powder", s.powder.name},
-          {"gap_mm", s.gap_mm},
-          {"rf_crit", s.powder.physics.rf_crit}};
+  nlohmann::json j = afsd::plot::placement_json(p);
+  j["out"] = opt.out_path;
+  j["width_px"] = opt.width_px;
+  j["height_px"] = opt.height_px;
+  j["powder"] = s.powder.name;
+  j["gap_mm"] = s.gap_mm;
+  j["rf_crit"] = s.powder.physics.rf_crit;
+  return j;
 }
 
 int run_map(const Options& opt) {

@@ -22,41 +22,16 @@
 #include "daemon/recorder/event_log.hpp"
 #include "daemon/recorder/time_text.hpp"
 #include "dds/samples.hpp"
-#include "dds/topics.hpp"
-#include "idl/alarmPubSubTypes.h"
-#include "idl/commandPubSubTypes.h"
-#include "idl/demPubSubTypes.h"
-#include "idl/drivePubSubTypes.h"
-#include "idl/feederPubSubTypes.h"
-#include "idl/healthPubSubTypes.h"
 #include "tools/dds_cli.hpp"
 #include "tools/monitor_json.hpp"
+#include "tools/rig_readers.hpp"
 
 namespace afsd {
-
-namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
-
-// Takes every sample of one topic on Fast DDS's listener thread and hands it to `on_sample`.
-template <typename Msg>
-class Listener : public fdds::DataReaderListener {
- public:
-  explicit Listener(std::function<void(const Msg&)> on_sample) : on_sample_(std::move(on_sample)) {}
-  void on_data_available(fdds::DataReader* reader) override {
-    Msg sample;
-    fdds::SampleInfo info;
-    while (reader->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) on_sample_(sample);
-    }
-  }
-
- private:
-  std::function<void(const Msg&)> on_sample_;
-};
 
 constexpr std::size_t kAlarmsShown = 5;
 
@@ -333,78 +308,36 @@ int run(int argc, char** argv) {
     slot = sample;
   };
 
-  Listener<msg::DriveState> drive_listener([&](const msg::DriveState& s) {
+  tools::RigCallbacks callbacks;
+  callbacks.drive_state = [&](const msg::DriveState& s) {
     std::lock_guard<std::mutex> lock(mutex);
     ++view.samples;
     if (stream_json) emit("drive_state", tools::to_json(s));
     view.drives[s.node_id()] = s;
-  });
-  Listener<msg::FeederSetpoint> setpoint_listener(
-      [&](const msg::FeederSetpoint& s) { keep("setpoint", view.setpoint, s); });
-  Listener<msg::FeederPrediction> prediction_listener(
-      [&](const msg::FeederPrediction& s) { keep("prediction", view.prediction, s); });
-  Listener<msg::DemResult> dem_listener([&](const msg::DemResult& s) { keep("dem_result", view.dem, s); });
-  Listener<msg::LoopHealth> health_listener([&](const msg::LoopHealth& s) { keep("loop_health", view.health, s); });
-  Listener<msg::FeederConfiguration> configuration_listener(
-      [&](const msg::FeederConfiguration& s) { keep("configuration", view.configuration, s); });
-  Listener<msg::CommandReply> reply_listener([&](const msg::CommandReply& s) { keep("command_reply", view.reply, s); });
-  Listener<msg::Alarm> alarm_listener([&](const msg::Alarm& s) {
+  };
+  callbacks.setpoint = [&](const msg::FeederSetpoint& s) { keep("setpoint", view.setpoint, s); };
+  callbacks.prediction = [&](const msg::FeederPrediction& s) { keep("prediction", view.prediction, s); };
+  callbacks.dem_result = [&](const msg::DemResult& s) { keep("dem_result", view.dem, s); };
+  callbacks.loop_health = [&](const msg::LoopHealth& s) { keep("loop_health", view.health, s); };
+  callbacks.configuration = [&](const msg::FeederConfiguration& s) { keep("configuration", view.configuration, s); };
+  callbacks.command_reply = [&](const msg::CommandReply& s) { keep("command_reply", view.reply, s); };
+  callbacks.alarm = [&](const msg::Alarm& s) {
     std::lock_guard<std::mutex> lock(mutex);
     ++view.samples;
     if (stream_json) emit("alarm", tools::to_json(s));
     view.alarms.push_back(s);
     if (view.alarms.size() > kAlarmsShown) view.alarms.pop_front();
-  });
-  Listener<msg::FeederCommand> command_listener([&](const msg::FeederCommand& s) {
+  };
+  callbacks.command = [&](const msg::FeederCommand& s) {
     std::lock_guard<std::mutex> lock(mutex);
     ++view.samples;
     if (stream_json) emit("command", tools::to_json(s));
-  });
+  };
 
   try {
-    dds::Participant participant(target.domain_id, target.profile_file, "afsd-monitor");
-    using dds::TopicQos;
-    // A topic this identity may not read (DDS Security permissions, e.g. the command channel for a
-    // read-only monitor) is left out with a warning; the rest of the view still works.
-    int readers = 0;
-    auto subscribe = [&](auto make) {
-      try {
-        make();
-        ++readers;
-      } catch (const std::exception& e) {
-        std::cerr << "afsd-monitor: " << e.what() << " (not permitted?); left out\n";
-      }
-    };
-    subscribe([&] {
-      participant.make_reader<msg::DriveStatePubSubType>(dds::kDriveStateTopic, TopicQos::kTelemetry, &drive_listener);
-    });
-    subscribe([&] {
-      participant.make_reader<msg::FeederSetpointPubSubType>(dds::kSetpointTopic, TopicQos::kTelemetry,
-                                                             &setpoint_listener);
-    });
-    subscribe([&] {
-      participant.make_reader<msg::FeederPredictionPubSubType>(dds::kPredictionTopic, TopicQos::kTelemetry,
-                                                               &prediction_listener);
-    });
-    subscribe([&] {
-      participant.make_reader<msg::DemResultPubSubType>(dds::kDemResultTopic, TopicQos::kState, &dem_listener);
-    });
-    subscribe(
-        [&] { participant.make_reader<msg::AlarmPubSubType>(dds::kAlarmTopic, TopicQos::kAlarm, &alarm_listener); });
-    subscribe([&] {
-      participant.make_reader<msg::LoopHealthPubSubType>(dds::kLoopHealthTopic, TopicQos::kState, &health_listener);
-    });
-    subscribe([&] {
-      participant.make_reader<msg::FeederConfigurationPubSubType>(dds::kConfigurationTopic, TopicQos::kState,
-                                                                  &configuration_listener);
-    });
-    subscribe([&] {
-      participant.make_reader<msg::FeederCommandPubSubType>(dds::kCommandTopic, TopicQos::kCommand, &command_listener);
-    });
-    subscribe([&] {
-      participant.make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, TopicQos::kReply, &reply_listener);
-    });
-    if (readers == 0) {
+    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-monitor", std::move(callbacks),
+                                    [](const std::string& why) { std::cerr << "afsd-monitor: " << why << '\n'; });
+    if (readers.readers() == 0) {
       std::cerr << "afsd-monitor: no topic could be subscribed\n";
       return 2;
     }

@@ -158,6 +158,27 @@ std::optional<Format> format_of(const std::string& path) {
 
 namespace {
 
+// Draws the picture on `surface`; the status of the drawing.
+cairo_status_t draw_on(cairo_surface_t* surface, const std::function<void(cairo_t*)>& draw) {
+  cairo_status_t status = cairo_surface_status(surface);
+  if (status == CAIRO_STATUS_SUCCESS) {
+    cairo_t* cr = cairo_create(surface);
+    begin_picture(cr);
+    draw(cr);
+    status = cairo_status(cr);
+    cairo_destroy(cr);
+  }
+  return status;
+}
+
+// Finishes and frees `surface`; `status`, or the surface's own if the drawing went well.
+cairo_status_t finish(cairo_surface_t* surface, cairo_status_t status) {
+  cairo_surface_finish(surface);  // a vector surface writes its last bytes here
+  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  return status;
+}
+
 // Draws on a fresh surface of the format writing to tmp_path; the status of the finished surface.
 cairo_status_t draw_to(const std::string& tmp_path, Format format, int width_px, int height_px,
                        const std::function<void(cairo_t*)>& draw) {
@@ -167,24 +188,27 @@ cairo_status_t draw_to(const std::string& tmp_path, Format format, int width_px,
     case Format::kSvg: surface = cairo_svg_surface_create(tmp_path.c_str(), width_px, height_px); break;
     case Format::kPdf: surface = cairo_pdf_surface_create(tmp_path.c_str(), width_px, height_px); break;
   }
-  cairo_status_t status = cairo_surface_status(surface);
-  if (status == CAIRO_STATUS_SUCCESS) {
-    cairo_t* cr = cairo_create(surface);
-    begin_picture(cr);
-    draw(cr);
-    status = cairo_status(cr);
-    cairo_destroy(cr);
-  }
+  cairo_status_t status = draw_on(surface, draw);
   if (status == CAIRO_STATUS_SUCCESS && format == Format::kPng) {
     status = cairo_surface_write_to_png(surface, tmp_path.c_str());
   }
-  cairo_surface_finish(surface);  // a vector surface writes its last bytes here
-  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  return status;
+  return finish(surface, status);
+}
+
+cairo_status_t append_to_string(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
 }
 
 }  // namespace
+
+std::string svg_text(int width_px, int height_px, const std::function<void(cairo_t*)>& draw) {
+  std::string svg;
+  cairo_surface_t* surface = cairo_svg_surface_create_for_stream(append_to_string, &svg, width_px, height_px);
+  const cairo_status_t status = finish(surface, draw_on(surface, draw));
+  if (status != CAIRO_STATUS_SUCCESS) throw WriteError(std::string("cannot draw SVG: ") + cairo_status_to_string(status));
+  return svg;
+}
 
 void write_picture(const std::string& out_path, Format format, int width_px, int height_px,
                    const std::function<void(cairo_t*)>& draw) {

@@ -129,4 +129,8 @@ struct WriteError : std::runtime_error {
 void write_picture(const std::string& out_path, Format format, int width_px, int height_px,
                    const std::function<void(cairo_t*)>& draw);
 
+// The same picture as an SVG document in memory (afsd-web serves the operating map so); throws
+// WriteError when cairo fails.
+std::string svg_text(int width_px, int height_px, const std::function<void(cairo_t*)>& draw);
+
 }  // namespace afsd::plot
