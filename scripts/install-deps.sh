@@ -13,6 +13,8 @@ packages=(
   libeigen3-dev libspdlog-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libsystemd-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
+  # afsd-web (docs/web.md): its HTTP server and client, the Prometheus text format; its browser test
+  libcpp-httplib-dev prometheus-cpp-dev chromium chromium-driver python3-selenium
   # CAN and hardware-in-the-loop on machines without kernel CAN (docs/hil.md)
   can-utils iproute2 user-mode-linux kmod
   # measurement peers: cyclictest (rt-tests) and LIGGGHTS; systemd-analyze for the unit check

@@ -30,11 +30,14 @@ inline PrometheusText parse_prometheus(const std::string& text) {
     std::smatch m;
     if (line.empty() || std::regex_match(line, help)) continue;
     if (std::regex_match(line, m, type)) {
-      if (!out.types.emplace(m[1], m[2]).second) throw std::runtime_error("line " + std::to_string(number) + ": second TYPE of " + m[1].str());
+      if (!out.types.emplace(m[1], m[2]).second)
+        throw std::runtime_error("line " + std::to_string(number) + ": second TYPE of " + m[1].str());
       continue;
     }
-    if (!std::regex_match(line, m, sample)) throw std::runtime_error("line " + std::to_string(number) + ": not a sample: " + line);
-    if (out.types.count(m[1]) == 0) throw std::runtime_error("line " + std::to_string(number) + ": sample before its TYPE: " + line);
+    if (!std::regex_match(line, m, sample))
+      throw std::runtime_error("line " + std::to_string(number) + ": not a sample: " + line);
+    if (out.types.count(m[1]) == 0)
+      throw std::runtime_error("line " + std::to_string(number) + ": sample before its TYPE: " + line);
     const std::string key = m[1].str() + m[2].str();
     out.samples[key] = std::stod(m[5].str());
   }

@@ -15,6 +15,9 @@ add_dependencies(test_afsd_model_figures afsd-model)
 afsd_add_gtest(test_web_guards LABEL unit
   SOURCES test_web_guards.cpp
   LIBS afsd_web)
+# <regex> (tests/support/prometheus_text.hpp) under the sanitizer build: GCC 12's maybe-uninitialized
+# false positive inside libstdc++, as for test_layering.
+target_compile_options(test_web_guards PRIVATE -Wno-maybe-uninitialized)
 # afsd-web against the daemon; DashboardInABrowser runs tests/tools/web_dashboard.py in headless
 # Chromium (chromium, chromium-driver, python3-selenium) and keeps its screenshots in
 # test-artefacts/afsd-web/ of the build directory.

@@ -48,7 +48,8 @@ class Web : public Daemon {
     const std::size_t i = webs_.size();
     args.insert(args.begin(), {kBin + "/afsd-web", "--config", config(), "--listen", "127.0.0.1:0"});
     const fs::path out = dir_ / ("web" + std::to_string(i) + ".out");
-    webs_.push_back(std::make_unique<BackgroundProcess>(args, out.string(), (dir_ / ("web" + std::to_string(i) + ".err")).string()));
+    webs_.push_back(std::make_unique<BackgroundProcess>(args, out.string(),
+                                                        (dir_ / ("web" + std::to_string(i) + ".err")).string()));
     static const std::regex listening(R"(listening on http://127\.0\.0\.1:([0-9]+)/)");
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < until && webs_.back()->running()) {
@@ -86,7 +87,8 @@ class Web : public Daemon {
 };
 
 bool has_active(const json& alarms, std::uint32_t code) {
-  return std::any_of(alarms["active"].begin(), alarms["active"].end(), [&](const json& a) { return a["code"] == code; });
+  return std::any_of(alarms["active"].begin(), alarms["active"].end(),
+                     [&](const json& a) { return a["code"] == code; });
 }
 
 TEST_F(Web, LiveStateCommandsWithTheTokenAlarmsEventsMapAndMetrics) {
@@ -254,11 +256,11 @@ TEST_F(Web, DashboardInABrowser) {
   ASSERT_GT(read_only_port, 0);
   const fs::path artefacts = fs::path(AFSD_BINARY_DIR) / "test-artefacts" / "afsd-web";
   fs::create_directories(artefacts);
-  const auto r = run_process({"/usr/bin/python3", std::string(AFSD_SOURCE_DIR) + "/tests/tools/web_dashboard.py",
-                              "--url", "http://127.0.0.1:" + std::to_string(port) + "/", "--read-only-url",
-                              "http://127.0.0.1:" + std::to_string(read_only_port) + "/", "--token-file", token_file(),
-                              "--afsd-cmd", kBin + "/afsd-cmd", "--config", config(), "--screenshots",
-                              artefacts.string()});
+  const auto r =
+      run_process({"/usr/bin/python3", std::string(AFSD_SOURCE_DIR) + "/tests/tools/web_dashboard.py", "--url",
+                   "http://127.0.0.1:" + std::to_string(port) + "/", "--read-only-url",
+                   "http://127.0.0.1:" + std::to_string(read_only_port) + "/", "--token-file", token_file(),
+                   "--afsd-cmd", kBin + "/afsd-cmd", "--config", config(), "--screenshots", artefacts.string()});
   std::cout << r.out;
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }

@@ -30,8 +30,8 @@ TEST(WebListen, TakesIpv4Ipv6AndLocalhostWithAPort) {
   EXPECT_EQ(v6->host, "::1");
   EXPECT_EQ(v6->port, 0);
   EXPECT_TRUE(parse_listen("localhost:80", error));
-  for (const char* bad : {"8090", "127.0.0.1", "127.0.0.1:", "127.0.0.1:70000", "127.0.0.1:80x", "example.org:80",
-                          "[::1:80", ":80"}) {
+  for (const char* bad :
+       {"8090", "127.0.0.1", "127.0.0.1:", "127.0.0.1:70000", "127.0.0.1:80x", "example.org:80", "[::1:80", ":80"}) {
     EXPECT_FALSE(parse_listen(bad, error)) << bad;
     EXPECT_FALSE(error.empty()) << bad;
   }
@@ -75,7 +75,7 @@ TEST(WebToken, TheFirstLineOfTheFileAndNeverAnEmptyOne) {
 }
 
 json alarm(std::uint32_t code, const char* source, const char* severity, bool active) {
-  return {{"alarm_id", 1}, {"severity", severity}, {"code", code},   {"source", source},
+  return {{"alarm_id", 1}, {"severity", severity}, {"code", code},     {"source", source},
           {"field", ""},   {"message", "m"},       {"active", active}, {"time_unix_ns", 1}};
 }
 

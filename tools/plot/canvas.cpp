@@ -206,7 +206,8 @@ std::string svg_text(int width_px, int height_px, const std::function<void(cairo
   std::string svg;
   cairo_surface_t* surface = cairo_svg_surface_create_for_stream(append_to_string, &svg, width_px, height_px);
   const cairo_status_t status = finish(surface, draw_on(surface, draw));
-  if (status != CAIRO_STATUS_SUCCESS) throw WriteError(std::string("cannot draw SVG: ") + cairo_status_to_string(status));
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw WriteError(std::string("cannot draw SVG: ") + cairo_status_to_string(status));
   return svg;
 }
 

@@ -101,8 +101,8 @@ int run(int argc, char** argv) {
                                     [](const std::string& why) { std::cerr << "afsd-web: " << why << '\n'; });
     if (readers.readers() == 0) return fail("no topic could be subscribed");
     std::unique_ptr<tools::CommandClient> commands;
-    if (allow_commands) commands = std::make_unique<tools::CommandClient>(target.domain_id, target.profile_file,
-                                                                          "afsd-web-commands");
+    if (allow_commands)
+      commands = std::make_unique<tools::CommandClient>(target.domain_id, target.profile_file, "afsd-web-commands");
 
     httplib::Server server;
     // Each event stream holds a thread: room for web::kMaxStreams of them beside the API's requests.
@@ -122,8 +122,8 @@ int run(int argc, char** argv) {
       return 3;
     }
     const bool v6 = address->host.find(':') != std::string::npos;
-    std::cout << "afsd-web: listening on http://" << (v6 ? "[" : "") << address->host << (v6 ? "]" : "") << ':'
-              << port << "/ (" << (commands ? "commands allowed with the token" : "read-only") << ", DDS domain "
+    std::cout << "afsd-web: listening on http://" << (v6 ? "[" : "") << address->host << (v6 ? "]" : "") << ':' << port
+              << "/ (" << (commands ? "commands allowed with the token" : "read-only") << ", DDS domain "
               << target.domain_id << ")\n"
               << std::flush;
 

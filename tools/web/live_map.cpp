@@ -18,15 +18,27 @@ std::shared_ptr<const MapPicture> LiveMap::picture(const nlohmann::json& state, 
   const double gap_mm = num(p, "gap_mm");
   std::vector<plot::ObservedPoint> points;
   for (const auto& d : dem) {
-    if (d.value("powder_name", std::string()) == powder && std::abs(num(d, "gap_mm") - gap_mm) <= plot::kSameGapToleranceMm) {
+    if (d.value("powder_name", std::string()) == powder &&
+        std::abs(num(d, "gap_mm") - gap_mm) <= plot::kSameGapToleranceMm) {
       points.push_back({num(d, "u_mm_s"), num(d, "omega_rpm"), num(d, "mfr_g_s"), d.value("jammed", false)});
     }
   }
-  const nlohmann::json key_json{c["funnel_inner_diameter_mm"], c["blade_diameter_mm"], c["shaft_diameter_mm"],
-                                c["pitch_mm"], c["blade_thickness_mm"], c["powder_density_kg_m3"],
-                                c["powder_d50_mm"], c["jam_margin_fraction"], c["omega_max_rpm"],
-                                c["u_max_mm_s"], powder, gap_mm, p["rf_crit"], p["phi_gap"],
-                                p["phi_screw_eta"], points.size()};
+  const nlohmann::json key_json{c["funnel_inner_diameter_mm"],
+                                c["blade_diameter_mm"],
+                                c["shaft_diameter_mm"],
+                                c["pitch_mm"],
+                                c["blade_thickness_mm"],
+                                c["powder_density_kg_m3"],
+                                c["powder_d50_mm"],
+                                c["jam_margin_fraction"],
+                                c["omega_max_rpm"],
+                                c["u_max_mm_s"],
+                                powder,
+                                gap_mm,
+                                p["rf_crit"],
+                                p["phi_gap"],
+                                p["phi_screw_eta"],
+                                points.size()};
   const std::string key = key_json.dump();
 
   std::lock_guard<std::mutex> lock(mutex_);

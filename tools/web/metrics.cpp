@@ -65,8 +65,7 @@ std::string hex_code(std::uint32_t code) {
 void setpoint_metrics(Families& f, const nlohmann::json& s) {
   f.gauge("afsd_feeder_enabled", "1 while the feeder is enabled", flag(s, "enabled"));
   auto& omega = f.family("afsd_screw_omega_radians_per_second",
-                         "screw speed: asked by the operator, commanded after the clamps, measured",
-                         MetricType::Gauge);
+                         "screw speed: asked by the operator, commanded after the clamps, measured", MetricType::Gauge);
   auto& u = f.family("afsd_traverse_speed_meters_per_second", "traverse speed U: asked, commanded, measured",
                      MetricType::Gauge);
   for (const auto& [kind, suffix] : {std::pair{"asked", "asked"}, {"commanded", "cmd"}, {"measured", "measured"}}) {
@@ -128,15 +127,15 @@ void health_metrics(Families& f, const nlohmann::json& h) {
 }
 
 void drive_metrics(Families& f, const nlohmann::json& drives) {
-  auto& velocity = f.family("afsd_drive_velocity_radians_per_second", "measured motor speed of each drive",
-                            MetricType::Gauge);
-  auto& target = f.family("afsd_drive_target_velocity_radians_per_second", "target motor speed of each drive",
-                          MetricType::Gauge);
-  auto& torque = f.family("afsd_drive_torque_ratio", "torque of each drive as a fraction of its rated torque",
-                          MetricType::Gauge);
+  auto& velocity =
+      f.family("afsd_drive_velocity_radians_per_second", "measured motor speed of each drive", MetricType::Gauge);
+  auto& target =
+      f.family("afsd_drive_target_velocity_radians_per_second", "target motor speed of each drive", MetricType::Gauge);
+  auto& torque =
+      f.family("afsd_drive_torque_ratio", "torque of each drive as a fraction of its rated torque", MetricType::Gauge);
   auto& heartbeat = f.family("afsd_drive_heartbeat_ok", "1 while the drive's heartbeat is heard", MetricType::Gauge);
-  auto& enabled = f.family("afsd_drive_operation_enabled", "1 while the drive is in Operation Enabled",
-                           MetricType::Gauge);
+  auto& enabled =
+      f.family("afsd_drive_operation_enabled", "1 while the drive is in Operation Enabled", MetricType::Gauge);
   auto& error = f.family("afsd_drive_error_code", "the drive's 0x603F error code, 0 for none", MetricType::Gauge);
   for (const auto& d : drives) {
     const Labels labels{{"node", std::to_string(d.value("node_id", 0))}, {"role", d.value("role", std::string())}};

@@ -53,9 +53,9 @@ RigSnapshot RigState::snapshot() const {
   s.state["samples"] = samples_;
   // How long ago the daemon's last setpoint came: telemetry that has stopped shows as stale.
   s.state["setpoint_age_s"] =
-      last_setpoint_ ? nlohmann::json(std::chrono::duration<double>(std::chrono::steady_clock::now() - *last_setpoint_)
-                                          .count())
-                     : nlohmann::json(nullptr);
+      last_setpoint_
+          ? nlohmann::json(std::chrono::duration<double>(std::chrono::steady_clock::now() - *last_setpoint_).count())
+          : nlohmann::json(nullptr);
   s.alarms["active"] = nlohmann::json::array();
   for (const auto& [key, a] : active_) {
     s.alarms["active"].push_back(a);

@@ -62,7 +62,7 @@ class RigState {
   std::condition_variable event_added_;
   bool stopped_ = false;
 
-  std::map<std::string, nlohmann::json> latest_;  // setpoint, prediction, loop_health, ...
+  std::map<std::string, nlohmann::json> latest_;    // setpoint, prediction, loop_health, ...
   std::map<std::uint64_t, nlohmann::json> drives_;  // by node ID
   std::optional<std::chrono::steady_clock::time_point> last_setpoint_;
   // The active alarms by (code, source): a sample with active false clears its pair.

@@ -1,8 +1,8 @@
 #include "tools/web/web_server.hpp"
 
 #include <atomic>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 
@@ -48,8 +48,9 @@ std::optional<double> number_field(const json& body, const char* key) {
 // Throws std::invalid_argument naming what is wrong. The daemon validates the values themselves.
 msg::FeederCommand command_of(const json& body) {
   if (!body.is_object() || !body.contains("command") || !body["command"].is_string()) {
-    throw std::invalid_argument("command: expected {\"command\": \"enable\" | \"disable\" | \"set\" | "
-                                "\"clear-jam\" | \"ack-alarm\", ...}");
+    throw std::invalid_argument(
+        "command: expected {\"command\": \"enable\" | \"disable\" | \"set\" | "
+        "\"clear-jam\" | \"ack-alarm\", ...}");
   }
   const std::string name = body["command"];
   if (name == "enable") return tools::enable_command();
@@ -79,8 +80,8 @@ void handle_command(const httplib::Request& req, httplib::Response& res, const S
     return;
   }
   if (!req.has_header(kTokenHeader) || !constant_time_equal(req.get_header_value(kTokenHeader), options.token)) {
-    send_error(res, 401, std::string("no valid token: send the token of --token-file in the ") + kTokenHeader +
-                             " header");
+    send_error(res, 401,
+               std::string("no valid token: send the token of --token-file in the ") + kTokenHeader + " header");
     return;
   }
   msg::FeederCommand command;
@@ -106,8 +107,9 @@ void handle_command(const httplib::Request& req, httplib::Response& res, const S
 void add_routes(httplib::Server& server, RigState& state, LiveMap& map, const ServerOptions& options) {
   // Every response: no framing by other sites, nothing loaded from elsewhere (the page needs no
   // network), no guessing of types.
-  server.set_default_headers({{"Content-Security-Policy", "default-src 'self'; img-src 'self' blob: data:; "
-                                                          "frame-ancestors 'none'"},
+  server.set_default_headers({{"Content-Security-Policy",
+                               "default-src 'self'; img-src 'self' blob: data:; "
+                               "frame-ancestors 'none'"},
                               {"X-Content-Type-Options", "nosniff"},
                               {"Cache-Control", "no-store"}});
   if (!options.allow_remote) {
@@ -132,15 +134,12 @@ void add_routes(httplib::Server& server, RigState& state, LiveMap& map, const Se
                     {"token_header", kTokenHeader},
                     {"domain_id", options.domain_id}});
   });
-  server.Get("/api/state", [&state](const httplib::Request&, httplib::Response& res) {
-    send_json(res, state.snapshot().state);
-  });
-  server.Get("/api/alarms", [&state](const httplib::Request&, httplib::Response& res) {
-    send_json(res, state.snapshot().alarms);
-  });
-  server.Get("/api/dem", [&state](const httplib::Request&, httplib::Response& res) {
-    send_json(res, state.snapshot().dem);
-  });
+  server.Get("/api/state",
+             [&state](const httplib::Request&, httplib::Response& res) { send_json(res, state.snapshot().state); });
+  server.Get("/api/alarms",
+             [&state](const httplib::Request&, httplib::Response& res) { send_json(res, state.snapshot().alarms); });
+  server.Get("/api/dem",
+             [&state](const httplib::Request&, httplib::Response& res) { send_json(res, state.snapshot().dem); });
   server.Get("/metrics", [&state](const httplib::Request&, httplib::Response& res) {
     res.set_content(prometheus_text(state.snapshot()), "text/plain; version=0.0.4; charset=utf-8");
   });
@@ -184,9 +183,8 @@ void add_routes(httplib::Server& server, RigState& state, LiveMap& map, const Se
         [streams](bool) { streams->fetch_sub(1); });
   });
 
-  server.Post("/api/command", [&options](const httplib::Request& req, httplib::Response& res) {
-    handle_command(req, res, options);
-  });
+  server.Post("/api/command",
+              [&options](const httplib::Request& req, httplib::Response& res) { handle_command(req, res, options); });
 }
 
 }  // namespace afsd::web

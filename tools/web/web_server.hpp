@@ -15,7 +15,7 @@ namespace afsd::web {
 struct ServerOptions {
   // Null: read-only; every command is refused and the page shows no controls.
   tools::CommandClient* commands = nullptr;
-  std::string token;  // compared with the X-Afsd-Token header of every command
+  std::string token;   // compared with the X-Afsd-Token header of every command
   std::string sender;  // the commands' sender name, as the daemon logs it
   double command_timeout_s = 5.0;
   bool allow_remote = false;  // false: requests must name this host in their Host header
