@@ -9,7 +9,9 @@
 #include <fstream>
 #include <numbers>
 
+#include "config/feeder_config.hpp"
 #include "tests/support/prometheus_text.hpp"
+#include "tools/web/live_map.hpp"
 #include "tools/web/metrics.hpp"
 #include "tools/web/rig_state.hpp"
 #include "tools/web/web_options.hpp"
@@ -164,6 +166,47 @@ TEST(WebMetrics, TopicsNotYetSeenAreLeftOut) {
   EXPECT_EQ(m.samples.count("afsd_rf"), 0U);
   EXPECT_EQ(m.samples.count("afsd_feeder_enabled"), 0U);
   EXPECT_EQ(m.samples.at("afsd_web_dds_samples_total"), 0.0);
+}
+
+TEST(WebMap, DrawnForTheDaemonsModelWithTheDemPointsAtItsGapAndAgainOnlyWhenThatChanges) {
+  LiveMap map(config::load_feeder_config(std::string(AFSD_SOURCE_DIR) + "/config/afsd-feeder.yaml"));
+  json state{{"configuration", nullptr}, {"prediction", nullptr}};
+  EXPECT_EQ(map.picture(state, json::array()), nullptr) << "a map before the daemon's model is known";
+  state["configuration"] = {{"funnel_inner_diameter_mm", 20.0},
+                            {"blade_diameter_mm", 16.0},
+                            {"shaft_diameter_mm", 8.0},
+                            {"pitch_mm", 8.0},
+                            {"blade_thickness_mm", 2.0},
+                            {"powder_density_kg_m3", 2700.0},
+                            {"powder_d50_mm", 0.91},
+                            {"jam_margin_fraction", 0.2},
+                            {"omega_max_rpm", 120.0},
+                            {"u_max_mm_s", 30.0}};
+  state["prediction"] = {
+      {"powder_name", "A"}, {"gap_mm", 3.0}, {"rf_crit", 5.0}, {"phi_gap", 0.55}, {"phi_screw_eta", 0.243}};
+  const json dem = json::array({{{"powder_name", "A"},
+                                 {"gap_mm", 3.0},
+                                 {"u_mm_s", 10.0},
+                                 {"omega_rpm", 50.0},
+                                 {"mfr_g_s", 1.0},
+                                 {"jammed", false}},
+                                {{"powder_name", "A"},
+                                 {"gap_mm", 2.0},
+                                 {"u_mm_s", 10.0},
+                                 {"omega_rpm", 50.0},
+                                 {"mfr_g_s", 1.0},
+                                 {"jammed", false}}});
+  const auto first = map.picture(state, dem);
+  ASSERT_NE(first, nullptr);
+  EXPECT_EQ(first->svg.rfind("<?xml", 0), 0U);
+  EXPECT_EQ(first->placement["points"], 1) << "only the DEM point at the gap in use";
+  EXPECT_EQ(first->placement["x"]["quantity"], "u_mm_s");
+  EXPECT_EQ(first->placement["width_px"], LiveMap::kWidthPx);
+  EXPECT_EQ(map.picture(state, dem), first) << "drawn again with nothing changed";
+  state["prediction"]["phi_gap"] = 0.6;  // a calibration
+  const auto calibrated = map.picture(state, dem);
+  EXPECT_NE(calibrated, first);
+  EXPECT_EQ(calibrated->placement["phi_gap"], 0.6);
 }
 
 }  // namespace
