@@ -151,6 +151,10 @@ TEST_F(Web, LiveStateCommandsWithTheTokenAlarmsEventsMapAndMetrics) {
            std::abs(s["setpoint"]["u_cmd_mm_s"].get<double>() - 10.0) < 0.01;
   })) << http.Get("/api/state")->body;
 
+  const json history = json::parse(http.Get("/api/history")->body);
+  ASSERT_FALSE(history.empty());
+  EXPECT_TRUE(history.back()["omega_cmd_rpm"].is_number()) << history.back();
+
   auto rejected = post(http, {{"command", "set"}, {"omega_rpm", -5.0}}, std::string(kToken));
   ASSERT_EQ(rejected->status, 200) << rejected->body;
   const json reply = json::parse(rejected->body);

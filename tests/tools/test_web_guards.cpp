@@ -119,6 +119,22 @@ TEST(WebRigState, AStreamGetsEveryEventFromItsCursorOnAndSkipsWhatWasDropped) {
   EXPECT_EQ(state.events_from(behind, std::chrono::milliseconds(1000)), "");
 }
 
+TEST(WebRigState, TheGraphsHistoryKeepsOnePointPerStepWithTheNewestPrediction) {
+  RigState state;
+  state.add("prediction", {{"rf", 2.0}, {"rf_crit", 5.0}});
+  for (const std::uint64_t t_ms : {1000, 1100, 1250, 1300, 1500}) {
+    state.add("setpoint", {{"time_unix_ns", t_ms * 1'000'000}, {"omega_cmd_rpm", static_cast<double>(t_ms)}});
+  }
+  const json h = state.history();
+  ASSERT_EQ(h.size(), 3U) << h.dump();
+  EXPECT_EQ(h[0]["omega_cmd_rpm"], 1000.0);
+  EXPECT_EQ(h[1]["omega_cmd_rpm"], 1250.0);
+  EXPECT_EQ(h[2]["omega_cmd_rpm"], 1500.0);
+  EXPECT_EQ(h[2]["rf"], 2.0);
+  EXPECT_EQ(h[2]["rf_crit"], 5.0);
+  EXPECT_TRUE(h[2]["u_cmd_mm_s"].is_null());
+}
+
 TEST(WebMetrics, PrometheusNamesInBaseUnitsWithTotalCounters) {
   RigState state;
   state.add("setpoint", {{"enabled", true},

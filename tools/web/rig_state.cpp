@@ -29,7 +29,10 @@ void RigState::add(const std::string& topic, nlohmann::json sample) {
       dem_results_.push_back(std::move(sample));
       if (dem_results_.size() > kDemResultsKept) dem_results_.pop_front();
     } else {
-      if (topic == "setpoint") last_setpoint_ = std::chrono::steady_clock::now();
+      if (topic == "setpoint") {
+        last_setpoint_ = std::chrono::steady_clock::now();
+        keep_history(sample);
+      }
       latest_[topic] = std::move(sample);
     }
     events_.push_back(std::move(event));
@@ -39,6 +42,22 @@ void RigState::add(const std::string& topic, nlohmann::json sample) {
     }
   }
   event_added_.notify_all();
+}
+
+void RigState::keep_history(const nlohmann::json& setpoint) {
+  const std::uint64_t t_ns = setpoint.value("time_unix_ns", 0ULL);
+  if (!history_.empty() && t_ns < history_.back()["time_unix_ns"].get<std::uint64_t>() + kHistoryStepNs) return;
+  nlohmann::json point{{"time_unix_ns", t_ns}};
+  for (const char* key :
+       {"omega_asked_rpm", "omega_cmd_rpm", "omega_measured_rpm", "u_asked_mm_s", "u_cmd_mm_s", "u_measured_mm_s"}) {
+    point[key] = setpoint.value(key, nlohmann::json(nullptr));
+  }
+  const auto prediction = latest_.find("prediction");
+  const bool predicted = prediction != latest_.end();
+  point["rf"] = predicted ? prediction->second.value("rf", nlohmann::json(nullptr)) : nlohmann::json(nullptr);
+  point["rf_crit"] = predicted ? prediction->second.value("rf_crit", nlohmann::json(nullptr)) : nlohmann::json(nullptr);
+  history_.push_back(std::move(point));
+  if (history_.size() > kHistoryPointsKept) history_.pop_front();
 }
 
 RigSnapshot RigState::snapshot() const {
@@ -68,6 +87,11 @@ RigSnapshot RigState::snapshot() const {
   s.dem_points_jammed = dem_points_jammed_;
   s.samples = samples_;
   return s;
+}
+
+nlohmann::json RigState::history() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return nlohmann::json(history_);
 }
 
 std::uint64_t RigState::next_event() const {

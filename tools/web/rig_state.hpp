@@ -42,11 +42,17 @@ class RigState {
   static constexpr std::size_t kEventsKept = 4096;  // a stream that falls further behind skips ahead
   static constexpr std::size_t kDemResultsKept = 200;
   static constexpr std::size_t kRecentAlarmsKept = 50;
+  // The graphs' history: one point per kHistoryStepNs of the setpoints' time, kHistoryPointsKept of
+  // them (5 minutes), so a page opened late or reloaded starts with the last minutes.
+  static constexpr std::uint64_t kHistoryStepNs = 250'000'000;
+  static constexpr std::size_t kHistoryPointsKept = 1200;
 
   // One sample of `topic` ("setpoint", "drive_state", "alarm", ...: afsd-monitor --json's names).
   void add(const std::string& topic, nlohmann::json sample);
 
   RigSnapshot snapshot() const;
+  // /api/history: the graphs' points, oldest first.
+  nlohmann::json history() const;
 
   // The sequence number the next event will get: where a new stream starts.
   std::uint64_t next_event() const;
@@ -58,6 +64,8 @@ class RigState {
   bool stopped() const;
 
  private:
+  void keep_history(const nlohmann::json& setpoint);  // under the lock
+
   mutable std::mutex mutex_;
   std::condition_variable event_added_;
   bool stopped_ = false;
@@ -70,6 +78,7 @@ class RigState {
   std::deque<nlohmann::json> recent_alarms_;
   std::map<std::pair<std::uint32_t, std::string>, std::uint64_t> raised_;
   std::deque<nlohmann::json> dem_results_;
+  std::deque<nlohmann::json> history_;
   std::uint64_t dem_points_ = 0;
   std::uint64_t dem_points_jammed_ = 0;
   std::uint64_t samples_ = 0;

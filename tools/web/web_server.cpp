@@ -140,6 +140,8 @@ void add_routes(httplib::Server& server, RigState& state, LiveMap& map, const Se
              [&state](const httplib::Request&, httplib::Response& res) { send_json(res, state.snapshot().alarms); });
   server.Get("/api/dem",
              [&state](const httplib::Request&, httplib::Response& res) { send_json(res, state.snapshot().dem); });
+  server.Get("/api/history",
+             [&state](const httplib::Request&, httplib::Response& res) { send_json(res, state.history()); });
   server.Get("/metrics", [&state](const httplib::Request&, httplib::Response& res) {
     res.set_content(prometheus_text(state.snapshot()), "text/plain; version=0.0.4; charset=utf-8");
   });

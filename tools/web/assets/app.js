@@ -125,15 +125,20 @@ function renderHealth() {
     `${h.implausible_samples} implausible, ${h.emcy_junk} EMCYs, ${h.dds_dropped_samples} DDS`);
 }
 
-function record() {
-  const s = view.setpoint, p = view.prediction;
-  if (!s) return;
-  const t = Date.now() / 1000;
-  if (history.length > 0 && t - history[history.length - 1].t < HISTORY_STEP_S) return;
-  history.push({ t, oa: s.omega_asked_rpm, oc: s.omega_cmd_rpm, om: s.omega_measured_rpm,
+// A graph point from a setpoint (and the newest prediction), or from /api/history's point.
+function point(s, p) {
+  return { t: s.time_unix_ns / 1e9, oa: s.omega_asked_rpm, oc: s.omega_cmd_rpm, om: s.omega_measured_rpm,
     ua: s.u_asked_mm_s, uc: s.u_cmd_mm_s, um: s.u_measured_mm_s,
-    rf: p && typeof p.rf === 'number' ? p.rf : null, rfc: p ? p.rf_crit : null });
-  while (history.length > 0 && t - history[0].t > HISTORY_S) history.shift();
+    rf: p && typeof p.rf === 'number' ? p.rf : null, rfc: p && typeof p.rf_crit === 'number' ? p.rf_crit : null };
+}
+
+function record() {
+  const s = view.setpoint;
+  if (!s) return;
+  const e = point(s, view.prediction);
+  if (history.length > 0 && e.t - history[history.length - 1].t < HISTORY_STEP_S) return;
+  history.push(e);
+  while (history.length > 0 && e.t - history[0].t > HISTORY_S) history.shift();
 }
 
 // One rolling graph: series [key, colour, label] against time over the last HISTORY_S seconds.
@@ -144,7 +149,9 @@ function graph(id, title, series) {
   let hi = 0;
   for (const e of history) for (const [k] of series) if (e[k] !== null && e[k] > hi) hi = e[k];
   hi = hi > 0 ? hi * 1.1 : 1;
-  const now = Date.now() / 1000;
+  // The daemon's clock: the newest setpoint's time, moving on between samples.
+  const now = view.setpoint && lastSetpointMs
+    ? view.setpoint.time_unix_ns / 1e9 + (Date.now() - lastSetpointMs) / 1000 : Date.now() / 1000;
   const px = (t) => left + (1 - (now - t) / HISTORY_S) * (w - left - 5);
   const py = (v) => bottom - (v / hi) * (bottom - top);
   svg('rect', { x: left, y: top, width: w - left - 5, height: bottom - top, fill: 'none', stroke: '#ccc' }, g);
@@ -331,6 +338,8 @@ async function start() {
   for (const k of ['setpoint', 'prediction', 'loop_health', 'configuration']) if (s[k]) view[k] = s[k];
   if (s.setpoint && s.setpoint_age_s < STALE_S) lastSetpointMs = Date.now() - 1000 * s.setpoint_age_s;
   for (const d of s.drives) view.drives[d.node_id] = d;
+  for (const h of await getJson('/api/history')) history.push(point(h, h));
+  history.sort((a, b) => a.t - b.t);  // the stream's first points came while the history loaded
   await refreshAlarms();
   await refreshDem();
   renderLive();
