@@ -335,7 +335,7 @@ int run(int argc, char** argv) {
   };
 
   try {
-    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-monitor", std::move(callbacks),
+    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-monitor", callbacks,
                                     [](const std::string& why) { std::cerr << "afsd-monitor: " << why << '\n'; });
     if (readers.readers() == 0) {
       std::cerr << "afsd-monitor: no topic could be subscribed\n";

@@ -37,7 +37,7 @@ class RigReaders {
   // e.g. the command channel for a read-only monitor) is left out and named to `left_out`; the rest
   // still works. Throws std::runtime_error when the participant cannot be made.
   RigReaders(long domain_id, const std::string& profile_file, const std::string& participant_name,
-             RigCallbacks callbacks, const std::function<void(const std::string&)>& left_out);
+             const RigCallbacks& callbacks, const std::function<void(const std::string&)>& left_out);
   RigReaders(const RigReaders&) = delete;
   RigReaders& operator=(const RigReaders&) = delete;
 

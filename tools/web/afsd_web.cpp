@@ -97,7 +97,7 @@ int run(int argc, char** argv) {
   callbacks.command_reply = feed("command_reply");
 
   try {
-    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-web", std::move(callbacks),
+    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-web", callbacks,
                                     [](const std::string& why) { std::cerr << "afsd-web: " << why << '\n'; });
     if (readers.readers() == 0) return fail("no topic could be subscribed");
     std::unique_ptr<tools::CommandClient> commands;
