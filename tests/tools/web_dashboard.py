@@ -56,6 +56,15 @@ def main():
     driver = browser()
     wait = WebDriverWait(driver, WAIT_S, poll_frequency=0.05)
     by_id = lambda i: driver.find_element(By.ID, i)
+
+    def number(element_id, attribute=None):
+        """The element's text (or attribute) as a number; NaN while it shows none ("-")."""
+        e = by_id(element_id)
+        try:
+            return float(e.get_attribute(attribute) if attribute else e.text)
+        except (TypeError, ValueError):
+            return float("nan")
+
     shot = lambda name: driver.save_screenshot(f"{a.screenshots}/{name}.png")
     try:
         # Read-only: the page shows the rig but no controls.
@@ -84,15 +93,15 @@ def main():
         wait.until(lambda d: by_id("omega-cmd").text == "40.0")
         print(f"web_dashboard: the page showed omega_cmd 40.0 rpm {time.monotonic() - changed:.2f} s after "
               "afsd-cmd returned")
-        wait.until(lambda d: abs(float(by_id("u-measured").text) - 10.0) < 0.05)
+        wait.until(lambda d: abs(number("u-measured") - 10.0) < 0.05)
         shot("3-omega-40-u-10")
 
         # The map's live point moves right when U goes up.
-        x_before = float(by_id("live-point").get_attribute("cx"))
+        x_before = number("live-point", "cx")
         by_id("set-u").send_keys("20")
         by_id("btn-set").click()
         wait.until(lambda d: by_id("reply").text == "set: accepted")
-        wait.until(lambda d: float(by_id("live-point").get_attribute("cx")) > x_before + 50)
+        wait.until(lambda d: number("live-point", "cx") > x_before + 50)
         shot("4-map-point-moved")
 
         # A rejected command raises 0xA020; it appears and is acknowledged from the page.

@@ -195,6 +195,7 @@ cairo_status_t draw_to(const std::string& tmp_path, Format format, int width_px,
   return finish(surface, status);
 }
 
+// cairo_svg_surface_create_for_stream's writer: the document grows in the std::string `closure`.
 cairo_status_t append_to_string(void* closure, const unsigned char* data, unsigned int length) {
   static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
   return CAIRO_STATUS_SUCCESS;
