@@ -90,9 +90,11 @@ def main():
         # The live omega after a change from elsewhere (afsd-cmd).
         afsd_cmd("set", "--omega-rpm", "40", "--u-mm-s", "10")
         changed = time.monotonic()
-        wait.until(lambda d: by_id("omega-cmd").text == "40.0")
-        print(f"web_dashboard: the page showed omega_cmd 40.0 rpm {time.monotonic() - changed:.2f} s after "
-              "afsd-cmd returned")
+        wait.until(lambda d: by_id("omega-asked").text == "40.0")
+        asked_s = time.monotonic() - changed
+        wait.until(lambda d: by_id("omega-cmd").text == "40.0")  # after the daemon's ramp
+        print(f"web_dashboard: after afsd-cmd returned, the page showed omega asked 40.0 rpm in {asked_s:.2f} s "
+              f"and omega_cmd 40.0 rpm (the end of the ramp) in {time.monotonic() - changed:.2f} s")
         wait.until(lambda d: abs(number("u-measured") - 10.0) < 0.05)
         shot("3-omega-40-u-10")
 

@@ -70,7 +70,6 @@ function renderLive() {
   renderDrives();
   renderHealth();
   renderLivePoint();
-  renderGraphs();
   const stale = Date.now() - lastSetpointMs > STALE_S * 1000;
   text('link', stale ? 'no data' : 'live');
   $('link').className = 'badge ' + (stale ? 'stale' : 'ok');
@@ -343,7 +342,9 @@ async function start() {
   await refreshAlarms();
   await refreshDem();
   renderLive();
-  setInterval(renderLive, 1000);  // the stale badge and the graphs' time axis move without samples
+  renderGraphs();
+  // The graphs once a second (the values as they come, above); the stale badge moves without samples.
+  setInterval(() => { renderLive(); renderGraphs(); }, 1000);
 }
 
 start();
