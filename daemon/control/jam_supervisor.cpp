@@ -66,6 +66,8 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
   time_s_ += dt_s;
   phase_time_s_ += dt_s;
   const double degrees_per_s = std::abs(in.screw_omega_rpm) * 6.0;  // 1 rpm = 6 deg/s
+  const bool overload_raised = in.overload_alarm && !overload_before_;
+  overload_before_ = in.overload_alarm;
 
   switch (phase_) {
     case JamPhase::kMonitoring: {
@@ -95,7 +97,7 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
         if (feeding_clean_s_ >= parameters_.clean_interval_s) tries_ = 0;
       }
       const char* cause = nullptr;
-      if (in.overload_alarm) {
+      if (overload_raised) {
         cause = "drive overload alarm";
       } else if (above_limit_s_ * 1000.0 >= parameters_.torque_hold_ms) {
         cause = "torque above limit";

@@ -2,10 +2,12 @@
 // then anti-clockwise after re-starting its servo motor" destroys the jammed structure).
 //
 // Detection: screw torque above a level for a hold time, or rising faster than a slope over a
-// window, or the drive's overload alarm (AL006 / AL023). Then: stop the screw (fault-reset the drive
-// if it tripped), reverse, forward, and resume at a reduced speed. After max_tries jams without a
-// clean interval in between, a safe stop that waits for the operator's clear-jam.
-// Pure state machine on fixed-size state: no allocation, no I/O.
+// window, or the drive's overload alarm (AL006 / AL023) as it comes: 0x603F keeps naming the
+// overload until the drive's fault is reset, so only its rising edge is a jam (a lock-out the
+// operator clears before the enable resets the drive must not find the same overload again). Then: stop the screw
+// (fault-reset the drive if it tripped), reverse, forward, and resume at a reduced speed. After max_tries jams without
+// a clean interval in between, a safe stop that waits for the operator's clear-jam. Pure state machine on fixed-size
+// state: no allocation, no I/O.
 #pragma once
 
 #include <array>
@@ -49,7 +51,7 @@ struct JamInputs {
   double screw_torque_percent = 0.0;
   double screw_omega_rpm = 0.0;  // measured
   double omega_cmd_rpm = 0.0;    // the last command while monitoring (speed at the jam)
-  bool overload_alarm = false;   // the drive reports AL006 / AL023 (EMCY 0x3230 / 0x3231)
+  bool overload_alarm = false;   // the drive reports AL006 / AL023 in 0x603F (a level, until reset)
   bool drive_faulted = false;    // the screw drive is in CiA 402 Fault
   bool feeding = false;          // enabled and the screw asked to turn
 };
@@ -91,6 +93,7 @@ class JamSupervisor {
   double omega_cap_rpm_ = 1e300;
   double omega_at_jam_rpm_ = 0.0;
   int tries_ = 0;
+  bool overload_before_ = false;  // overload_alarm in the previous update, in any phase
   const char* cause_ = "";
   std::array<double, kHistory> torque_history_{};
   std::array<double, kHistory> time_history_{};

@@ -150,6 +150,35 @@ TEST(JamSupervisor, TooManyTriesLocksOutUntilTheOperatorClears) {
   EXPECT_GT(after.omega_cap_rpm, 1e100);
 }
 
+// 0x603F keeps naming AL006 until the drive's fault is reset (the enable after a clear-jam does
+// that): the same overload, still reported after the operator's clear-jam, is no new jam; the
+// next overload after the reset is.
+TEST(JamSupervisor, AnOverloadStillReportedAfterClearJamIsNoNewJam) {
+  JamSupervisor jam(parameters());
+  int reverse_cycles = 0;
+  EXPECT_EQ(run_clearing(jam, false, &reverse_cycles).event, JamEvent::kCleared);
+  EXPECT_EQ(run_clearing(jam, false, &reverse_cycles).event, JamEvent::kCleared);
+  JamInputs overloaded = feeding(0.0, 0.0);
+  overloaded.overload_alarm = true;
+  overloaded.drive_faulted = true;
+  EXPECT_EQ(jam.update(overloaded, kDt).event, JamEvent::kLockedOut);
+  for (int i = 0; i < 100; ++i) EXPECT_TRUE(jam.update(overloaded, kDt).safe_stop);
+  jam.operator_clear();
+  for (int i = 0; i < 100; ++i) {
+    const JamOutputs out = jam.update(overloaded, kDt);
+    ASSERT_EQ(out.event, JamEvent::kNone) << "cycle " << i << ": " << out.cause;
+    EXPECT_EQ(out.phase, JamPhase::kMonitoring);
+    EXPECT_FALSE(out.safe_stop);
+  }
+  EXPECT_EQ(jam.update(feeding(40.0), kDt).event, JamEvent::kNone);  // reset: 0x603F clear
+  JamInputs again = feeding(40.0);
+  again.overload_alarm = true;
+  const JamOutputs out = jam.update(again, kDt);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_STREQ(out.cause, "drive overload alarm");
+  EXPECT_EQ(out.tries, 1);
+}
+
 TEST(JamSupervisor, ScrewThatWillNotTurnBackIsAFurtherTry) {
   JamSupervisor jam(parameters());
   JamInputs in = feeding(40.0);
