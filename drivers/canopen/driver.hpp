@@ -114,6 +114,10 @@ class Driver {
   // The bus-event handlers below are noexcept, as in Lely's driver interface: they run inside
   // Master::poll() / sync_and_write() on the loop thread, where nothing may throw.
 
+  // The master sent a SYNC at `sent` (after the RPDOs of write_rpdos()), while this node is booted:
+  // a synchronous TPDO arriving after it is the node's state sampled at this SYNC.
+  virtual void on_sync(TimePoint sent) noexcept { (void)sent; }
+
   // A TPDO (number 1..4) from this node arrived.
   virtual void on_tpdo(std::uint8_t number, const can::Frame& frame, TimePoint now) noexcept {
     (void)number, (void)frame, (void)now;

@@ -553,6 +553,9 @@ bool Master::sync_and_write(TimePoint now) {
   if (sent) {
     send(encode_sync());
     ++stats_.syncs_sent;
+    for (NodeId id : registered_) {
+      if (nodes_[id].boot == BootPhase::kBooted) nodes_[id].driver->on_sync(now);
+    }
   }
   next_sync_ += config_.sync_period;
   while (next_sync_ <= now) {

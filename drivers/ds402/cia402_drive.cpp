@@ -41,8 +41,12 @@ std::size_t Cia402Drive::write_rpdos(std::span<can::Frame> out) {
 // - a sample that changes the CiA 402 state or the error code (0x603F) is taken only when the next
 //   sample of the same TPDO (one SYNC period later) agrees: a real change persists, one corrupted
 //   frame does not, and acting on it (a controlword for another state, an alarm) would be wrong;
-//   one the next sample contradicts counts as implausible;
-// - the owner's plausible() judges speed and torque against the last accepted sample;
+//   one the next sample takes back counts as implausible (one that moves on to a further change is
+//   dropped, and the further change waits for its own confirmation);
+// - the owner's plausible() judges speed and torque against the last accepted sample, over the
+//   time between the two (Feedback::time: for synchronous TPDOs the SYNCs they answer, so a sample
+//   that arrives late after a stall of the loop, and the one after it, are judged over the time
+//   the drive really had);
 // - the first sample of each TPDO after restart_intake() (a boot) is taken as it comes.
 // An implausible sample leaves feedback() at the last good one.
 void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) noexcept {
@@ -79,7 +83,8 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
         default: break;
       }
     }
-    candidate.time = now;
+    const bool synchronous = m.transmission_type >= 1 && m.transmission_type <= 240;
+    candidate.time = synchronous && last_sync_ ? *last_sync_ : now;
     const bool first = !tpdo_seen_[number - 1];
     tpdo_seen_[number - 1] = true;
     if (has_statusword && candidate.state == State::kUnknown) {
@@ -92,16 +97,24 @@ void Cia402Drive::on_tpdo(std::uint8_t number, const can::Frame& frame, canopen:
                          (has_error_code && candidate.error_code != feedback_.error_code);
     const bool confirms = waiting.waiting && (!has_statusword || waiting.state == candidate.state) &&
                           (!has_error_code || waiting.error_code == candidate.error_code);
-    if (waiting.waiting && !confirms) implausible();  // the change the last sample announced did not persist
+    // The change the last sample announced did not persist: junk when this sample is back at the
+    // values taken before; a further change (fault reaction active for less than one period, then
+    // fault) leaves the transient one untaken and waits for its own confirmation.
+    if (waiting.waiting && !confirms && !changes) implausible();
     waiting.waiting = false;
     if (changes && !confirms && !first) {
       waiting = Unconfirmed{true, candidate.state, candidate.error_code};
       return;
     }
-    if (!first && !plausible(feedback_, candidate)) {
+    // Against this TPDO's own last accepted sample: another TPDO answering the same SYNC may have
+    // been taken since.
+    Feedback last = feedback_;
+    last.time = accepted_at_[number - 1];
+    if (!first && !plausible(last, candidate)) {
       implausible();
       return;
     }
+    accepted_at_[number - 1] = candidate.time;
     intake_.implausible_in_a_row = 0;
     const State previous_state = feedback_.state;
     const std::uint16_t previous_error = feedback_.error_code;

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "drivers/canopen/driver.hpp"
@@ -35,6 +36,9 @@ struct Feedback {
   std::uint16_t error_code = 0;      // 0x603F
   std::int8_t mode_display = 0;      // 0x6061
   std::int32_t position_actual = 0;  // 0x6064
+  // When the sample was taken: the SYNC a synchronous TPDO answers (the last one sent before it
+  // arrived), else its arrival. A sample late after a stall of the loop is then not mistaken for a
+  // jump over one period.
   canopen::TimePoint time{};
   std::uint64_t updates = 0;
 };
@@ -71,6 +75,7 @@ class Cia402Drive : public canopen::Driver {
 
   std::vector<canopen::SdoWrite> boot_script() const override;
   std::size_t write_rpdos(std::span<can::Frame> out) final;
+  void on_sync(canopen::TimePoint sent) noexcept final { last_sync_ = sent; }
   void on_tpdo(std::uint8_t number, const can::Frame& frame, canopen::TimePoint now) noexcept final;
 
  protected:
@@ -102,7 +107,9 @@ class Cia402Drive : public canopen::Driver {
     std::uint16_t error_code = 0;
   };
   std::array<Unconfirmed, 4> unconfirmed_{};
-  std::array<bool, 4> tpdo_seen_{};  // since the last restart_intake()
+  std::array<bool, 4> tpdo_seen_{};                  // since the last restart_intake()
+  std::array<canopen::TimePoint, 4> accepted_at_{};  // Feedback::time of each TPDO's last accepted sample
+  std::optional<canopen::TimePoint> last_sync_;      // the last SYNC the master sent
   void implausible() noexcept;
 };
 

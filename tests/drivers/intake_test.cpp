@@ -28,7 +28,8 @@ Profile limited() {
 class Intake : public ::testing::Test {
  protected:
   // TPDO1: statusword, velocity (0.1 rpm); TPDO2: torque (0.1 %), error code, mode display.
-  void tpdo1(std::uint16_t statusword, double rpm, std::uint8_t len = 6) {
+  // Each helper's frame arrives `after` the previous call (one sample period unless told).
+  void tpdo1(std::uint16_t statusword, double rpm, std::uint8_t len = 6, milliseconds after = milliseconds(10)) {
     can::Frame f;
     f.id = 0x181;
     f.len = len;
@@ -41,10 +42,10 @@ class Intake : public ::testing::Test {
               static_cast<std::uint8_t>(v >> 24),
               0,
               0};
-    now_ += milliseconds(10);
+    now_ += after;
     drive_.on_tpdo(1, f, now_);
   }
-  void tpdo2(double torque_percent, std::uint16_t error_code = 0) {
+  void tpdo2(double torque_percent, std::uint16_t error_code = 0, milliseconds after = milliseconds(10)) {
     can::Frame f;
     f.id = 0x281;
     f.len = 5;
@@ -57,8 +58,13 @@ class Intake : public ::testing::Test {
               0,
               0,
               0};
-    now_ += milliseconds(10);
+    now_ += after;
     drive_.on_tpdo(2, f, now_);
+  }
+  // The master sends a SYNC `after` the previous call.
+  void sync(milliseconds after) {
+    now_ += after;
+    drive_.on_sync(now_);
   }
   void running_at(double rpm) {
     for (int i = 0; i < 3; ++i) tpdo1(kOperationEnabled, rpm);
@@ -121,6 +127,31 @@ TEST_F(Intake, TorqueBeyondTheLimitOrSteeperThanTheSlewIsHeld) {
   EXPECT_DOUBLE_EQ(drive_.actual_torque_percent(), 300.0);
 }
 
+// The loop stalls for five periods after a SYNC: the drive's answer to it arrives late, and its
+// answer to the next SYNC, one period after that, carries five periods of change. Judged over the
+// SYNCs the samples answer (50 ms apart) it is plausible; over their arrivals (10 ms) it was not.
+// The torque of the same SYNC is judged against its own TPDO's last sample, not the speed's TPDO
+// taken a moment before.
+TEST_F(Intake, ASampleAfterAStallIsJudgedOverTheSyncsItAnswers) {
+  running_at(50.0);
+  sync(milliseconds(5));
+  tpdo1(kOperationEnabled, 50.0, 6, milliseconds(5));
+  tpdo2(20.0, 0, milliseconds(0));
+  sync(milliseconds(5));                                // answered at once ...
+  tpdo1(kOperationEnabled, 50.0, 6, milliseconds(50));  // ... but read 50 ms later: the loop stalled
+  tpdo2(20.0, 0, milliseconds(0));
+  sync(milliseconds(0));                                // the loop's next cycle
+  tpdo1(kOperationEnabled, 90.0, 6, milliseconds(10));  // +40 rpm: 800 rpm/s over the 50 ms between the SYNCs
+  tpdo2(320.0, 0, milliseconds(0));                     // +300 %: 6000 %/s over the same 50 ms
+  EXPECT_DOUBLE_EQ(drive_.actual_output_rpm(), 90.0);
+  EXPECT_DOUBLE_EQ(drive_.actual_torque_percent(), 320.0);
+  EXPECT_EQ(drive_.intake().implausible, 0u);
+  sync(milliseconds(0));
+  tpdo1(kOperationEnabled, 120.0, 6, milliseconds(10));  // +30 rpm in one period: still caught
+  EXPECT_DOUBLE_EQ(drive_.actual_output_rpm(), 90.0);
+  EXPECT_EQ(drive_.intake().implausible, 1u);
+}
+
 TEST_F(Intake, AStateChangeIsTakenOnlyWhenTheNextSampleAgrees) {
   running_at(50.0);
   tpdo1(kFault, 50.0);  // one corrupted statusword
@@ -170,6 +201,20 @@ TEST_F(Intake, StateAndErrorCodeAreConfirmedEachByItsOwnTpdo) {
   tpdo1(kFault, 0.0);
   ASSERT_NE(drive_.alarm(), nullptr);
   EXPECT_STREQ(drive_.alarm()->id, "AL009");
+  tpdo1(kFault, 0.0);
+  EXPECT_EQ(drive_.state(), ds402::State::kFault);
+  EXPECT_EQ(drive_.intake().implausible, 0u);
+}
+
+// A fault at low speed: the drive stops within one period, so fault reaction active is in one
+// sample only and the next says fault. That is a real sequence, not a change taken back: no junk,
+// and the fault is taken once confirmed.
+TEST_F(Intake, AStateThatLastsLessThanOnePeriodIsNoJunk) {
+  running_at(5.0);
+  constexpr std::uint16_t kFaultReactionActive = 0x020F;
+  tpdo1(kFaultReactionActive, 0.0);
+  tpdo1(kFault, 0.0);
+  EXPECT_EQ(drive_.state(), ds402::State::kOperationEnabled);
   tpdo1(kFault, 0.0);
   EXPECT_EQ(drive_.state(), ds402::State::kFault);
   EXPECT_EQ(drive_.intake().implausible, 0u);

@@ -158,6 +158,9 @@ void Replayer::feed(const LoggedFrame& logged) {
   }
   if (canopen::is_sync(f)) {
     ++summary_.syncs;
+    // The TPDOs after it are the drives' state at this SYNC, as in the daemon (plausibility's time).
+    d.screw.on_sync(time_point(t));
+    d.traverse.on_sync(time_point(t));
     const double dt_s = d.last_sync_ns ? static_cast<double>(t - *d.last_sync_ns) / 1e9 : 0.0;
     d.last_sync_ns = t;
     control::JamInputs in;
