@@ -27,6 +27,7 @@
 #include "daemon/loop_parameters.hpp"
 #include "daemon/recorder/event_log.hpp"
 #include "daemon/recorder/flight_recorder.hpp"
+#include "daemon/rt/realtime_setup.hpp"
 #include "daemon/systemd/journal.hpp"
 #include "daemon/systemd/notifier.hpp"
 #include "drivers/can/can_link.hpp"
@@ -166,6 +167,10 @@ int run(const std::string& config_path, double duration_s) {
                config.gap_mm, config.can.interface, config.control.loop_rate_hz);
   const afsd::systemd::AlarmNodes nodes{static_cast<std::uint8_t>(config.screw_drive.node_id),
                                         static_cast<std::uint8_t>(config.traverse_drive.node_id)};
+
+  // Before any thread starts: with memory locked (the loop's mlockall), only a block with a mapping
+  // of its own gives its pages back when freed (the DEM thread's engines, built at every point).
+  if (!afsd::rt::map_large_blocks_apart()) spdlog::warn("mallopt(M_MMAP_THRESHOLD) refused: freed DEM memory stays");
 
   // Signals go to the main thread only: block them before any thread starts.
   sigset_t signals;

@@ -1,5 +1,6 @@
 #include "daemon/rt/realtime_setup.hpp"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -11,6 +12,11 @@
 #include <cstring>
 
 namespace afsd::rt {
+
+bool map_large_blocks_apart() {
+  // Setting M_MMAP_THRESHOLD also ends glibc's dynamic adjustment of it (mallopt(3)).
+  return mallopt(M_MMAP_THRESHOLD, static_cast<int>(kOwnMappingBytes)) == 1;
+}
 
 bool lock_memory(std::string& warning) {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return true;

@@ -19,6 +19,15 @@ struct RealtimeReport {
 // Locks current and future pages in RAM (call once, before starting threads).
 bool lock_memory(std::string& warning);
 
+// Blocks from kOwnMappingBytes up get a mapping of their own, unmapped when freed. Under
+// mlockall(MCL_FUTURE) memory freed inside a malloc arena stays resident for good (glibc gives it
+// back with madvise(MADV_DONTNEED), which Linux refuses on locked pages), and glibc's sliding mmap
+// threshold moves every block size it has once freed into the arenas: the DEM thread's engine,
+// built and freed at each operating point, left its peak in RSS (tens of MiB per new peak). Fixing
+// the threshold keeps it where munmap can give it back. Call before starting threads.
+inline constexpr std::size_t kOwnMappingBytes = 64 * 1024;
+bool map_large_blocks_apart();
+
 // Stack the loop may use without a page fault once prefault_stack() has run on its thread.
 inline constexpr std::size_t kPrefaultStackBytes = 256 * 1024;
 

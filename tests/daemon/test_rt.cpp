@@ -1,12 +1,15 @@
-// Real-time primitives: latency statistics, the absolute-time cycle timer's overrun accounting, and
-// the seqlock hand-off under a concurrent writer.
+// Real-time primitives: latency statistics, the absolute-time cycle timer's overrun accounting, the
+// seqlock hand-off under a concurrent writer, and large blocks kept apart from the malloc arenas.
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <thread>
 
 #include "daemon/rt/cycle_timer.hpp"
 #include "daemon/rt/latency_stats.hpp"
+#include "daemon/rt/realtime_setup.hpp"
 #include "daemon/rt/seqlock.hpp"
 #include "daemon/rt/triple_buffer.hpp"
 
@@ -66,6 +69,27 @@ struct Pair {
   long a;
   long b;  // always -a
 };
+
+// glibc's default threshold slides up past every mapped block freed, so a block of that size would
+// come from an arena next time, where, with memory locked, it stays resident once freed.
+TEST(RealtimeSetup, LargeBlocksStayMappedApartAfterALargerOneWasFreed) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer has an allocator of its own";
+#endif
+  ASSERT_TRUE(map_large_blocks_apart());
+  auto* larger = static_cast<volatile char*>(std::malloc(8u << 20));
+  ASSERT_NE(larger, nullptr);
+  larger[0] = 1;
+  std::free(const_cast<char*>(larger));
+  const std::size_t mapped_before = mallinfo2().hblkhd;
+  auto* block = static_cast<volatile char*>(std::malloc(1u << 20));
+  ASSERT_NE(block, nullptr);
+  block[0] = 1;
+  const std::size_t mapped_with_block = mallinfo2().hblkhd;
+  std::free(const_cast<char*>(block));
+  EXPECT_GE(mapped_with_block - mapped_before, std::size_t{1} << 20);  // a mapping of its own ...
+  EXPECT_EQ(mallinfo2().hblkhd, mapped_before);                        // ... unmapped when freed
+}
 
 TEST(Seqlock, ReadersNeverSeeATornValue) {
   Seqlock<Pair> lock;
