@@ -167,6 +167,12 @@ double FeederCase::funnel_radius_m(double z_m) const {
   return z_m >= z_sb ? r_i : r_o + (r_i - r_o) * std::max(0.0, z_m) / z_sb;
 }
 
+FeederCase::Box FeederCase::particle_domain(double gap_mm) const {
+  const double r_m = kStrayRadiusFactor * funnel_outer_radius_m();
+  const double z_top_m = rig_.fill_height_mm * kMm + kFeedZoneHeight_m + kFunnelHeadroom_m + sizes_.max_diameter_m();
+  return {{-r_m, -r_m, -gap_mm * kMm - kBelowBase_m}, {r_m, r_m, z_top_m}};
+}
+
 double FeederCase::funnel_outer_radius_m() const {
   return (0.5 * rig_.funnel_inner_diameter_mm + rig_.funnel_wall_thickness_mm) * kMm;
 }
@@ -366,7 +372,7 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
   const double r_i = 0.5 * rig_.funnel_inner_diameter_mm * kMm;
   const double r_o = funnel_outer_radius_m();
   const double x_remove_m = -(r_o + settings_.removal_downstream_mm * kMm);
-  const double r_stray_m = 5.0 * r_o;  // a particle thrown this far from the axis is taken out too
+  const double r_stray_m = kStrayRadiusFactor * r_o;  // a particle thrown this far from the axis is taken out too
   const double z_base_m = -point.gap_mm * kMm;
   const double fill_m = rig_.fill_height_mm * kMm;
   const double omega_rad_s = point.omega_rpm * 2.0 * kPi / 60.0;
@@ -457,7 +463,7 @@ FeederResult FeederCase::run(Engine& e, const FeederPoint& point, const FeederHo
     e.remove_particles_if([&](std::size_t i) {
       const Vec3 x = e.position_m(i);
       const bool out_of_case =
-          x.x < x_remove_m || x.z < z_base_m - 5e-3 || x.x * x.x + x.y * x.y > r_stray_m * r_stray_m;
+          x.x < x_remove_m || x.z < z_base_m - kBelowBase_m || x.x * x.x + x.y * x.y > r_stray_m * r_stray_m;
       if (out_of_case && x.z < 0.0) count_delivered(i);
       return out_of_case;
     });

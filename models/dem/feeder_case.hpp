@@ -193,6 +193,16 @@ class FeederCase {
   // The part of cell II the screw (shaft and blade) does not fill, m^3.
   double cell_2_free_volume_m3() const;
 
+  // Where a particle of this case may be in a make_engine(gap_mm) engine, m: what run() keeps (up to
+  // kStrayRadiusFactor funnel outer radii from the axis, kBelowBase_m under the base) up to the top of
+  // the funnel (the feed zone and its headroom above the fill level) and a particle above it.
+  struct Box {
+    Vec3 min_m, max_m;
+  };
+  Box particle_domain(double gap_mm) const;
+  static constexpr double kStrayRadiusFactor = 5.0;
+  static constexpr double kBelowBase_m = 5e-3;
+
   // Indices of the walls in make_engine()'s engines.
   static constexpr std::size_t kBaseWall = 0, kFunnelWall = 1, kScrewWall = 2;
 

@@ -1,9 +1,11 @@
 // Files: STL round trips, checkpoint errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "models/dem/engine.hpp"
@@ -118,6 +120,88 @@ TEST(DemIo, CheckpointMismatchesAreClearErrors) {
   EXPECT_NE(load_error(e, bytes).find("time step"), std::string::npos);
   EXPECT_EQ(load_error(*same, bytes), "");
   EXPECT_EQ(same->size(), 1u);
+}
+
+// Two particles with values found nowhere else in the file, and the bounds they keep.
+std::unique_ptr<Engine> engine_with_two_particles() {
+  auto e = engine_with_walls(2);
+  e->add_particle({{1.25e-3, 0.5e-3, 2.5e-3}, {0.0, 0.0123, 0.0}, {0.0, 0.0, 3.5}, 0.45e-3, 0});
+  return e;
+}
+
+io::ParticleBounds two_particle_bounds() {
+  io::ParticleBounds b;
+  b.min_radius_m = 0.4e-3;
+  b.max_radius_m = 0.45e-3;
+  b.domain_min_m = {-5e-3, -5e-3, 0.0};
+  b.domain_max_m = {5e-3, 5e-3, 10e-3};
+  return b;
+}
+
+// The checkpoint of engine_with_two_particles() with the first occurrence of `from` (a value of
+// particle 1: its arrays come first in the file) replaced by `to`.
+std::string two_particles_with(double from, double to) {
+  std::stringstream out;
+  io::save_checkpoint(*engine_with_two_particles(), out);
+  std::string bytes = out.str();
+  const std::string needle(reinterpret_cast<const char*>(&from), sizeof from);
+  const std::size_t at = bytes.find(needle);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) bytes.replace(at, sizeof to, reinterpret_cast<const char*>(&to), sizeof to);
+  return bytes;
+}
+
+std::string bounded_load_error(const std::string& bytes) {
+  auto e = engine_with_walls(2);
+  std::stringstream in(bytes);
+  try {
+    io::load_checkpoint(*e, in, "cp.bin", two_particle_bounds());
+  } catch (const io::CheckpointError& err) {
+    return err.what();
+  }
+  return "";
+}
+
+TEST(DemIo, CheckpointParticlesWithinTheBoundsLoad) {
+  EXPECT_EQ(bounded_load_error(two_particles_with(0.0123, 0.0123)), "");
+}
+
+TEST(DemIo, CheckpointRefusesAPositionThatIsNotFinite) {
+  EXPECT_EQ(bounded_load_error(two_particles_with(1.25e-3, std::nan(""))),
+            "cp.bin: particle 1: position (nan, 0.00050000000000000001, 0.0025000000000000001) m is not finite");
+}
+
+TEST(DemIo, CheckpointRefusesAVelocityThatIsNotFinite) {
+  EXPECT_EQ(bounded_load_error(two_particles_with(0.0123, std::numeric_limits<double>::infinity())),
+            "cp.bin: particle 1: velocity (0, inf, 0) m/s is not finite");
+  EXPECT_EQ(bounded_load_error(two_particles_with(3.5, -std::numeric_limits<double>::infinity())),
+            "cp.bin: particle 1: angular velocity (0, 0, -inf) rad/s is not finite");
+}
+
+TEST(DemIo, CheckpointRefusesARadiusThatIsNotPositive) {
+  EXPECT_EQ(bounded_load_error(two_particles_with(0.45e-3, 0.0)), "cp.bin: particle 1: radius 0 m is not > 0");
+  EXPECT_EQ(bounded_load_error(two_particles_with(0.45e-3, -0.45e-3)),
+            "cp.bin: particle 1: radius -0.00044999999999999999 m is not > 0");
+}
+
+TEST(DemIo, CheckpointRefusesARadiusOutsideTheSizeDistribution) {
+  EXPECT_EQ(bounded_load_error(two_particles_with(0.45e-3, 0.6e-3)),
+            "cp.bin: particle 1: radius 0.00059999999999999995 m is outside the case's size distribution "
+            "[0.00040000000000000002, 0.00044999999999999999] m");
+}
+
+TEST(DemIo, CheckpointRefusesADensityThatIsNotPositive) {
+  const double mass_kg = engine_with_two_particles()->mass_kg(1);
+  const std::string error = bounded_load_error(two_particles_with(mass_kg, -mass_kg));
+  EXPECT_EQ(error.rfind("cp.bin: particle 1: density -", 0), 0u) << error;
+  EXPECT_NE(error.find("kg/m^3 (mass -"), std::string::npos) << error;
+}
+
+TEST(DemIo, CheckpointRefusesAParticleOutsideTheDomain) {
+  EXPECT_EQ(bounded_load_error(two_particles_with(2.5e-3, 12e-3)),
+            "cp.bin: particle 1: position (0.00125, 0.00050000000000000001, 0.012) m is outside the case's domain "
+            "(-0.0050000000000000001, -0.0050000000000000001, 0) to (0.0050000000000000001, 0.0050000000000000001, "
+            "0.01) m");
 }
 
 // tests/fuzz/fuzz_dem_checkpoint's first finding: a damaged array length (here 2^31 - 1 doubles,

@@ -1,6 +1,7 @@
 // The afsd-dem checkpoint reader (models/dem/io/checkpoint.hpp) on arbitrary bytes, restoring into
-// an engine of the case the seed was written from (two walls, a few particles); an engine that
-// restores is stepped, as `afsd-dem run` does after a restart. A refusal must be a CheckpointError;
+// an engine of the case the seed was written from (two walls, a few particles) with that case's
+// particle bounds; an engine that restores is stepped, as `afsd-dem run` does after a restart. A
+// refusal must be a CheckpointError;
 // the reader promises that a damaged file cannot make the engine index out of bounds.
 #include <cstdint>
 #include <memory>
@@ -23,6 +24,17 @@ std::unique_ptr<Engine> case_engine() {
   e->add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
   e->add_wall(Wall("tube", CylinderGeometry{{0, 0, 0}, {0, 0, 1}, 2e-3}));
   return e;
+}
+
+// The seeds' particles (0.45 mm, in the tube of 2 mm radius above the floor), as the feeder cache
+// bounds its beds by the case (models/dem/io/feeder_cache.hpp).
+io::ParticleBounds case_bounds() {
+  io::ParticleBounds b;
+  b.min_radius_m = 0.4e-3;
+  b.max_radius_m = 0.5e-3;
+  b.domain_min_m = {-2e-3, -2e-3, -1e-3};
+  b.domain_max_m = {2e-3, 2e-3, 10e-3};
+  return b;
 }
 
 std::string checkpoint_of(const Engine& e) {
@@ -54,7 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto e = case_engine();
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
   try {
-    io::load_checkpoint(*e, in, "fuzz.bin");
+    io::load_checkpoint(*e, in, "fuzz.bin", case_bounds());
   } catch (const io::CheckpointError&) {
     return 0;
   }

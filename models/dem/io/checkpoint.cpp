@@ -1,6 +1,7 @@
 #include "models/dem/io/checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <istream>
@@ -86,6 +87,18 @@ std::string fmt(double v) {
   return s.str();
 }
 
+std::string fmt(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << '(' << v.x << ", " << v.y << ", " << v.z << ')';
+  return s.str();
+}
+
+bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Radii drawn from the distribution's class diameters; the slack covers their halving only.
+constexpr double kRadiusSlack = 1e-9;
+
 }  // namespace
 
 struct CheckpointAccess {
@@ -149,7 +162,37 @@ struct CheckpointAccess {
     if (!out) throw io::CheckpointError("checkpoint: write failed");
   }
 
-  static void load(Engine& e, std::istream& in, const std::string& origin) {
+  // Each particle's values, so a damaged or foreign file is refused here with its index and field
+  // rather than blowing up in the first steps or filling the case with a particle it cannot hold.
+  static void check_particles(const Engine& e, const Reader& r, const io::ParticleBounds& b) {
+    for (std::size_t i = 0; i < e.x_.size(); ++i) {
+      const auto particle = [&](const std::string& what) { r.fail("particle " + std::to_string(i) + ": " + what); };
+      const Vec3 x{e.x_[i], e.y_[i], e.z_[i]};
+      if (!finite(x)) particle("position " + fmt(x) + " m is not finite");
+      const Vec3 v{e.vx_[i], e.vy_[i], e.vz_[i]};
+      if (!finite(v)) particle("velocity " + fmt(v) + " m/s is not finite");
+      const Vec3 w{e.wx_[i], e.wy_[i], e.wz_[i]};
+      if (!finite(w)) particle("angular velocity " + fmt(w) + " rad/s is not finite");
+      const double radius_m = e.r_[i];
+      if (!std::isfinite(radius_m) || radius_m <= 0.0) particle("radius " + fmt(radius_m) + " m is not > 0");
+      const double density_kg_m3 = e.m_[i] / (4.0 / 3.0 * kPi * radius_m * radius_m * radius_m);
+      if (!std::isfinite(density_kg_m3) || density_kg_m3 <= 0.0) {
+        particle("density " + fmt(density_kg_m3) + " kg/m^3 (mass " + fmt(e.m_[i]) + " kg) is not > 0");
+      }
+      if (e.removed_[i] != 0) continue;  // taken out before the next step: no longer in the case
+      if (radius_m < b.min_radius_m * (1.0 - kRadiusSlack) || radius_m > b.max_radius_m * (1.0 + kRadiusSlack)) {
+        particle("radius " + fmt(radius_m) + " m is outside the case's size distribution [" + fmt(b.min_radius_m) +
+                 ", " + fmt(b.max_radius_m) + "] m");
+      }
+      if (x.x < b.domain_min_m.x || x.y < b.domain_min_m.y || x.z < b.domain_min_m.z || x.x > b.domain_max_m.x ||
+          x.y > b.domain_max_m.y || x.z > b.domain_max_m.z) {
+        particle("position " + fmt(x) + " m is outside the case's domain " + fmt(b.domain_min_m) + " to " +
+                 fmt(b.domain_max_m) + " m");
+      }
+    }
+  }
+
+  static void load(Engine& e, std::istream& in, const std::string& origin, const io::ParticleBounds& bounds) {
     Reader r(in, origin);
     char magic[8] = {};
     in.read(magic, sizeof(magic));
@@ -224,6 +267,7 @@ struct CheckpointAccess {
     for (auto m : e.mat_) {
       if (m >= nmat) r.fail("particle material index out of range");
     }
+    check_particles(e, r, bounds);
     // The lists are checked for consistency so that a damaged file cannot index out of bounds.
     if (e.nb_offset_.empty() || e.nb_offset_.size() > n + 1 || e.nb_offset_.back() != e.nb_j_.size() ||
         e.nb_hist_.size() != e.nb_j_.size() || e.nb_active_.size() != e.nb_j_.size() ||
@@ -292,14 +336,14 @@ void save_checkpoint(const Engine& engine, const std::string& path) {
   CheckpointAccess::save(engine, out);
 }
 
-void load_checkpoint(Engine& engine, std::istream& in, const std::string& origin) {
-  CheckpointAccess::load(engine, in, origin);
+void load_checkpoint(Engine& engine, std::istream& in, const std::string& origin, const ParticleBounds& bounds) {
+  CheckpointAccess::load(engine, in, origin, bounds);
 }
 
-void load_checkpoint(Engine& engine, const std::string& path) {
+void load_checkpoint(Engine& engine, const std::string& path, const ParticleBounds& bounds) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CheckpointError(path + ": cannot open the file");
-  CheckpointAccess::load(engine, in, path);
+  CheckpointAccess::load(engine, in, path, bounds);
 }
 
 }  // namespace io

@@ -50,8 +50,18 @@ SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const st
     out.settle_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - settle_start).count();
   }
   out.engine = c.make_engine(gap_mm);
-  load_checkpoint(*out.engine, out.file.string());
+  load_checkpoint(*out.engine, out.file.string(), particle_bounds(c, gap_mm));
   return out;
+}
+
+ParticleBounds particle_bounds(const FeederCase& c, double gap_mm) {
+  ParticleBounds b;
+  b.min_radius_m = 0.5 * c.sizes().min_diameter_m();
+  b.max_radius_m = 0.5 * c.sizes().max_diameter_m();
+  const FeederCase::Box domain = c.particle_domain(gap_mm);
+  b.domain_min_m = domain.min_m;
+  b.domain_max_m = domain.max_m;
+  return b;
 }
 
 FeederResult run_feeder_point(const FeederCase& c, const FeederPoint& point, const std::filesystem::path& cache_dir,

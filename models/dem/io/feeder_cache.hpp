@@ -7,6 +7,7 @@
 #include <string>
 
 #include "models/dem/feeder_case.hpp"
+#include "models/dem/io/checkpoint.hpp"
 
 namespace afsd::dem::io {
 
@@ -26,6 +27,10 @@ struct SettledEngine {
 // `cancel` set while settling: throws Cancelled and leaves no file.
 SettledEngine settled_feeder_engine(const FeederCase& c, double gap_mm, const std::filesystem::path& cache_dir,
                                     const std::atomic<bool>* cancel = nullptr);
+
+// What a particle of this case may be (its size distribution, particle_domain(gap_mm)): the cached
+// bed is loaded with these bounds, so a bed of another case or a damaged one is refused by name.
+ParticleBounds particle_bounds(const FeederCase& c, double gap_mm);
 
 // One operating point from the settled bed (hooks.cancel also stops a settle on the way).
 FeederResult run_feeder_point(const FeederCase& c, const FeederPoint& point, const std::filesystem::path& cache_dir,
