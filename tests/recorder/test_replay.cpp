@@ -46,6 +46,7 @@ TEST(CandumpLog, RefusesBadLinesSayingWhatIsWrong) {
   const std::pair<const char*, const char*> cases[] = {
       {"181#00", "no timestamp"},
       {"(1.5) can0 181#00", "six digits"},
+      {"(99999999999.000000) can0 181#00", "out of range: at most 9223372035 seconds"},  // overflowed int64 ns
       {"(1.000000)", "no interface"},
       {"(1.000000) can0 18100", "no frame"},
       {"(1.000000) can0 18#00", "bad CAN ID"},

@@ -1,6 +1,7 @@
 #include "tools/replay/candump_log.hpp"
 
 #include <cctype>
+#include <limits>
 
 namespace afsd::replay {
 
@@ -50,7 +51,15 @@ std::optional<LoggedFrame> parse_candump_line(std::string_view line, std::string
     error = "bad timestamp '" + std::string(stamp) + "': expected (seconds.microseconds), six digits after the point";
     return std::nullopt;
   }
-  out.time_unix_ns = std::stoll(std::string(seconds)) * 1'000'000'000LL + std::stoll(std::string(micros)) * 1000LL;
+  // Nanoseconds since 1970 in 64 bits end in 2262: eleven digits of seconds would overflow them.
+  constexpr long long kMaxSeconds = (std::numeric_limits<std::int64_t>::max() - 999'999'000LL) / 1'000'000'000LL;
+  const long long whole_s = std::stoll(std::string(seconds));
+  if (whole_s > kMaxSeconds) {
+    error = "timestamp '" + std::string(stamp) + "' out of range: at most " + std::to_string(kMaxSeconds) +
+            " seconds (nanoseconds since 1970 in 64 bits)";
+    return std::nullopt;
+  }
+  out.time_unix_ns = whole_s * 1'000'000'000LL + std::stoll(std::string(micros)) * 1000LL;
 
   out.interface = std::string(next_word(rest));
   if (out.interface.empty()) {
