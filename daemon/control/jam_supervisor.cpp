@@ -97,6 +97,9 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
         if (feeding_clean_s_ >= parameters_.clean_interval_s) tries_ = 0;
       }
       const char* cause = nullptr;
+      // An overload already acted on, still named by a drive left in Fault (a lock-out the operator
+      // has cleared): reset the drive; the overload counts again once the reset has cleared it.
+      const bool reset_known_overload = in.overload_alarm && !overload_raised && in.drive_faulted;
       if (overload_raised) {
         cause = "drive overload alarm";
       } else if (above_limit_s_ * 1000.0 >= parameters_.torque_hold_ms) {
@@ -104,7 +107,11 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
       } else if (rising_s_ * 1000.0 >= parameters_.torque_hold_ms) {
         cause = "torque rising too fast";
       }
-      if (cause == nullptr) return output(JamEvent::kNone);
+      if (cause == nullptr) {
+        JamOutputs out = output(JamEvent::kNone);
+        out.request_fault_reset = reset_known_overload;
+        return out;
+      }
       feeding_clean_s_ = 0.0;
       declare_jam(in, cause);
       return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);

@@ -4,7 +4,8 @@
 // Detection: screw torque above a level for a hold time, or rising faster than a slope over a
 // window, or the drive's overload alarm (AL006 / AL023) as it comes: 0x603F keeps naming the
 // overload until the drive's fault is reset, so only its rising edge is a jam (a lock-out the
-// operator clears before the enable resets the drive must not find the same overload again). Then: stop the screw
+// operator clears must not find the same overload again); a drive left in Fault with an overload
+// already acted on is reset while monitoring, and its next overload is a new jam. Then: stop the screw
 // (fault-reset the drive if it tripped), reverse, forward, and resume at a reduced speed. After max_tries jams without
 // a clean interval in between, a safe stop that waits for the operator's clear-jam. Pure state machine on fixed-size
 // state: no allocation, no I/O.

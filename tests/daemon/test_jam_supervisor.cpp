@@ -150,9 +150,9 @@ TEST(JamSupervisor, TooManyTriesLocksOutUntilTheOperatorClears) {
   EXPECT_GT(after.omega_cap_rpm, 1e100);
 }
 
-// 0x603F keeps naming AL006 until the drive's fault is reset (the enable after a clear-jam does
-// that): the same overload, still reported after the operator's clear-jam, is no new jam; the
-// next overload after the reset is.
+// 0x603F keeps naming AL006 until the drive's fault is reset: the same overload, still reported
+// after the operator's clear-jam, is no new jam, but the drive is reset; the next overload after
+// the reset is a jam.
 TEST(JamSupervisor, AnOverloadStillReportedAfterClearJamIsNoNewJam) {
   JamSupervisor jam(parameters());
   int reverse_cycles = 0;
@@ -169,6 +169,7 @@ TEST(JamSupervisor, AnOverloadStillReportedAfterClearJamIsNoNewJam) {
     ASSERT_EQ(out.event, JamEvent::kNone) << "cycle " << i << ": " << out.cause;
     EXPECT_EQ(out.phase, JamPhase::kMonitoring);
     EXPECT_FALSE(out.safe_stop);
+    EXPECT_TRUE(out.request_fault_reset);  // the drive left in Fault is reset
   }
   EXPECT_EQ(jam.update(feeding(40.0), kDt).event, JamEvent::kNone);  // reset: 0x603F clear
   JamInputs again = feeding(40.0);
