@@ -110,6 +110,7 @@ std::uint16_t Stepper::controlword(State state) {
       reset_phase_ = ResetPhase::kHigh;
       return kDisableVoltage;
     } else {
+      reset_phase_ = ResetPhase::kHeld;
       return kFaultReset;
     }
   }

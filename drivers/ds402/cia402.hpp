@@ -87,17 +87,22 @@ const char* to_string(Target target);
 // The master side, one controlword per SYNC cycle. A fault reset request produces bit 7 low for
 // one cycle, then high until the drive leaves Fault (the rising edge the drive acts on); after that
 // the stepper continues towards the target. A drive in Fault stays there until fault_reset().
+// A request while the edge is under way leaves it alone (one repeated every cycle, as the jam
+// supervisor's, restarted it at "low" each time, so bit 7 never rose); one after the high has gone
+// out starts a new edge (a drive that stayed in Fault gets another try).
 class Stepper {
  public:
   void request(Target target) { target_ = target; }
-  void request_fault_reset() { reset_phase_ = ResetPhase::kLow; }
+  void request_fault_reset() {
+    if (reset_phase_ == ResetPhase::kNone || reset_phase_ == ResetPhase::kHeld) reset_phase_ = ResetPhase::kLow;
+  }
   Target target() const { return target_; }
   bool fault_reset_pending() const { return reset_phase_ != ResetPhase::kNone; }
   // The controlword to send now for a drive reporting `state`.
   std::uint16_t controlword(State state);
 
  private:
-  enum class ResetPhase : std::uint8_t { kNone, kLow, kHigh };
+  enum class ResetPhase : std::uint8_t { kNone, kLow, kHigh, kHeld };  // kHeld: the high has gone out
   Target target_ = Target::kSwitchOnDisabled;
   ResetPhase reset_phase_ = ResetPhase::kNone;
 };

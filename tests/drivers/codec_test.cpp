@@ -320,6 +320,25 @@ TEST(Cia402Stepper, FaultResetIsARisingEdgeOfBit7) {
   EXPECT_FALSE(st.fault_reset_pending());
 }
 
+// The jam supervisor asks for the reset every cycle while the drive is in Fault: the edge must
+// still rise (it restarted at "low" each time, and the drive never saw bit 7 high).
+TEST(Cia402Stepper, AFaultResetAskedEveryCycleStillRises) {
+  using ds402::State;
+  ds402::Stepper st;
+  st.request(ds402::Target::kOperationEnabled);
+  st.request_fault_reset();
+  EXPECT_EQ(st.controlword(State::kFault), 0x00);
+  st.request_fault_reset();
+  EXPECT_EQ(st.controlword(State::kFault), 0x80);  // the edge
+  st.request_fault_reset();                        // still in Fault: another edge
+  EXPECT_EQ(st.controlword(State::kFault), 0x00);
+  st.request_fault_reset();
+  EXPECT_EQ(st.controlword(State::kFault), 0x80);
+  st.request_fault_reset();
+  EXPECT_EQ(st.controlword(State::kSwitchOnDisabled), 0x06);  // out of Fault: on to the target
+  EXPECT_FALSE(st.fault_reset_pending());
+}
+
 TEST(Cia402Slave, TransitionsFollowTheControlword) {
   using ds402::State;
   EXPECT_EQ(ds402::slave_transition(State::kSwitchOnDisabled, 0, 0x06, true), State::kReadyToSwitchOn);
