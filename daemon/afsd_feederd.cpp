@@ -11,6 +11,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -60,7 +61,8 @@ struct EmbeddedSimulation {
         control(config.simulation.control_socket.empty()
                     ? nullptr
                     : std::make_unique<afsd::sim::ControlSocket>(config.simulation.control_socket)),
-        thread(rig, std::chrono::milliseconds(1)) {}
+        // Just below the loop: the simulated drives keep their timing as real ones would.
+        thread(rig, std::chrono::milliseconds(1), std::max(1, static_cast<int>(config.control.rt_priority) - 1)) {}
 };
 
 std::string status_line(const afsd::daemon::LoopStatus& s) {

@@ -1,5 +1,7 @@
 #include "drivers/sim/sim_rig.hpp"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <cmath>
@@ -42,8 +44,13 @@ SimRig::SimRig(can::CanBus& screw_bus, can::CanBus& traverse_bus, const RigConfi
       screw_load_(model, config.screw_load, traverse_),
       screw_(screw_bus, config.screw, screw_load_) {}
 
-SimRigThread::SimRigThread(SimRig& rig, std::chrono::microseconds period) : rig_(rig) {
-  thread_ = std::thread([this, period] {
+SimRigThread::SimRigThread(SimRig& rig, std::chrono::microseconds period, int rt_priority) : rig_(rig) {
+  thread_ = std::thread([this, period, rt_priority] {
+    if (rt_priority > 0) {
+      sched_param param{};
+      param.sched_priority = rt_priority;
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);  // refused: runs as it is
+    }
     timespec next{};
     clock_gettime(CLOCK_MONOTONIC, &next);
     while (running_.load(std::memory_order_relaxed)) {

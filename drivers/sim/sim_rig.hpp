@@ -81,7 +81,10 @@ class SimRig {
 // Runs SimRig::step() every period on its own thread (absolute-time sleeps) until stopped.
 class SimRigThread {
  public:
-  SimRigThread(SimRig& rig, std::chrono::microseconds period);
+  // rt_priority > 0: the thread runs SCHED_FIFO at it when permitted (else as it is): drives are
+  // hardware that keeps its timing, and a simulation starved by the host's other work for a quarter
+  // of a second looks like two drives that lost their heartbeat (the soak saw it under load).
+  SimRigThread(SimRig& rig, std::chrono::microseconds period, int rt_priority = 0);
   ~SimRigThread();
   SimRigThread(const SimRigThread&) = delete;
   SimRigThread& operator=(const SimRigThread&) = delete;
