@@ -12,7 +12,10 @@
 #             first 10 % after the warm-up (the least-squares slope is printed too)
 #   overruns  the host-steal rule of tests/support/deadline_skip.hpp, per 10 s window of
 #             loop_health: a miss needs the loop to lose most of a period, so S seconds the hypervisor
-#             stole (/proc/stat) excuse up to S / period overruns; enforced when the loop runs
+#             stole excuse up to S / period overruns. S is /proc/stat's steal plus what a probe per CPU
+#             lost (pinned, SCHED_FIFO one below the loop, waking every period; wakes later than
+#             PROBE_LATE_S, default 0.5 ms, count): some VMs report no steal at all though their vCPUs
+#             are taken away for milliseconds, which the probes see as the loop does; enforced when the loop runs
 #             SCHED_FIFO (as root), reported otherwise; a window in which other programs' threads ran
 #             at SCHED_FIFO/RR too (sampled from /proc) is reported, not judged
 #   alarms    every alarm seen on afsd/alarm is accounted for by what the soak did (its code belongs
@@ -28,7 +31,7 @@
 # env: SEED (random), WORK (temp dir; keeps config, logs, monitor.jsonl, rss.csv, actions.jsonl),
 #      DEM_CACHE (settled beds; default WORK/dem-cache, starting from a copy of build/test-dem-cache,
 #      which ctest's dem_settled_bed fills; a bed missing there the DEM thread settles first, minutes),
-#      RSS_EVERY_S=2
+#      RSS_EVERY_S=2, PROBE_LATE_S=0.0005 (probe-cpuN.txt in WORK: each late wake, time and lateness)
 # Run as root for SCHED_FIFO and locked memory, as under the shipped systemd unit.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -97,8 +100,52 @@ while "] ready:" not in open(daemon_err).read():
     time.sleep(0.1)
 monitor_path = os.path.join(work, "monitor.jsonl")
 monitor = None
+# The host's own delays, per CPU: /proc/stat's steal stays 0 on some VMs (this one: 0 all run, while
+# a bare SCHED_FIFO thread woke 2-5 ms late a few times a second under load, as the loop did). A
+# probe per CPU, pinned there at one priority below the loop, wakes every period and notes each wake
+# later than PROBE_LATE_S: what it lost is time that CPU was not given to a real-time thread, which
+# /proc/stat would show as steal.
+probe_code = r"""
+import os, sys, time
+cpu, priority, period_s, late_s, path = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
+os.sched_setaffinity(0, {cpu})
+os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+out = open(path, "w", buffering=1)
+due = time.monotonic()
+while True:
+    due += period_s
+    wait = due - time.monotonic()
+    if wait > 0:
+        time.sleep(wait)
+    late = time.monotonic() - due
+    if late > late_s:
+        out.write(f"{time.time():.6f} {late:.6f}\n")
+    if late > period_s:
+        due = time.monotonic()
+"""
+loop_priority = int(key("rt_priority"))
+period_s = 1.0 / key("loop_rate_hz")
+probe_late_s = float(os.environ.get("PROBE_LATE_S", "0.0005"))
+probes = []  # (cpu, process, file)
+if os.geteuid() == 0:
+    for cpu in sorted(os.sched_getaffinity(0)):
+        path = os.path.join(work, f"probe-cpu{cpu}.txt")
+        probes.append((cpu, subprocess.Popen([sys.executable, "-c", probe_code, str(cpu), str(loop_priority - 1),
+                                              str(period_s), str(probe_late_s), path]), path))
+def probe_lost_s(t0, t1):
+    lost = 0.0
+    for _, _, path in probes:
+        try:
+            for line in open(path):
+                t, late = map(float, line.split())
+                if t0 <= t <= t1:
+                    lost += late
+        except (OSError, ValueError):
+            continue
+    return lost
+
 def kill_children():  # whatever way the soak ends, nothing of it keeps running on the domain
-    for p in (monitor, daemon):
+    for p in (monitor, daemon, *(p for _, p, _ in probes)):
         if p is not None and p.poll() is None:
             p.kill()
             p.wait()
@@ -114,8 +161,9 @@ def other_realtime_tasks():
     """User-space threads at SCHED_FIFO or SCHED_RR outside the soak's daemon (other programs' loops,
     a test's simulated drives): they compete with the loop for the cores, which steal does not show."""
     found = set()
+    own = {daemon.pid, *(p.pid for _, p, _ in probes)}
     for pid in os.listdir("/proc"):
-        if not pid.isdigit() or int(pid) == daemon.pid:
+        if not pid.isdigit() or int(pid) in own:
             continue
         try:
             if not open(f"/proc/{pid}/cmdline", "rb").read():
@@ -427,8 +475,10 @@ for h in health:
             over = h["overruns"] - window_start[1]
             stolen = [s for tt, _, s in rss_samples if window_start[0] <= tt <= t]
             steal_window = (max(stolen) - min(stolen)) if len(stolen) >= 2 else 0.0
-            if over > steal_window / (h["period_us"] * 1e-6):
-                why = f"{over} overruns in {t - window_start[0]:.0f} s at +{window_start[0] - t_start:.0f} s with {steal_window:.2f} s stolen"
+            lost_window = probe_lost_s(window_start[0], t)
+            if over > (steal_window + lost_window) / (h["period_us"] * 1e-6):
+                why = (f"{over} overruns in {t - window_start[0]:.0f} s at +{window_start[0] - t_start:.0f} s with "
+                       f"{steal_window:.2f} s stolen, {lost_window * 1e3:.1f} ms lost by the probes")
                 rivals = set().union(*[r for tt, r in realtime_seen if window_start[0] - rss_every_s <= tt <= t + rss_every_s])
                 if rivals:  # the rule cannot judge a window the loop shared with other real-time threads
                     excused_windows.append(f"{why}, beside {', '.join(sorted(rivals)[:4])}")
@@ -436,7 +486,11 @@ for h in health:
                     bad_windows.append(why)
         window_start = (t, h["overruns"])
 total_steal = rss_samples[-1][2] - steal_at_start
-figures = (f"{overruns} overruns in {cycles} cycles; {total_steal:.2f} s stolen by the host; "
+probe_late = sum(1 for _, _, path in probes for _ in open(path)) if probes else 0
+figures = (f"{overruns} overruns in {cycles} cycles; {total_steal:.2f} s stolen by the host (/proc/stat); "
+           + (f"{probe_lost_s(t_start, t_stop) * 1e3:.1f} ms lost by the probes on CPUs "
+              f"{','.join(str(c) for c, _, _ in probes)} ({probe_late} wakes later than {probe_late_s * 1e3:.1f} ms); "
+              if probes else "no probes (not root); ") +
            f"{len(bad_windows)} windows beyond the steal rule{': ' + '; '.join(bad_windows[:5]) if bad_windows else ''}; "
            f"{len(excused_windows)} not judged, other real-time threads on the cores"
            f"{': ' + '; '.join(excused_windows[:3]) if excused_windows else ''}")

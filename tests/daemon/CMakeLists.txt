@@ -45,10 +45,8 @@ afsd_add_gtest(test_daemon_recorder LABEL integration
   LIBS afsd_recorder afsd_models afsd_config nlohmann_json::nlohmann_json Threads::Threads)
 add_dependencies(test_daemon_recorder afsd-feederd afsd-cmd afsd-monitor afsd-replay)
 # bench/soak.sh for two minutes: the daemon on simulated drives under random commands, jams, faults
-# and DEM points, with its checks (RSS, overruns against steal, alarms, jams, omega boundary). Serial:
-# it judges the loop's deadlines. Left out of `ctest --preset release` (CMakePresets.json) while it
-# fails on main for what it found: RSS growing about 200 MiB/h, overrun windows with no host steal,
-# and a junk warning from one false implausible sample; run it with `ctest --test-dir build -R soak`.
+# and DEM points, with its checks (RSS, overruns against the host's steal and what its per-CPU probes
+# lost, alarms, jams, omega boundary). Serial: it judges the loop's deadlines.
 add_test(NAME soak.TwoMinutes COMMAND ${CMAKE_SOURCE_DIR}/bench/soak.sh 120 ${CMAKE_BINARY_DIR})
 set_tests_properties(soak.TwoMinutes PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE
                      FIXTURES_REQUIRED dem_settled_bed)
