@@ -23,13 +23,14 @@ bool lock_memory(std::string& warning);
 // mlockall(MCL_FUTURE) memory freed inside a malloc arena stays resident for good (glibc gives it
 // back with madvise(MADV_DONTNEED), which Linux refuses on locked pages), and glibc's sliding mmap
 // threshold moves every block size it has once freed into the arenas: the DEM thread's engine,
-// built and freed at each operating point, left its peak in RSS (tens of MiB per new peak). Fixing
-// the threshold keeps it where munmap can give it back. Call before starting threads.
-inline constexpr std::size_t kOwnMappingBytes = 64 * 1024;
+// built and freed at each operating point, left its peak in RSS (14 MB more after one point of the
+// soak, all of it free). Fixing the threshold keeps it where munmap can give it back. Call before
+// starting threads.
+inline constexpr std::size_t kOwnMappingBytes = std::size_t{64} * 1024;
 bool map_large_blocks_apart();
 
 // Stack the loop may use without a page fault once prefault_stack() has run on its thread.
-inline constexpr std::size_t kPrefaultStackBytes = 256 * 1024;
+inline constexpr std::size_t kPrefaultStackBytes = std::size_t{256} * 1024;
 
 // Touches kPrefaultStackBytes of the calling thread's stack (with memory locked, they stay).
 void prefault_stack();
