@@ -55,6 +55,8 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 if(AFSD_BUILD_TESTS)
   find_package(GTest REQUIRED)
+  # The tests read the ParaView files back with it (tests/dem/io_test.cpp).
+  find_package(tinyxml2 REQUIRED)
 endif()
 if(AFSD_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -12,6 +12,9 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   libeigen3-dev libspdlog-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # test-only (not in debian/control: the package builds no tests): tinyxml2 reads the DEM's ParaView
+  # files back; Eclipse Cyclone DDS and its idlc build afsd-cyclone-client (docs/dds-interop.md)
+  libtinyxml2-dev cyclonedds-dev cyclonedds-tools
   libsystemd-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
   # CAN and hardware-in-the-loop on machines without kernel CAN (docs/hil.md)
   can-utils iproute2 user-mode-linux kmod

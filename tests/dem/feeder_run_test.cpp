@@ -17,6 +17,7 @@
 #include "models/dem/io/feeder_cache.hpp"
 #include "models/dem/io/stl.hpp"
 #include "tests/support/dem_config.hpp"
+#include "tests/support/paraview_files.hpp"
 #include "tests/support/process.hpp"
 
 namespace {
@@ -127,6 +128,76 @@ TEST(AfsdDemFeederCli, JsonCarriesTheDocumentedKeys) {
   EXPECT_TRUE(j["jammed"].is_boolean());
   EXPECT_DOUBLE_EQ(j["transient_s"].get<double>(), 0.001);
   EXPECT_FALSE(j["settled_now"].get<bool>());
+}
+
+// --pvd: the series ParaView opens, read back. Every snapshot lists the particles and the base,
+// funnel and screw; the times are the point's simulated times; the last particles file holds the
+// particles the run ends with; the screw is drawn turned by omega t, the funnel written once.
+TEST(AfsdDemFeederCli, PvdSeriesHasEverySnapshotWithTheScrewTurning) {
+  const fs::path dir = fs::temp_directory_path() / ("afsd-feeder-pvd-" + std::to_string(::getpid()));
+  const double omega_rpm = 100.0;
+  const auto r = afsd::test::run_process({kTool,
+                                          "feeder",
+                                          "--config",
+                                          kConfig.string(),
+                                          "--cache-dir",
+                                          AFSD_DEM_TEST_CACHE_DIR,
+                                          "--gap-mm",
+                                          "3",
+                                          "--u-mm-s",
+                                          "20",
+                                          "--omega-rpm",
+                                          std::to_string(omega_rpm),
+                                          "--duration-s",
+                                          "0.004",
+                                          "--transient-s",
+                                          "0.001",
+                                          "--fixed-duration",
+                                          "--threads",
+                                          "1",
+                                          "--pvd",
+                                          dir.string(),
+                                          "--snapshot-every-s",
+                                          "0.002",
+                                          "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto entries = afsd::test::read_pvd(dir / "feeder.pvd");
+  const std::vector<std::string> parts = {"particles", "base", "funnel", "screw"};
+  ASSERT_EQ(entries.size() % parts.size(), 0u);
+  const std::size_t snapshots = entries.size() / parts.size();
+  ASSERT_GE(snapshots, 3u);  // t = 0, 0.002, 0.004
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    EXPECT_EQ(entries[k].part, static_cast<int>(k % parts.size()));
+    EXPECT_EQ(entries[k].name, parts[k % parts.size()]);
+    EXPECT_EQ(entries[k].timestep, entries[k - k % parts.size()].timestep);
+    if (k >= parts.size()) {
+      EXPECT_GT(entries[k].timestep, entries[k - parts.size()].timestep);
+    }
+    EXPECT_TRUE(fs::exists(dir / entries[k].file)) << entries[k].file;
+  }
+  const auto& last = entries[entries.size() - parts.size()];
+  EXPECT_EQ(entries[0].timestep, 0.0);
+  const double end_s = j["steps"].get<double>() * j["dt_s"].get<double>();
+  EXPECT_NEAR(last.timestep, end_s, 1e-9 * end_s);
+  EXPECT_EQ(afsd::test::read_vtu(dir / last.file).points.size(), j["particles"].get<std::size_t>());
+  EXPECT_EQ(entries[2].file, entries[entries.size() - 2].file);  // the funnel does not move
+  const auto screw0 = afsd::test::read_vtu(dir / entries[3].file);
+  const auto screw1 = afsd::test::read_vtu(dir / entries.back().file);
+  ASSERT_EQ(screw0.points.size(), screw1.points.size());
+  // The screw turns about the z axis: each vertex by the same angle omega t, in x-y.
+  const double expected = omega_rpm * 2.0 * M_PI / 60.0 * last.timestep;
+  std::size_t checked = 0;
+  for (std::size_t k = 0; k < screw0.points.size(); k += 97) {
+    const Vec3 a = screw0.points[k], b = screw1.points[k];
+    if (std::hypot(a.x, a.y) < 1e-3) continue;  // near the axis the angle is poorly defined
+    const double turned = std::remainder(std::atan2(b.y, b.x) - std::atan2(a.y, a.x), 2.0 * M_PI);
+    EXPECT_NEAR(std::abs(turned), expected, 1e-5) << "vertex " << k;
+    EXPECT_NEAR(b.z, a.z, 1e-9);
+    ++checked;
+  }
+  EXPECT_GT(checked, 10u);
+  fs::remove_all(dir);
 }
 
 TEST(AfsdDemFeederCli, BadArgumentsExitTwoNamingTheArgument) {

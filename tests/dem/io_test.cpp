@@ -1,14 +1,20 @@
-// Files: STL round trips, checkpoint errors.
+// Files: STL round trips, checkpoint errors, the ParaView time series read back.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "models/dem/engine.hpp"
 #include "models/dem/io/checkpoint.hpp"
 #include "models/dem/io/stl.hpp"
+#include "models/dem/io/vtk.hpp"
+#include "tests/support/paraview_files.hpp"
 
 namespace afsd::dem {
 namespace {
@@ -73,6 +79,59 @@ TEST(DemIo, WorldMeshFollowsTheWallPose) {
   w.advance(1.0);  // a quarter turn: x -> y
   const TriangleMesh world = io::world_mesh(w, 1.0);
   EXPECT_LT(norm(world.vertices_m[world.triangles[0][2]] - Vec3{0, 1e-3, 0}), 1e-15);  // vertex 1
+}
+
+TEST(DemIo, PvdSeriesIndexesEachSnapshotAtItsTimeWithTheScrewTurned) {
+  EngineConfig cfg;
+  cfg.min_particle_radius_m = 0.4e-3;
+  Engine e(cfg);
+  e.add_wall(Wall("floor", PlaneGeometry{{0, 0, 0}, {0, 0, 1}}));
+  WallMotion turning;
+  turning.omega_rad_s = 200.0;
+  const std::size_t screw = e.add_wall(Wall("screw", tetrahedron(), turning));
+  for (int k = 0; k < 3; ++k) e.add_particle({{3e-3 * k, 5e-3, 1e-3}, {0.1, 0, 0}, {}, 0.4e-3, 0});
+  const auto dir = temp_dir() / "series";
+  io::PvdSeries series(dir, "run", 0.01);
+  std::vector<double> times;
+  for (int k = 0; k < 3; ++k) {
+    if (k > 0) e.run(50);
+    times.push_back(e.time_s());
+    series.write(e, e.time_s());
+  }
+  const auto entries = test::read_pvd(series.index_path());
+  ASSERT_EQ(entries.size(), 3u * 3u);  // particles, floor, screw per snapshot
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const test::PvdEntry& d = entries[k];
+    EXPECT_EQ(d.timestep, times[k / 3]) << k;  // exactly: written with 17 digits
+    EXPECT_EQ(d.part, static_cast<int>(k % 3));
+    ASSERT_TRUE(std::filesystem::exists(dir / d.file)) << d.file;
+    const test::Vtu v = test::read_vtu(dir / d.file);
+    if (d.part == 0) {
+      EXPECT_EQ(d.name, "particles");
+      EXPECT_EQ(v.points.size(), e.size());
+      EXPECT_EQ(v.cells, e.size());
+      for (const char* name : {"radius_m", "id", "velocity_m_s", "angular_velocity_rad_s", "force_n"}) {
+        EXPECT_NE(std::find(v.point_arrays.begin(), v.point_arrays.end(), name), v.point_arrays.end()) << name;
+      }
+    }
+  }
+  // The floor never moves: one file for all three snapshots. The screw has one per snapshot, and the
+  // last one is the mesh turned to the engine's angle.
+  EXPECT_EQ(entries[1].file, entries[7].file);
+  EXPECT_NE(entries[2].file, entries[8].file);
+  const test::Vtu first = test::read_vtu(dir / entries[2].file), last = test::read_vtu(dir / entries[8].file);
+  ASSERT_EQ(last.points.size(), 4u);
+  ASSERT_EQ(first.points.size(), 4u);
+  const double angle = 200.0 * times[2];  // about z through the origin, from 0 at the first snapshot
+  EXPECT_NEAR(e.wall(screw).angle_rad(), angle, 1e-12);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Vec3 p = first.points[k];
+    const Vec3 turned{p.x * std::cos(angle) - p.y * std::sin(angle), p.x * std::sin(angle) + p.y * std::cos(angle),
+                      p.z};
+    EXPECT_LT(norm(last.points[k] - turned), 1e-10) << k;  // 9 digits in the file
+  }
+  EXPECT_GT(norm(last.points[1] - first.points[1]), 1e-5);  // it did turn
+  std::filesystem::remove_all(dir);
 }
 
 std::unique_ptr<Engine> engine_with_walls(int walls) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -21,6 +22,9 @@
 namespace afsd::dem::cli {
 
 namespace {
+
+// Half-width of the square the base plane is drawn as in the --pvd series: the deposit's reach.
+constexpr double kBaseDrawHalfWidthM = 0.03;
 
 config::FeederConfig load_config(const std::string& path, const std::string& powder, const std::string& outlet) {
   const std::filesystem::path file = path.empty() ? config::default_config_path() : std::filesystem::path(path);
@@ -55,8 +59,14 @@ int run_feeder(const FeederOptions& o) {
     std::filesystem::create_directories(o.vtk_dir);
     io::write_mesh_vtk((std::filesystem::path(o.vtk_dir) / "screw.vtk").string(), feeder.screw_mesh());
     io::write_mesh_vtk((std::filesystem::path(o.vtk_dir) / "funnel.vtk").string(), feeder.funnel_mesh());
-    hooks.snapshot_every_s = o.vtk_every_s;
-    hooks.on_snapshot = [&](const Engine& e, double) {
+  }
+  std::optional<io::PvdSeries> series;
+  if (!o.pvd_dir.empty()) series.emplace(o.pvd_dir, "feeder", kBaseDrawHalfWidthM);
+  if (!o.vtk_dir.empty() || series) {
+    hooks.snapshot_every_s = o.snapshot_every_s;
+    hooks.on_snapshot = [&](const Engine& e, double time_s) {
+      if (series) series->write(e, time_s);
+      if (o.vtk_dir.empty()) return;
       char name[64];
       std::snprintf(name, sizeof(name), "particles_%05d.vtk", snapshot++);
       io::write_particles_vtk((std::filesystem::path(o.vtk_dir) / name).string(), e);

@@ -20,8 +20,9 @@ struct FeederOptions {
   int threads = 0;               // 0: all cores
   std::string outlet;            // empty: the config's
   std::string cache_dir;         // empty: the config's / default
-  std::string vtk_dir;
-  double vtk_every_s = 0.01;
+  std::string vtk_dir;           // legacy VTK: particle snapshots, the screw and funnel in their reference pose
+  std::string pvd_dir;           // a ParaView time series (io::PvdSeries)
+  double snapshot_every_s = 0.01;
   std::string csv;  // probe time series
   bool json = false;
 };

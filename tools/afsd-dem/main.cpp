@@ -164,9 +164,13 @@ int main(int argc, char** argv) {
 
   std::string case_path;
   int run_threads = 0;
+  cli::PvdOutput run_pvd;
   auto* run = app.add_subcommand("run", "run a case file");
   run->add_option("case", case_path, "case file (YAML)")->required();
   run->add_option("--threads", run_threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--pvd", run_pvd.dir, "write a ParaView time series (dem-case.pvd and .vtu files) here");
+  run->add_option("--snapshot-every-s", run_pvd.every_s, "--pvd snapshot interval, simulated s")
+      ->check(CLI::Range(1e-6, 100.0));
 
   BenchOptions bench;
   auto* bench_cmd = app.add_subcommand("bench", "benchmarks");
@@ -225,8 +229,11 @@ int main(int argc, char** argv) {
   feeder_cmd->add_option("--outlet", feeder.outlet, "funnel outlet (default: dem.outlet)")
       ->check(CLI::IsMember({"straight", "contracting"}));
   feeder_cmd->add_option("--cache-dir", feeder.cache_dir, "settled beds (default: dem.cache_dir or the user cache)");
-  feeder_cmd->add_option("--vtk-dir", feeder.vtk_dir, "write particle snapshots and wall meshes here");
-  feeder_cmd->add_option("--vtk-every-s", feeder.vtk_every_s, "snapshot interval")->check(CLI::Range(1e-6, 100.0));
+  feeder_cmd->add_option("--vtk-dir", feeder.vtk_dir, "write particle snapshots and wall meshes here (legacy VTK)");
+  feeder_cmd->add_option("--pvd", feeder.pvd_dir,
+                         "write a ParaView time series here: feeder.pvd, particles and walls in their pose (.vtu)");
+  feeder_cmd->add_option("--snapshot-every-s,--vtk-every-s", feeder.snapshot_every_s, "snapshot interval, simulated s")
+      ->check(CLI::Range(1e-6, 100.0));
   feeder_cmd->add_option("--csv", feeder.csv, "write the probe time series");
   feeder_cmd->add_flag("--json", feeder.json, "print JSON");
 
@@ -264,7 +271,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return cli::run_case(case_path, run_threads > 0 ? run_threads : hardware_threads(), std::cout);
+    if (*run) return cli::run_case(case_path, run_threads > 0 ? run_threads : hardware_threads(), run_pvd, std::cout);
     if (*bed) return bench_settled_bed(bench);
     if (*drum_cmd) return drum(drum_opt);
     if (*feeder_cmd) return cli::run_feeder(feeder);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 #include "models/dem/io/case_file.hpp"
@@ -30,7 +31,7 @@ std::string numbered(const std::filesystem::path& dir, const std::string& stem, 
 
 }  // namespace
 
-int run_case(const std::string& path, int threads, std::ostream& out) {
+int run_case(const std::string& path, int threads, const PvdOutput& pvd, std::ostream& out) {
   const io::Case c = io::load_case(path);
   auto e = io::build_engine(c, threads);
   if (!c.restart_path.empty()) io::load_checkpoint(*e, c.restart_path);
@@ -82,14 +83,18 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
                            io::world_mesh(e->wall(w), kDrawExtentM));
     }
   }
+  std::optional<io::PvdSeries> series;
+  if (!pvd.dir.empty()) series.emplace(pvd.dir, "dem-case", kDrawExtentM);
   write_vtk();
+  if (series) series->write(*e, e->time_s());
   const auto steps = static_cast<std::uint64_t>(std::llround(c.duration_s / e->dt_s()));
   // Chunks as long as the finest output interval asks for.
   double every_s = c.duration_s;
   if (c.vtk_every_s > 0.0) every_s = std::min(every_s, c.vtk_every_s);
   if (c.csv_every_s > 0.0) every_s = std::min(every_s, c.csv_every_s);
+  if (series) every_s = std::min(every_s, pvd.every_s);
   const auto chunk = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(every_s / e->dt_s())));
-  double next_vtk = c.vtk_every_s, next_csv = 0.0;
+  double next_vtk = c.vtk_every_s, next_csv = 0.0, next_pvd = pvd.every_s;
   const double t_start = e->time_s();
   const auto wall_start = std::chrono::steady_clock::now();
   Progress("run").run(*e, steps, chunk, [&] {
@@ -101,6 +106,10 @@ int run_case(const std::string& path, int threads, std::ostream& out) {
     if (c.vtk_every_s > 0.0 && t + 0.5 * e->dt_s() >= next_vtk) {
       write_vtk();
       next_vtk += c.vtk_every_s;
+    }
+    if (series && t + 0.5 * e->dt_s() >= next_pvd) {
+      series->write(*e, e->time_s());
+      next_pvd += pvd.every_s;
     }
   });
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -100,7 +100,8 @@ int run_worker(const WorkerOptions& options) {
   });
 
   RequestQueue requests(name, dds::now_unix_ns());
-  dds::Participant participant(config.dds.domain_id, config.dds.profile_file, "afsd-dem-worker-" + name);
+  dds::Participant participant(config.dds.domain_id, config.dds.profile_file, "afsd-dem-worker-" + name,
+                               config.dds.ros2_naming ? dds::Naming::kRos2 : dds::Naming::kAfsd);
   fdds::DataWriter* result_writer =
       participant.make_writer<msg::DemResultPubSubType>(dds::kDemResultTopic, dds::TopicQos::kState);
   fdds::DataWriter* presence_writer =
