@@ -35,3 +35,5 @@ install(FILES config/security/README.md config/security/governance.xml config/se
 # Beside security/, where make-dev-pki.sh looks for it (../fastdds-profile-secure.xml.in).
 install(FILES config/fastdds-profile-secure.xml.in DESTINATION ${AFSD_DOC_DIR})
 install(PROGRAMS config/security/make-dev-pki.sh DESTINATION ${AFSD_DOC_DIR}/security)
+# The ROS 2 interface package generated from idl/ (idl/CMakeLists.txt), to copy into a ROS 2 workspace.
+install(DIRECTORY ${CMAKE_BINARY_DIR}/ros2/afsd DESTINATION ${AFSD_DOC_DIR}/ros2)

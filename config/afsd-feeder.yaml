@@ -81,6 +81,7 @@ dds:
   telemetry_rate_hz: 50.0          # drive state, setpoint, prediction decimated to this rate (<= loop_rate_hz)
   health_rate_hz: 2.0              # loop health (transient-local)
   clean_shm_on_start: true         # remove Fast DDS shared-memory files left in /dev/shm by crashed processes
+  ros2_naming: false               # true: ROS 2 names on the wire (topics rt/afsd/..., types afsd::msg::dds_::X_) for ROS 2 nodes; tools follow it
 
 # Simulated drives: afsd-sim-drive and can.interface: sim (optional section; these are the defaults).
 simulation:

@@ -467,6 +467,8 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   }
   c.dds.health_rate_hz = dds.number("health_rate_hz", {0.0, 100.0, "Hz", true});
   c.dds.clean_shm_on_start = dds.boolean("clean_shm_on_start");
+  // Optional, so that a config written before it still loads.
+  if (dds.has("ros2_naming")) c.dds.ros2_naming = dds.boolean("ros2_naming");
   dds.finish();
 
   root.finish();

@@ -131,6 +131,7 @@ struct DdsConfig {
   double telemetry_rate_hz = 50.0;  // drive state, setpoint, prediction: decimated to this rate
   double health_rate_hz = 2.0;      // loop health
   bool clean_shm_on_start = true;   // remove shared-memory files left by crashed participants
+  bool ros2_naming = false;         // ROS 2 topic and type names on the wire (dds::Naming::kRos2)
 };
 
 // The DEM twin (models/dem/feeder_case.hpp, the daemon's DEM thread). Optional section; these are the

@@ -72,7 +72,22 @@ fdds::DataReaderQos reader_qos(TopicQos qos) {
   return q;
 }
 
-Participant::Participant(long domain_id, const std::string& profile_file, const std::string& participant_name) {
+std::string wire_topic_name(const char* topic_name, Naming naming) {
+  return naming == Naming::kRos2 ? std::string("rt/") + topic_name : std::string(topic_name);
+}
+
+std::string wire_type_name(const std::string& type_name, Naming naming) {
+  if (naming != Naming::kRos2) return type_name;
+  // fastddsgen -typeros2: "dds_" before the last scope, "_" after the name (and nothing else differs
+  // in the generated code).
+  const std::size_t last = type_name.rfind("::");
+  const std::size_t name_begin = last == std::string::npos ? 0 : last + 2;
+  return type_name.substr(0, name_begin) + "dds_::" + type_name.substr(name_begin) + "_";
+}
+
+Participant::Participant(long domain_id, const std::string& profile_file, const std::string& participant_name,
+                         Naming naming)
+    : naming_(naming) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos qos = factory->get_default_participant_qos();
   if (!profile_file.empty()) {
@@ -105,11 +120,13 @@ Participant::~Participant() {
 
 fdds::Topic* Participant::topic(const char* name, fdds::TypeSupport type) {
   if (auto found = topics_.find(name); found != topics_.end()) return found->second;
+  type->setName(wire_type_name(type.get_type_name(), naming_).c_str());
   if (participant_->find_type(type.get_type_name()).empty() &&
       type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("Fast DDS cannot register type " + type.get_type_name());
   }
-  fdds::Topic* topic = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* topic =
+      participant_->create_topic(wire_topic_name(name, naming_), type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error(std::string("Fast DDS cannot create topic ") + name);
   topics_.emplace(name, topic);
   return topic;

@@ -42,6 +42,15 @@ inline constexpr const char* kConfigurationTopic = "afsd/configuration";
 inline constexpr const char* kCommandTopic = "afsd/command";
 inline constexpr const char* kCommandReplyTopic = "afsd/command_reply";
 
+// How topics and types are named on the wire (dds.ros2_naming). kAfsd: the names above and the
+// fastddsgen type names ("afsd::msg::FeederSetpoint"). kRos2: what a ROS 2 node on Fast DDS reads,
+// the topic "rt/" + name (ROS 2 topic /afsd/setpoint) and the type name fastddsgen -typeros2 gives
+// ("afsd::msg::dds_::FeederSetpoint_", the ROS 2 package afsd's msg/FeederSetpoint). The data are
+// the same (docs/dds-interop.md).
+enum class Naming { kAfsd, kRos2 };
+std::string wire_topic_name(const char* topic_name, Naming naming);
+std::string wire_type_name(const std::string& type_name, Naming naming);
+
 // The participant profile every afsd program looks up in its XML profile file.
 inline constexpr const char* kParticipantProfile = "afsd_participant";
 
@@ -73,14 +82,16 @@ class CheckedType : public PubSubType {
 class Participant {
  public:
   // Loads `profile_file` (if not empty) and takes the participant QoS from its "afsd_participant"
-  // profile; the domain ID from the argument wins over the file. Throws std::runtime_error on failure.
-  Participant(long domain_id, const std::string& profile_file, const std::string& participant_name);
+  // profile; the domain ID from the argument wins over the file. Its topics and types are named as
+  // `naming` says. Throws std::runtime_error on failure.
+  Participant(long domain_id, const std::string& profile_file, const std::string& participant_name,
+              Naming naming = Naming::kAfsd);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
 
   // PubSubType is a fastddsgen-generated TopicDataType (e.g. afsd::msg::FeederSetpointPubSubType),
-  // registered as its CheckedType.
+  // registered as its CheckedType; topic_name is one of the names above, whatever the naming.
   template <typename PubSubType>
   eprosima::fastdds::dds::DataWriter* make_writer(const char* topic_name, TopicQos qos,
                                                   eprosima::fastdds::dds::DataWriterListener* listener = nullptr) {
@@ -103,6 +114,7 @@ class Participant {
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, TopicQos qos,
                                                   eprosima::fastdds::dds::DataReaderListener* listener);
 
+  Naming naming_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -33,3 +33,16 @@ add_custom_command(
 add_library(afsd_idl ${gen_sources} ${gen_headers})
 target_include_directories(afsd_idl PUBLIC ${AFSD_IDL_GEN_ROOT})
 target_link_libraries(afsd_idl PUBLIC fastrtps fastcdr)
+
+# The ROS 2 interface package afsd (msg/*.idl, package.xml, CMakeLists.txt) from the same IDL, for a
+# ROS 2 workspace to build (docs/dds-interop.md); installed with the documentation.
+set(AFSD_ROS2_PACKAGE_DIR ${CMAKE_BINARY_DIR}/ros2/afsd)
+add_custom_command(
+  OUTPUT ${AFSD_ROS2_PACKAGE_DIR}/package.xml
+  COMMAND ${CMAKE_COMMAND} -DIDL_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT_DIR=${CMAKE_BINARY_DIR}/ros2
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/ros2/ros2-interfaces.cmake
+  DEPENDS ${idl_files} ${CMAKE_CURRENT_SOURCE_DIR}/ros2/ros2-interfaces.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/ros2/package.xml ${CMAKE_CURRENT_SOURCE_DIR}/ros2/CMakeLists.txt
+  COMMENT "ROS 2 interface package afsd from idl/"
+  VERBATIM)
+add_custom_target(afsd_ros2_interfaces ALL DEPENDS ${AFSD_ROS2_PACKAGE_DIR}/package.xml)

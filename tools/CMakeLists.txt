@@ -26,3 +26,8 @@ add_executable(afsd-sim-drive afsd_sim_drive.cpp)
 target_link_libraries(afsd-sim-drive PRIVATE afsd_sim_drives CLI11::CLI11)
 add_executable(afsd-plot afsd_plot.cpp)
 target_link_libraries(afsd-plot PRIVATE afsd_config afsd_plot CLI11::CLI11)
+# afsd-cyclone-client: the daemon from Eclipse Cyclone DDS (docs/dds-interop.md), a test peer built
+# with the tests and not installed; Cyclone's idlc compiles idl/ to C at build time.
+if(AFSD_BUILD_TESTS)
+  add_subdirectory(cyclone-client)
+endif()

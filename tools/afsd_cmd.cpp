@@ -174,7 +174,7 @@ int run(int argc, char** argv) {
     const tools::DdsTarget target = tools::resolve_dds_target(dds_options);
     // Outlives the participant: its entities call it until they are gone.
     MatchedParticipants matched_participants;
-    dds::Participant participant(target.domain_id, target.profile_file, "afsd-cmd");
+    dds::Participant participant(target.domain_id, target.profile_file, "afsd-cmd", target.naming);
     fdds::DataWriter* writer = participant.make_writer<msg::FeederCommandPubSubType>(
         dds::kCommandTopic, dds::TopicQos::kCommand, &matched_participants);
     fdds::DataReader* reader = participant.make_reader<msg::CommandReplyPubSubType>(

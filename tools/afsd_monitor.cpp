@@ -362,7 +362,7 @@ int run(int argc, char** argv) {
   });
 
   try {
-    dds::Participant participant(target.domain_id, target.profile_file, "afsd-monitor");
+    dds::Participant participant(target.domain_id, target.profile_file, "afsd-monitor", target.naming);
     using dds::TopicQos;
     // A topic this identity may not read (DDS Security permissions, e.g. the command channel for a
     // read-only monitor) is left out with a warning; the rest of the view still works.

@@ -123,7 +123,8 @@ DdsBridge::DdsBridge(const config::DdsConfig& config, const std::string& partici
   d.health_gate = Decimator(config_.health_rate_hz);
   d.service_period_ns = std::min(d.telemetry_gate.period_ns(), kMaxServicePeriodNs);
 
-  d.participant = std::make_unique<Participant>(config_.domain_id, config_.profile_file, participant_name);
+  d.participant = std::make_unique<Participant>(config_.domain_id, config_.profile_file, participant_name,
+                                                config_.ros2_naming ? Naming::kRos2 : Naming::kAfsd);
   Participant& p = *d.participant;
   d.drive_writer = p.make_writer<msg::DriveStatePubSubType>(kDriveStateTopic, TopicQos::kTelemetry);
   d.setpoint_writer = p.make_writer<msg::FeederSetpointPubSubType>(kSetpointTopic, TopicQos::kTelemetry);

@@ -119,7 +119,8 @@ RemoteDemRunner::RemoteDemRunner(const config::FeederConfig& config, const std::
       domain_id_(config.dds.domain_id) {
   Impl& d = *impl_;
   d.name = "afsd-feederd-dem-" + std::to_string(::getpid());
-  d.participant = std::make_unique<dds::Participant>(config.dds.domain_id, config.dds.profile_file, d.name);
+  d.participant = std::make_unique<dds::Participant>(config.dds.domain_id, config.dds.profile_file, d.name,
+                                                     config.dds.ros2_naming ? dds::Naming::kRos2 : dds::Naming::kAfsd);
   d.request_writer =
       d.participant->make_writer<msg::DemRequestPubSubType>(dds::kDemRequestTopic, dds::TopicQos::kReply);
   d.result_reader =

@@ -37,6 +37,16 @@ TEST_F(DdsConfigFiles, ShippedValues) {
   EXPECT_DOUBLE_EQ(c.dds.telemetry_rate_hz, 50.0);
   EXPECT_DOUBLE_EQ(c.dds.health_rate_hz, 2.0);
   EXPECT_TRUE(c.dds.clean_shm_on_start);
+  EXPECT_FALSE(c.dds.ros2_naming);
+}
+
+TEST_F(DdsConfigFiles, Ros2NamingIsOptionalAndBoolean) {
+  set("dds.ros2_naming", true);
+  EXPECT_TRUE(load_feeder_config(config()).dds.ros2_naming);
+  erase("dds.ros2_naming");
+  EXPECT_FALSE(load_feeder_config(config()).dds.ros2_naming);  // a config from before the key
+  set("dds.ros2_naming", "ros");
+  EXPECT_EQ(error_key(), "dds.ros2_naming");
 }
 
 TEST_F(DdsConfigFiles, ProfileIsOptionalAndAbsolutePathsStay) {
