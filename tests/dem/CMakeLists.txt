@@ -16,3 +16,6 @@ add_dependencies(dem_feeder_run_test afsd-dem afsd-model afsd-plot)
 afsd_add_gtest(dem_sweep_slurm_test LABEL integration SOURCES sweep_slurm_test.cpp
   LIBS afsd_config PROPERTIES FIXTURES_REQUIRED dem_settled_bed TIMEOUT 1500)
 add_dependencies(dem_sweep_slurm_test afsd-dem)
+afsd_add_gtest(dem_run_case_cli_test LABEL integration SOURCES run_case_cli_test.cpp
+  LIBS afsd_dem_io tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
+add_dependencies(dem_run_case_cli_test afsd-dem)

@@ -30,7 +30,8 @@ inline std::vector<PvdEntry> read_pvd(const std::filesystem::path& path) {
   std::vector<PvdEntry> out;
   for (const auto* d = root->FirstChildElement("Collection")->FirstChildElement("DataSet"); d != nullptr;
        d = d->NextSiblingElement("DataSet")) {
-    out.push_back({d->DoubleAttribute("timestep"), d->IntAttribute("part"), d->Attribute("name"), d->Attribute("file")});
+    out.push_back(
+        {d->DoubleAttribute("timestep"), d->IntAttribute("part"), d->Attribute("name"), d->Attribute("file")});
   }
   return out;
 }
@@ -45,7 +46,8 @@ struct Vtu {
 inline Vtu read_vtu(const std::filesystem::path& path) {
   tinyxml2::XMLDocument doc;
   EXPECT_EQ(doc.LoadFile(path.c_str()), tinyxml2::XML_SUCCESS) << path;
-  const auto* piece = doc.FirstChildElement("VTKFile")->FirstChildElement("UnstructuredGrid")->FirstChildElement("Piece");
+  const auto* piece =
+      doc.FirstChildElement("VTKFile")->FirstChildElement("UnstructuredGrid")->FirstChildElement("Piece");
   Vtu v;
   v.cells = piece->Unsigned64Attribute("NumberOfCells");
   std::istringstream xyz(piece->FirstChildElement("Points")->FirstChildElement("DataArray")->GetText());

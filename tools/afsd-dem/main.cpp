@@ -1,5 +1,5 @@
 // afsd-dem: the DEM engine at the command line.
-//   afsd-dem run CASE.yaml              run a case file
+//   afsd-dem run CASE.yaml [--pvd DIR]  run a case file (--pvd: a ParaView time series)
 //   afsd-dem bench settled-bed ...      the settled-bed benchmark (bench/liggghts/in.settled-bed)
 //   afsd-dem drum --rpm 10 --mu-r 0.4   rotating-drum dynamic repose angle (paper section 2.2.3)
 //   afsd-dem feeder --gap-mm 3 ...      one operating point of the screw feeder (paper section 3)
