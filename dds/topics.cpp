@@ -118,7 +118,7 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-fdds::Topic* Participant::topic(const char* name, fdds::TypeSupport type) {
+fdds::Topic* Participant::topic(const char* name, const fdds::TypeSupport& type) {
   if (auto found = topics_.find(name); found != topics_.end()) return found->second;
   type->setName(wire_type_name(type.get_type_name(), naming_).c_str());
   if (participant_->find_type(type.get_type_name()).empty() &&

@@ -108,7 +108,7 @@ class Participant {
   eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
 
  private:
-  eprosima::fastdds::dds::Topic* topic(const char* name, eprosima::fastdds::dds::TypeSupport type);
+  eprosima::fastdds::dds::Topic* topic(const char* name, const eprosima::fastdds::dds::TypeSupport& type);
   eprosima::fastdds::dds::DataWriter* make_writer(eprosima::fastdds::dds::Topic* topic, TopicQos qos,
                                                   eprosima::fastdds::dds::DataWriterListener* listener);
   eprosima::fastdds::dds::DataReader* make_reader(eprosima::fastdds::dds::Topic* topic, TopicQos qos,

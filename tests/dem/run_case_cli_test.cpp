@@ -1,6 +1,7 @@
 // afsd-dem run CASE --pvd DIR: the case's ParaView time series, read back (the feeder's is in
 // feeder_run_test.cpp): one snapshot at the start and one every --snapshot-every-s, at the engine's
-// time (the end of the step that reaches it), with the particles and each wall, the turning plate redrawn and the floor written once.
+// time (the end of the step that reaches it), with the particles and each wall, the turning plate redrawn and the floor
+// written once.
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
@@ -52,9 +53,9 @@ TEST(AfsdDemRunCli, PvdSeriesHasTheStartAndEverySnapshotAfter) {
   plate.vertices_m = {{-5, -5, 8}, {5, -5, 8}, {5, 5, 8}};
   plate.triangles = {{0, 1, 2}};
   io::write_stl_binary((dir / "plate.stl").string(), plate);
-  const auto r = afsd::test::run_process({std::string(AFSD_BIN_DIR) + "/afsd-dem", "run", (dir / "case.yaml").string(),
-                                          "--threads", "1", "--pvd", (dir / "series").string(), "--snapshot-every-s",
-                                          "0.001"});
+  const auto r =
+      afsd::test::run_process({std::string(AFSD_BIN_DIR) + "/afsd-dem", "run", (dir / "case.yaml").string(),
+                               "--threads", "1", "--pvd", (dir / "series").string(), "--snapshot-every-s", "0.001"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const double dt_s = nlohmann::json::parse(r.out)["dt_s"].get<double>();
   const auto entries = afsd::test::read_pvd(dir / "series" / "dem-case.pvd");
@@ -62,7 +63,8 @@ TEST(AfsdDemRunCli, PvdSeriesHasTheStartAndEverySnapshotAfter) {
   ASSERT_EQ(entries.size(), 3u * parts.size());  // t = 0, 0.001, 0.002
   for (std::size_t k = 0; k < entries.size(); ++k) {
     // At the end of the step that reaches the interval: within one step of it.
-    EXPECT_NEAR(entries[k].timestep, 0.001 * static_cast<double>(k / 3), dt_s) << k;
+    const std::size_t snapshot = k / parts.size();
+    EXPECT_NEAR(entries[k].timestep, 0.001 * static_cast<double>(snapshot), dt_s) << k;
     EXPECT_EQ(entries[k].name, parts[k % 3]);
     EXPECT_TRUE(fs::exists(dir / "series" / entries[k].file)) << entries[k].file;
   }

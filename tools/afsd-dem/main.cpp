@@ -191,7 +191,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 2.0));
   drum_cmd->add_option("--mass-g", drum_opt.c.mass_kg, "powder mass in the drum, g")
       ->check(CLI::PositiveNumber)
-      ->transform([](std::string s) { return std::to_string(std::stod(s) * 1e-3); });
+      ->transform([](const std::string& s) { return std::to_string(std::stod(s) * 1e-3); });
   drum_cmd->add_option("--stiffness-scale", drum_opt.c.stiffness_scale, "factor on Table 2's Young's modulus")
       ->check(CLI::Range(1e-6, 1.0));
   drum_cmd->add_option("--settle-s", drum_opt.settle_s, "pour and settle before turning, s");
