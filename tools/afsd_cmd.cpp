@@ -77,7 +77,7 @@ int run(int argc, char** argv) {
 
   try {
     const tools::DdsTarget target = tools::resolve_dds_target(dds_options);
-    tools::CommandClient client(target.domain_id, target.profile_file, "afsd-cmd");
+    tools::CommandClient client(target.domain_id, target.profile_file, "afsd-cmd", target.naming);
     const tools::CommandOutcome outcome = client.send(command, sender, std::chrono::duration<double>(timeout_s));
     using Status = tools::CommandOutcome::Status;
     switch (outcome.status) {

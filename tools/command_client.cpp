@@ -139,9 +139,10 @@ class CommandClient::MatchedParticipants : public fdds::DataWriterListener, publ
   std::vector<Prefix> reply_writers_;
 };
 
-CommandClient::CommandClient(long domain_id, const std::string& profile_file, const std::string& participant_name)
+CommandClient::CommandClient(long domain_id, const std::string& profile_file, const std::string& participant_name,
+                             dds::Naming naming)
     : matched_(std::make_unique<MatchedParticipants>()),
-      participant_(std::make_unique<dds::Participant>(domain_id, profile_file, participant_name)) {
+      participant_(std::make_unique<dds::Participant>(domain_id, profile_file, participant_name, naming)) {
   writer_ = participant_->make_writer<msg::FeederCommandPubSubType>(dds::kCommandTopic, dds::TopicQos::kCommand,
                                                                     matched_.get());
   reader_ = participant_->make_reader<msg::CommandReplyPubSubType>(dds::kCommandReplyTopic, dds::TopicQos::kReply,

@@ -41,7 +41,8 @@ struct CommandOutcome {
 class CommandClient {
  public:
   // Throws std::runtime_error when the participant or its endpoints cannot be made.
-  CommandClient(long domain_id, const std::string& profile_file, const std::string& participant_name);
+  CommandClient(long domain_id, const std::string& profile_file, const std::string& participant_name,
+                dds::Naming naming);
   ~CommandClient();
   CommandClient(const CommandClient&) = delete;
   CommandClient& operator=(const CommandClient&) = delete;

@@ -97,12 +97,13 @@ int run(int argc, char** argv) {
   callbacks.command_reply = feed("command_reply");
 
   try {
-    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-web", callbacks,
+    const tools::RigReaders readers(target.domain_id, target.profile_file, "afsd-web", target.naming, callbacks,
                                     [](const std::string& why) { std::cerr << "afsd-web: " << why << '\n'; });
     if (readers.readers() == 0) return fail("no topic could be subscribed");
     std::unique_ptr<tools::CommandClient> commands;
     if (allow_commands)
-      commands = std::make_unique<tools::CommandClient>(target.domain_id, target.profile_file, "afsd-web-commands");
+      commands = std::make_unique<tools::CommandClient>(target.domain_id, target.profile_file, "afsd-web-commands",
+                                                              target.naming);
 
     httplib::Server server;
     // Each event stream holds a thread: room for web::kMaxStreams of them beside the API's requests.
