@@ -10,7 +10,8 @@
 namespace afsd::tools {
 
 RigReaders::RigReaders(long domain_id, const std::string& profile_file, const std::string& participant_name,
-                       dds::Naming naming, const RigCallbacks& callbacks, const std::function<void(const std::string&)>& left_out)
+                       dds::Naming naming, const RigCallbacks& callbacks,
+                       const std::function<void(const std::string&)>& left_out)
     : participant_(std::make_unique<dds::Participant>(domain_id, profile_file, participant_name, naming)) {
   using dds::TopicQos;
   subscribe<msg::DriveStatePubSubType>(dds::kDriveStateTopic, TopicQos::kTelemetry, callbacks.drive_state, left_out);

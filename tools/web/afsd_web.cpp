@@ -103,7 +103,7 @@ int run(int argc, char** argv) {
     std::unique_ptr<tools::CommandClient> commands;
     if (allow_commands)
       commands = std::make_unique<tools::CommandClient>(target.domain_id, target.profile_file, "afsd-web-commands",
-                                                              target.naming);
+                                                        target.naming);
 
     httplib::Server server;
     // Each event stream holds a thread: room for web::kMaxStreams of them beside the API's requests.
