@@ -26,6 +26,11 @@ can:
   bitrate_kbit_s: 1000             # must match P3-01 on both drives (code 4 = 1 Mbit/s) and the interface's
                                    # bit rate, checked at start (not on vcan, which has none)
   recovery_check_interval_ms: 100  # while the interface is down, re-check it this often
+  # After this long in bus-off the daemon restarts the interface itself (IFLA_CAN_RESTART on a CAN
+  # controller, link down/up on vcan), logged and alarmed (0xA01A); needs CAP_NET_ADMIN. 0: it does
+  # not, and the kernel's own restart (restart-ms: RestartSec= of config/80-afsd-can0.network)
+  # recovers a controller. Use one or the other: the kernel refuses a restart while restart-ms is set.
+  bus_off_restart_ms: 0
 
 # CANopen master (optional section; these are the defaults).
 canopen:

@@ -424,6 +424,7 @@ FeederConfig load_feeder_config(const std::filesystem::path& path) {
   c.can.bitrate_kbit_s = can.integer("bitrate_kbit_s", 125, 1000);
   c.can.recovery_check_interval_ms =
       optional_integer(can, "recovery_check_interval_ms", 10, 60000, c.can.recovery_check_interval_ms);
+  c.can.bus_off_restart_ms = optional_integer(can, "bus_off_restart_ms", 0, 60000, c.can.bus_off_restart_ms);
   can.finish();
 
   YamlMap drives = root.map("drives");

@@ -79,6 +79,9 @@ struct CanConfig {
   std::string interface = "sim";  // sim (in-process simulated drives), vcan0, can0, ...
   long bitrate_kbit_s = 1000;
   long recovery_check_interval_ms = 100;  // how often a down interface is re-checked
+  // After this long in bus-off the daemon restarts the interface itself (0: never; the kernel's
+  // restart-ms, set by the .network file, recovers it).
+  long bus_off_restart_ms = 0;
 };
 
 // The identity (0x1018) a drive must answer at boot, or it is not enabled. Defaults: an ASD-A2

@@ -6,10 +6,13 @@ add_subdirectory(recorder)
 
 # afsd_daemon: the real-time loop (feeder_loop.cpp), command validation and the loop's parameters.
 add_library(afsd_daemon
+  can_watch.cpp
   commands.cpp
+  commissioning.cpp
   alarm_book.cpp
   feeder_loop.cpp
   loop_drive.cpp
+  loop_commissioning.cpp
   loop_parameters.cpp
   telemetry.cpp
 )

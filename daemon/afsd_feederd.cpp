@@ -21,6 +21,7 @@
 
 #include "config/feeder_config.hpp"
 #include "config/measured_points.hpp"
+#include "daemon/can_watch.hpp"
 #include "daemon/dds/dds_bridge.hpp"
 #include "daemon/dem/dem_service.hpp"
 #include "daemon/feeder_loop.hpp"
@@ -196,6 +197,7 @@ int run(const std::string& config_path, double duration_s) {
   std::unique_ptr<EmbeddedSimulation> simulation;
   std::unique_ptr<afsd::can::CanBus> socketcan;
   afsd::can::CanBus* bus = nullptr;
+  afsd::can::CanLink link;
   if (config.can.interface == "sim") {
     simulation = std::make_unique<EmbeddedSimulation>(config);
     bus = simulation->master_bus.get();
@@ -205,7 +207,7 @@ int run(const std::string& config_path, double duration_s) {
     bus = socketcan.get();
     // A controller at another bit rate than the drives' P3-01 sees only error frames: refuse before
     // booting them. vcan has no bit timing: nothing to compare.
-    const afsd::can::CanLink link = afsd::can::read_can_link(config.can.interface);
+    link = afsd::can::read_can_link(config.can.interface);
     if (const std::string mismatch = afsd::can::bitrate_mismatch(link, config.can.interface, config.can.bitrate_kbit_s);
         !mismatch.empty()) {
       spdlog::error("{}; the drives are not booted", mismatch);
@@ -253,6 +255,8 @@ int run(const std::string& config_path, double duration_s) {
                                 static_cast<afsd::canopen::NodeId>(config.traverse_drive.node_id), parameters, options);
   loop.attach_recorders(&flight, &events);
   report_previous_run(previous, loop);
+  std::unique_ptr<afsd::daemon::CanWatch> can_watch;
+  if (socketcan) can_watch = std::make_unique<afsd::daemon::CanWatch>(config.can.interface, link, loop, events);
 
   std::atomic<bool> stop_requested{false};
   std::thread loop_thread([&] { loop.run(stop_requested); });
@@ -282,6 +286,7 @@ int run(const std::string& config_path, double duration_s) {
     if (simulation && simulation->control) simulation->control->serve(simulation->rig);
     const afsd::daemon::LoopStatus status = loop.status();
     if (status.lifecycle == Lifecycle::kStopped || status.lifecycle == Lifecycle::kFailed) break;
+    if (can_watch) can_watch->poll(std::chrono::steady_clock::now(), status.bus_state, config.can.bus_off_restart_ms);
     if (!ready_sent && loop.ready()) {
       notifier.ready(status_line(status));
       ready_sent = true;

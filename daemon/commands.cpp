@@ -21,6 +21,31 @@ CommandOutcome accept() {
 
 bool in_range(double v, double min, double max) { return std::isfinite(v) && v >= min && v <= max; }
 
+// The checks SDO and NMT commands share: a drive of this daemon, booted; writes and resets only while
+// the feeder is disabled and both axes stand. Empty outcome field: passed.
+CommandOutcome check_commissioning(const dds::CommandSample& command, const CommandContext& context,
+                                   const OperatorSettings& settings, bool changes_the_drive) {
+  CommandOutcome out;
+  if (command.node_id == 0 || (command.node_id != context.screw_node && command.node_id != context.traverse_node)) {
+    out.field.set("node_id");
+    out.reason.format("node %u is not a drive of this daemon; allowed %u (screw) or %u (traverse)", command.node_id,
+                      context.screw_node, context.traverse_node);
+    return out;
+  }
+  if (!context.drives_booted) {
+    out.field.set("kind");
+    out.reason.set("the master is booting the drives: wait until it is done (afsd-monitor shows the lifecycle)");
+    return out;
+  }
+  if (changes_the_drive && (settings.request.enabled || !context.axes_standing)) {
+    out.field.set("kind");
+    out.reason.set(settings.request.enabled
+                       ? "the feeder is enabled: disable it (afsd-cmd disable) before writing to or resetting a drive"
+                       : "an axis still moves: wait until both stand before writing to or resetting a drive");
+  }
+  return out;
+}
+
 }  // namespace
 
 CommandOutcome apply_command(const dds::CommandSample& command, const LoopParameters& parameters,
@@ -110,6 +135,42 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       CommandOutcome out = accept();
       out.ack_alarm = true;
       out.ack_code = command.alarm_code;
+      return out;
+    }
+    case dds::CommandKind::kSdoRead:
+    case dds::CommandKind::kSdoWrite: {
+      const bool write = command.kind == dds::CommandKind::kSdoWrite;
+      CommandOutcome out = check_commissioning(command, context, settings, write);
+      if (out.field.data[0] != '\0') return out;
+      if (command.sdo_index == 0) return reject("sdo_index", "0x0000 is not an object; allowed 0x0001 .. 0xFFFF");
+      if (!dds::is_known(command.sdo_type) || (write && command.sdo_type == dds::SdoType::kNone)) {
+        return reject("sdo_type", "unknown data type; allowed u8, u16, u32, i8, i16, i32");
+      }
+      if (write && (command.sdo_value < dds::sdo_min(command.sdo_type) ||
+                    command.sdo_value > dds::sdo_max(command.sdo_type))) {
+        out.field.set("sdo_value");
+        out.reason.format("%lld is out of range for %s; allowed %lld <= value <= %lld",
+                          static_cast<long long>(command.sdo_value), dds::to_string(command.sdo_type),
+                          static_cast<long long>(dds::sdo_min(command.sdo_type)),
+                          static_cast<long long>(dds::sdo_max(command.sdo_type)));
+        return out;
+      }
+      out.accepted = true;
+      out.sdo = true;
+      out.sdo_request.node = command.node_id;
+      out.sdo_request.index = command.sdo_index;
+      out.sdo_request.sub = command.sdo_sub;
+      out.sdo_request.upload = !write;
+      out.sdo_request.value = static_cast<std::uint32_t>(command.sdo_value);  // two's complement for the signed
+      out.sdo_request.size = dds::sdo_size(command.sdo_type);
+      return out;
+    }
+    case dds::CommandKind::kNmtReset: {
+      CommandOutcome out = check_commissioning(command, context, settings, true);
+      if (out.field.data[0] != '\0') return out;
+      out.accepted = true;
+      out.nmt_reset = true;
+      out.sdo_request.node = command.node_id;
       return out;
     }
     case dds::CommandKind::kDump: {  // in every state: a recording is most wanted when things went wrong

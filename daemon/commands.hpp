@@ -22,6 +22,22 @@ struct CommandContext {
   bool safe_stopped = false;   // after a fault: enable asks for a restart of the drives
   bool fault_present = false;  // the cause of the safe stop is still there (a heartbeat, the bus)
   bool jam_locked_out = false;
+  // Commissioning (SDO, NMT reset): the drives' node IDs, whether the master has booted them and is
+  // not booting them now, and whether both axes stand still.
+  std::uint16_t screw_node = 0;
+  std::uint16_t traverse_node = 0;
+  bool drives_booted = false;
+  bool axes_standing = false;
+};
+
+// An accepted SDO transfer for the master (docs/architecture.md section 6.3).
+struct SdoRequest {
+  std::uint16_t node = 0;
+  std::uint16_t index = 0;
+  std::uint8_t sub = 0;
+  bool upload = true;
+  std::uint32_t value = 0;  // download: the value's bytes, little-endian
+  std::uint8_t size = 0;    // download: 1, 2 or 4
 };
 
 struct CommandOutcome {
@@ -33,6 +49,9 @@ struct CommandOutcome {
   bool ack_alarm = false;
   std::uint32_t ack_code = 0;  // 0 = all
   bool dump = false;           // accepted dump: the flight recorder writes its window
+  bool sdo = false;            // accepted SDO read or write: the master runs `sdo_request`, the reply waits for it
+  SdoRequest sdo_request;
+  bool nmt_reset = false;  // accepted NMT reset of `sdo_request.node`: the master boots it again
 };
 
 // Checks `command` and, when it is valid, applies it to `settings`.

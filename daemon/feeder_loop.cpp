@@ -186,6 +186,9 @@ void FeederLoop::read(canopen::TimePoint now) noexcept {
   if (calibration_input_.take(calibration)) take_calibration(calibration);
   dds::AlarmSample alarm;
   while (alarm_input_.try_pop(alarm)) alarms_.emit(alarm);
+  while (main_alarm_input_.try_pop(alarm)) alarms_.emit(alarm);
+  link_input_.take(link_);
+  end_lost_sdos(now, 0, "no answer from the master in time");
   dds::CommandSample command;
   while (bridge_.pop_command(command)) handle_command(command, now);
 }
@@ -357,9 +360,13 @@ void FeederLoop::enter(Lifecycle next, const char* why) {
   lifecycle_time_s_ = 0.0;
 }
 
+bool FeederLoop::axes_standing() const noexcept {
+  return std::abs(plant_.omega_rpm) < parameters_.limits.stopped_omega_rpm &&
+         std::abs(plant_.u_mm_s) < kStoppedTraverseMmS && setpoint_.u_cmd_mm_s == 0.0;
+}
+
 void FeederLoop::advance_lifecycle() {
-  const bool stopped = std::abs(plant_.omega_rpm) < parameters_.limits.stopped_omega_rpm &&
-                       std::abs(plant_.u_mm_s) < kStoppedTraverseMmS && setpoint_.u_cmd_mm_s == 0.0;
+  const bool stopped = axes_standing();
   switch (lifecycle_) {
     case Lifecycle::kBooting:
       if (screw_.boot_done() && traverse_.boot_done()) {
@@ -436,17 +443,25 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
   // its cause is gone (if not, the drive stays in Fault and the enable times out into a safe stop).
   context.fault_present = link_fault_present();
   context.jam_locked_out = jam_out_.phase == control::JamPhase::kLockedOut;
+  context.screw_node = screw_.node_id();
+  context.traverse_node = traverse_.node_id();
+  context.drives_booted = lifecycle_ == Lifecycle::kRunning || lifecycle_ == Lifecycle::kSafeStop;
+  context.axes_standing = axes_standing();
 
   const std::size_t powder_before = settings_.powder_index;
   const double gap_before = settings_.gap_mm;
-  const CommandOutcome outcome = apply_command(command, parameters_, context, settings_);
+  CommandOutcome outcome = apply_command(command, parameters_, context, settings_);
+  if (outcome.accepted && outcome.sdo) start_sdo(command, outcome, now);
   recorder::CommandEvent event;
   event.command = command;
   event.accepted = outcome.accepted;
   event.field = outcome.field;
   event.reason = outcome.reason;
   log_event(event);
-  if (!bridge_.push_reply(dds::make_reply(command, outcome.accepted, outcome.field.view(), outcome.reason.view()))) {
+  // An SDO transfer under way is answered when it ends (finish_sdo()).
+  const bool reply_now = !(outcome.accepted && outcome.sdo);
+  if (reply_now &&
+      !bridge_.push_reply(dds::make_reply(command, outcome.accepted, outcome.field.view(), outcome.reason.view()))) {
     log_.line(LogEvent::Level::kWarning, "reply to command %llu lost: reply queue full",
               static_cast<unsigned long long>(command.command_id));
   }
@@ -470,6 +485,7 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
       if (drive->operational()) continue;
       drive->reboot_started();  // kBooting enables both once it is booted
       master_.boot_node(drive->node_id(), now);
+      end_lost_sdos(now, drive->node_id(), "the node is booted again");
       reboot = true;
     }
     screw_.fault_reset();
@@ -483,6 +499,7 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
     alarms_.acknowledge(outcome.ack_code);
   }
   if (outcome.dump) request_recording(recorder::DumpCause::kOperator);
+  if (outcome.nmt_reset) reset_node(static_cast<canopen::NodeId>(outcome.sdo_request.node), now);
   if (settings_.powder_index != powder_before || settings_.gap_mm != gap_before) {
     parameters_.powder_index = settings_.powder_index;
     parameters_.gap_mm = settings_.gap_mm;
@@ -545,7 +562,14 @@ void FeederLoop::publish_telemetry() {
 }
 
 void FeederLoop::publish_health() {
-  bridge_.push_health(health_sample(timing_, wire_bus_state(bus_state_, options_.simulated_bus), bus_junk()));
+  dds::LoopHealthSample health = health_sample(timing_, wire_bus_state(bus_state_, options_.simulated_bus), bus_junk());
+  // rtnetlink's counters are the controller's now; an error frame's are those of the last change.
+  const can::ErrorCounters counters = link_.counters.known ? link_.counters : master_.bus().error_counters();
+  health.error_counters_known = counters.known;
+  health.tx_error_count = counters.tx;
+  health.rx_error_count = counters.rx;
+  health.bus_off_restarts = link_.bus_off_restarts;
+  bridge_.push_health(health);
 }
 
 void FeederLoop::publish_status() {

@@ -15,6 +15,10 @@
 //   stopped   -> the loop has returned
 //   failed    -> boot or enable did not succeed; the loop has returned (the daemon exits non-zero)
 //
+// Commissioning (daemon/loop_commissioning.cpp, docs/architecture.md section 6.3): SDO reads and
+// writes an operator sends over DDS go to the master, which runs them asynchronously; the reply waits
+// for the result. Writes and NMT resets only while the feeder is disabled and both axes stand.
+//
 // The loop never allocates, never blocks, never logs: it talks to other threads through wait-free
 // queues (DDS bridge, log events, the event log), a triple buffer (parameters in), a seqlock (status
 // out) and the flight recorder's overwrite rings (daemon/recorder, docs/recorder.md).
@@ -26,6 +30,7 @@
 #include "daemon/alarm_book.hpp"
 #include "daemon/alarm_codes.hpp"
 #include "daemon/commands.hpp"
+#include "daemon/commissioning.hpp"
 #include "daemon/control/control_policy.hpp"
 #include "daemon/control/jam_supervisor.hpp"
 #include "daemon/dds/dds_bridge.hpp"
@@ -77,6 +82,12 @@ struct LoopStatus {
   dds::FixedText<160> failure;      // why the loop failed or safe-stopped
 };
 
+// What the main thread learns of the CAN interface outside the loop.
+struct LinkReport {
+  can::ErrorCounters counters;     // rtnetlink's IFLA_CAN_BERR_COUNTER; unknown on vcan
+  std::uint64_t bus_off_restarts = 0;  // the daemon's restarts of the interface (can.bus_off_restart_ms)
+};
+
 struct LoopOptions {
   double loop_rate_hz = 500.0;
   int rt_priority = 80;
@@ -117,6 +128,10 @@ class FeederLoop {
   // the loop numbers and publishes with its own (alarm_id, acknowledge). A full alarm queue drops.
   rt::TripleBuffer<ModelCalibration>& calibration_input() { return calibration_input_; }
   bool push_alarm(const dds::AlarmSample& alarm) { return alarm_input_.try_push(alarm); }
+  // The main thread's: alarms (a bus-off restart, daemon/afsd_feederd.cpp), and what rtnetlink says
+  // of the interface (afsd/loop_health). One writer each: the main thread.
+  bool push_main_alarm(const dds::AlarmSample& alarm) { return main_alarm_input_.try_push(alarm); }
+  rt::TripleBuffer<LinkReport>& link_input() { return link_input_; }
   LoopStatus status() const { return status_.load(); }
   const std::atomic<std::uint64_t>& heartbeat() const { return heartbeat_; }
   bool pop_log(LogEvent& event) { return log_.pop(event); }
@@ -131,6 +146,7 @@ class FeederLoop {
   void drive_state_changed(LoopDrive& drive, ds402::State previous, ds402::State current) noexcept;
   void drive_error_code(LoopDrive& drive, std::uint16_t current) noexcept;
   void bus_state_changed(can::BusState previous, can::BusState current) noexcept;
+  void drive_sdo_result(LoopDrive& drive, const canopen::SdoResult& result) noexcept;
 
  private:
   // The loop hooks: noexcept, like the bus-event handlers; nothing they call throws.
@@ -140,6 +156,16 @@ class FeederLoop {
   void write(canopen::TimePoint now) noexcept;
 
   void handle_command(const dds::CommandSample& command, canopen::TimePoint now);
+  // Commissioning (daemon/loop_commissioning.cpp). start_sdo() hands an accepted SDO command to the
+  // master; when it cannot, it turns `outcome` into a rejection.
+  void start_sdo(const dds::CommandSample& command, CommandOutcome& outcome, canopen::TimePoint now) noexcept;
+  // Ends the operator's transfers the master will not answer: past their deadline, or of `node`
+  // (booted again: the master dropped them); node 0: only the expired ones.
+  void end_lost_sdos(canopen::TimePoint now, std::uint16_t node, const char* why) noexcept;
+  void finish_sdo(const PendingSdo& sdo, const dds::CommandReplySample& reply) noexcept;
+  void reset_node(canopen::NodeId node, canopen::TimePoint now) noexcept;
+  bool axes_standing() const noexcept;
+  void publish_identity(const LoopDrive& drive, const canopen::NodeIdentity& identity) noexcept;
   void take_parameters(const LoopParameters& next);
   void take_calibration(const ModelCalibration& next);
   void apply_calibration();
@@ -211,6 +237,10 @@ class FeederLoop {
   rt::TripleBuffer<LoopParameters> parameters_input_;
   rt::TripleBuffer<ModelCalibration> calibration_input_;
   rt::SpscQueue<dds::AlarmSample, 16> alarm_input_;
+  rt::SpscQueue<dds::AlarmSample, 8> main_alarm_input_;
+  rt::TripleBuffer<LinkReport> link_input_;
+  LinkReport link_;
+  PendingSdos sdos_;
   rt::Seqlock<LoopStatus> status_;
   std::atomic<std::uint64_t> heartbeat_{0};
   std::atomic<bool> ready_{false};

@@ -55,6 +55,8 @@ void LoopDrive::on_bus_state(can::BusState previous, can::BusState current) noex
   if (role_ == dds::DriveRole::kScrew) loop_.bus_state_changed(previous, current);
 }
 
+void LoopDrive::on_sdo_result(const canopen::SdoResult& result) noexcept { loop_.drive_sdo_result(*this, result); }
+
 void LoopDrive::on_state_change(ds402::State previous, ds402::State current, canopen::TimePoint) noexcept {
   loop_.drive_state_changed(*this, previous, current);
 }
@@ -67,6 +69,10 @@ void LoopDrive::on_error_code(std::uint16_t, std::uint16_t current, canopen::Tim
 
 void FeederLoop::drive_booted(LoopDrive& drive, const canopen::BootResult& result) noexcept {
   const canopen::NodeIdentity& id = result.identity;
+  // Whatever answered the identity read, also when it is not the drive expected.
+  if (result.status != canopen::BootStatus::kNoBootUp && result.status != canopen::BootStatus::kIdentityUnreadable) {
+    publish_identity(drive, id);
+  }
   if (result.ok()) {
     log_.line(LogEvent::Level::kInfo,
               "%s drive (node %u) booted after %d attempt(s): vendor 0x%08X, product 0x%08X, revision 0x%08X, serial "

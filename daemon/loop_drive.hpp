@@ -44,6 +44,7 @@ class LoopDrive final : public asda_a2::AsdaA2Drive {
   void on_heartbeat_regained(canopen::TimePoint now) noexcept override;
   void on_emcy(const canopen::Emcy& emcy, canopen::TimePoint now) noexcept override;
   void on_bus_state(can::BusState previous, can::BusState current) noexcept override;
+  void on_sdo_result(const canopen::SdoResult& result) noexcept override;
 
  protected:
   void on_state_change(ds402::State previous, ds402::State current, canopen::TimePoint now) noexcept override;

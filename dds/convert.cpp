@@ -13,7 +13,8 @@ static_assert(static_cast<int>(DriveRole::kTraverse) == msg::DRIVE_TRAVERSE);
 static_assert(static_cast<int>(AlarmSeverity::kCritical) == msg::SEVERITY_CRITICAL);
 static_assert(static_cast<int>(BusState::kSimulated) == msg::BUS_SIMULATED);
 static_assert(static_cast<int>(TargetMode::kMfr) == msg::TARGET_MFR);
-static_assert(static_cast<int>(CommandKind::kDump) == msg::COMMAND_DUMP);
+static_assert(static_cast<int>(CommandKind::kNmtReset) == msg::COMMAND_NMT_RESET);
+static_assert(static_cast<int>(SdoType::kI32) == msg::SDO_I32);
 
 template <typename IdlEnum, typename PlainEnum>
 IdlEnum idl(PlainEnum v) {
@@ -40,6 +41,17 @@ void to_idl(const DriveStateSample& in, msg::DriveState& out) {
   out.error_code(in.error_code);
   out.alarm_name() = in.alarm_name.data;
   out.heartbeat_ok(in.heartbeat_ok);
+  out.time_unix_ns(in.time_unix_ns);
+}
+
+void to_idl(const DriveIdentitySample& in, msg::DriveIdentity& out) {
+  out.node_id(in.node_id);
+  out.role(idl<msg::DriveRole>(in.role));
+  out.vendor_id(in.vendor_id);
+  out.product_code(in.product_code);
+  out.revision(in.revision);
+  out.serial_number(in.serial_number);
+  out.device_name() = in.device_name.data;
   out.time_unix_ns(in.time_unix_ns);
 }
 
@@ -146,6 +158,10 @@ void to_idl(const LoopHealthSample& in, std::uint64_t dds_dropped_samples, msg::
   out.overruns(in.overruns);
   out.cycles(in.cycles);
   out.bus_state(idl<msg::BusState>(in.bus_state));
+  out.error_counters_known(in.error_counters_known);
+  out.tx_error_count(in.tx_error_count);
+  out.rx_error_count(in.rx_error_count);
+  out.bus_off_restarts(in.bus_off_restarts);
   out.sched_policy() = in.sched_policy.data;
   out.sched_priority(in.sched_priority);
   out.memory_locked(in.memory_locked);
@@ -186,6 +202,11 @@ void to_idl(const CommandReplySample& in, msg::CommandReply& out) {
   out.accepted(in.accepted);
   out.field() = in.field.data;
   out.reason() = in.reason.data;
+  out.sdo_abort_code(in.sdo_abort_code);
+  out.sdo_raw(in.sdo_raw);
+  out.sdo_value(in.sdo_value);
+  out.sdo_size(in.sdo_size);
+  out.sdo_text() = in.sdo_text.data;
   out.time_unix_ns(in.time_unix_ns);
 }
 
@@ -202,6 +223,11 @@ CommandSample from_idl(const msg::FeederCommand& in) noexcept {
   out.gap_mm = in.gap_mm();
   out.powder_name.set(in.powder_name().c_str());
   out.alarm_code = in.alarm_code();
+  out.node_id = in.node_id();
+  out.sdo_index = in.sdo_index();
+  out.sdo_sub = in.sdo_sub();
+  out.sdo_type = plain<SdoType>(in.sdo_type());
+  out.sdo_value = in.sdo_value();
   out.time_unix_ns = in.time_unix_ns();
   return out;
 }

@@ -12,6 +12,7 @@
 namespace afsd::dds {
 
 void to_idl(const DriveStateSample& in, msg::DriveState& out);
+void to_idl(const DriveIdentitySample& in, msg::DriveIdentity& out);
 void to_idl(const SetpointSample& in, msg::FeederSetpoint& out);
 void to_idl(const PredictionSample& in, msg::FeederPrediction& out);
 void to_idl(const DemResultSample& in, msg::DemResult& out);

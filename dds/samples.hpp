@@ -57,7 +57,20 @@ enum class DriveRole : std::uint8_t { kScrew, kTraverse };
 enum class AlarmSeverity : std::uint8_t { kInfo, kWarning, kError, kCritical };
 enum class BusState : std::uint8_t { kUnknown, kErrorActive, kErrorWarning, kErrorPassive, kBusOff, kSimulated };
 enum class TargetMode : std::uint8_t { kNone, kOmega, kMfr };
-enum class CommandKind : std::uint8_t { kEnable, kDisable, kSet, kSetGap, kSetPowder, kClearJam, kAckAlarm, kDump };
+enum class CommandKind : std::uint8_t {
+  kEnable,
+  kDisable,
+  kSet,
+  kSetGap,
+  kSetPowder,
+  kClearJam,
+  kAckAlarm,
+  kDump,
+  kSdoRead,
+  kSdoWrite,
+  kNmtReset
+};
+enum class SdoType : std::uint8_t { kNone, kU8, kU16, kU32, kI8, kI16, kI32 };
 
 // Lower-case names without prefix ("jam_margin", "operation_enabled"), as afsd-monitor prints them.
 // Out-of-range values (a newer peer) give "unknown".
@@ -67,6 +80,15 @@ const char* to_string(AlarmSeverity v) noexcept;
 const char* to_string(BusState v) noexcept;
 const char* to_string(TargetMode v) noexcept;
 const char* to_string(CommandKind v) noexcept;
+const char* to_string(SdoType v) noexcept;  // "u8" ... "i32", "none"
+
+// Bytes of a value of `type` (0 for kNone), and the range it holds.
+std::uint8_t sdo_size(SdoType type) noexcept;
+std::int64_t sdo_min(SdoType type) noexcept;
+std::int64_t sdo_max(SdoType type) noexcept;
+// `raw` (the object's bytes, little-endian) as `type` reads it: sign-extended for the signed types;
+// kNone: unsigned.
+std::int64_t sdo_decode(SdoType type, std::uint32_t raw) noexcept;
 
 // Samples with time_unix_ns == 0 are stamped by the bridge when it publishes them.
 struct DriveStateSample {
@@ -171,6 +193,18 @@ struct AlarmSample {
   std::uint64_t time_unix_ns = 0;
 };
 
+// What a drive answered at its last boot (0x1018, 0x1008).
+struct DriveIdentitySample {
+  std::uint16_t node_id = 0;
+  DriveRole role = DriveRole::kScrew;
+  std::uint32_t vendor_id = 0;
+  std::uint32_t product_code = 0;
+  std::uint32_t revision = 0;
+  std::uint32_t serial_number = 0;
+  FixedText<48> device_name;
+  std::uint64_t time_unix_ns = 0;
+};
+
 struct LoopHealthSample {
   double period_us = 0.0;
   double wake_latency_min_us = 0.0;
@@ -186,6 +220,10 @@ struct LoopHealthSample {
   std::uint64_t overruns = 0;
   std::uint64_t cycles = 0;
   BusState bus_state = BusState::kUnknown;
+  bool error_counters_known = false;
+  std::uint16_t tx_error_count = 0;
+  std::uint16_t rx_error_count = 0;
+  std::uint64_t bus_off_restarts = 0;
   FixedText<16> sched_policy;
   std::int32_t sched_priority = 0;
   bool memory_locked = false;
@@ -235,12 +273,18 @@ struct CommandSample {
   double gap_mm = 0.0;
   FixedText<32> powder_name;
   std::uint32_t alarm_code = 0;
+  std::uint16_t node_id = 0;
+  std::uint16_t sdo_index = 0;
+  std::uint8_t sdo_sub = 0;
+  SdoType sdo_type = SdoType::kNone;
+  std::int64_t sdo_value = 0;
   std::uint64_t time_unix_ns = 0;
 };
 
 // A peer built from newer IDL may send kinds or modes this build does not know; they arrive as
 // out-of-range enum values (saturated at 255), and the daemon must reject them.
-constexpr bool is_known(CommandKind v) noexcept { return v <= CommandKind::kDump; }
+constexpr bool is_known(CommandKind v) noexcept { return v <= CommandKind::kNmtReset; }
+constexpr bool is_known(SdoType v) noexcept { return v <= SdoType::kI32; }
 constexpr bool is_known(TargetMode v) noexcept { return v <= TargetMode::kMfr; }
 
 struct CommandReplySample {
@@ -249,6 +293,11 @@ struct CommandReplySample {
   bool accepted = false;
   FixedText<48> field;
   FixedText<192> reason;
+  std::uint32_t sdo_abort_code = 0;
+  std::uint32_t sdo_raw = 0;
+  std::int64_t sdo_value = 0;
+  std::uint32_t sdo_size = 0;
+  FixedText<64> sdo_text;
   std::uint64_t time_unix_ns = 0;
 };
 

@@ -31,6 +31,7 @@ enum class TopicQos {
 inline constexpr double kPresenceLeaseS = 2.0;
 
 inline constexpr const char* kDriveStateTopic = "afsd/drive_state";
+inline constexpr const char* kDriveIdentityTopic = "afsd/drive_identity";  // kState QoS, keyed by node
 inline constexpr const char* kSetpointTopic = "afsd/setpoint";
 inline constexpr const char* kPredictionTopic = "afsd/prediction";
 inline constexpr const char* kDemResultTopic = "afsd/dem_result";

@@ -17,8 +17,12 @@ target_include_directories(afsd_replay PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(afsd_replay PUBLIC afsd_daemon afsd_sim_drives)
 add_executable(afsd-replay afsd_replay.cpp)
 target_link_libraries(afsd-replay PRIVATE afsd_replay afsd_recorder CLI11::CLI11 nlohmann_json::nlohmann_json)
+# afsd_sdo_args: afsd-cmd's commissioning arguments (a library for the tests).
+add_library(afsd_sdo_args sdo_args.cpp)
+target_include_directories(afsd_sdo_args PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(afsd_sdo_args PUBLIC afsd_dds afsd_asda_a2)
 add_executable(afsd-cmd afsd_cmd.cpp)
-target_link_libraries(afsd-cmd PRIVATE afsd_dds afsd_config CLI11::CLI11)
+target_link_libraries(afsd-cmd PRIVATE afsd_dds afsd_config afsd_sdo_args CLI11::CLI11)
 add_executable(afsd-dem afsd-dem/main.cpp afsd-dem/run_case.cpp afsd-dem/feeder.cpp afsd-dem/worker.cpp
                         afsd-dem/sweep.cpp)
 target_link_libraries(afsd-dem PRIVATE afsd_dem_io afsd_dem_service CLI11::CLI11 nlohmann_json::nlohmann_json)

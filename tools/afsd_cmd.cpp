@@ -1,6 +1,6 @@
 // afsd-cmd: sends one command to afsd-feederd over DDS and waits for its reply.
-// Exit status: 0 accepted, 1 rejected (the reason on stderr), 2 no daemon or no reply in time,
-// 3 DDS or config failure.
+// Exit status: 0 accepted, 1 rejected (the reason on stderr; an SDO abort with its code and text),
+// 2 bad arguments, no daemon or no reply in time, 3 DDS or config failure.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -22,6 +22,7 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 
 #include "tools/dds_cli.hpp"
+#include "tools/sdo_args.hpp"
 
 namespace afsd {
 
@@ -164,7 +165,52 @@ int run(int argc, char** argv) {
                      "write the flight recorder's last window (CAN frames, loop samples) to the state directory")
       ->callback([&] { command.kind(msg::COMMAND_DUMP); });
 
-  CLI11_PARSE(app, argc, argv);
+  // Commissioning through the daemon, which owns the bus (docs/architecture.md section 6.3).
+  CLI::App* sdo = app.add_subcommand("sdo", "read or write one object of a drive by SDO, through the daemon");
+  sdo->require_subcommand(1);
+  std::string node_text, object_text, value_text, type_text;
+  CLI::App* sdo_read = sdo->add_subcommand("read", "read NODE INDEX[:SUB] (0x6060, 6060h:0 or Delta's P1-01)");
+  sdo_read->add_option("node", node_text, "the drive's CANopen node ID")->required();
+  sdo_read->add_option("index", object_text, "INDEX[:SUB]: 0x6060, 6060h:1, or an ASD-A2 parameter P1-01")->required();
+  sdo_read->add_option("--type", type_text, "read the answer as u8|u16|u32|i8|i16|i32 (default: unsigned)");
+  CLI::App* sdo_write = sdo->add_subcommand("write", "write NODE INDEX[:SUB] VALUE --type T (only while disabled)");
+  sdo_write->add_option("node", node_text, "the drive's CANopen node ID")->required();
+  sdo_write->add_option("index", object_text, "INDEX[:SUB]: 0x6060, 6060h:1, or an ASD-A2 parameter P1-01")->required();
+  sdo_write->add_option("value", value_text, "the value, decimal or hex (0x.., ..h)")->required();
+  sdo_write->add_option("--type", type_text, "u8|u16|u32|i8|i16|i32: the object's data type")->required();
+  CLI::App* nmt = app.add_subcommand("nmt", "NMT command to one drive, through the daemon");
+  nmt->require_subcommand(1);
+  CLI::App* nmt_reset = nmt->add_subcommand("reset", "NMT reset node NODE; the daemon boots it again (only while disabled)");
+  nmt_reset->add_option("node", node_text, "the drive's CANopen node ID")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  tools::SdoObject object;
+  dds::SdoType sdo_type = dds::SdoType::kNone;
+  try {
+    if (sdo_read->parsed() || sdo_write->parsed()) {
+      command.kind(sdo_read->parsed() ? msg::COMMAND_SDO_READ : msg::COMMAND_SDO_WRITE);
+      command.node_id(tools::parse_node(node_text));
+      object = tools::parse_sdo_object(object_text);
+      if (!type_text.empty()) sdo_type = tools::parse_sdo_type(type_text);
+      command.sdo_index(object.index);
+      command.sdo_sub(object.sub);
+      command.sdo_type(static_cast<msg::SdoType>(sdo_type));
+      if (sdo_write->parsed()) command.sdo_value(tools::parse_sdo_value(value_text, sdo_type));
+    } else if (nmt_reset->parsed()) {
+      command.kind(msg::COMMAND_NMT_RESET);
+      command.node_id(tools::parse_node(node_text));
+    }
+  } catch (const tools::ArgumentError& e) {
+    std::cerr << "afsd-cmd: " << e.what() << '\n';
+    return 2;
+  }
   if (powder_name.size() > 32 || sender.size() > 64) {
     std::cerr << "afsd-cmd: the powder name is limited to 32 characters and --sender to 64\n";
     return 3;
@@ -221,7 +267,13 @@ int run(int argc, char** argv) {
                 << reply->reason().c_str() << '\n';
       return 1;
     }
-    std::cout << "accepted\n";
+    if (command.kind() == msg::COMMAND_SDO_READ) {
+      std::cout << tools::sdo_value_text(object, sdo_type, reply->sdo_raw(), reply->sdo_value(), reply->sdo_size(),
+                                         reply->sdo_text().c_str())
+                << '\n';
+    } else {
+      std::cout << "accepted\n";
+    }
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "afsd-cmd: " << e.what() << '\n';

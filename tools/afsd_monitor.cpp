@@ -69,6 +69,7 @@ struct RigView {
   std::optional<msg::DemResult> dem;
   std::optional<msg::CommandReply> reply;
   std::map<unsigned, msg::DriveState> drives;
+  std::map<unsigned, msg::DriveIdentity> identities;
   std::deque<msg::Alarm> alarms;
   std::uint64_t samples = 0;
 
@@ -169,6 +170,11 @@ std::string render(const RigView& v, long domain_id) {
          d.velocity_target_rpm(), d.torque_percent(), d.heartbeat_ok() ? "ok" : "LOST",
          d.error_code() != 0 ? "error " : "", d.alarm_name().c_str());
   }
+  for (const auto& [node, i] : v.identities) {
+    line(out, "  node %3u %-8s vendor 0x%08X  product 0x%08X  revision 0x%08X  serial %u  '%s'", node,
+         name<dds::DriveRole>(i.role()), i.vendor_id(), i.product_code(), i.revision(), i.serial_number(),
+         i.device_name().c_str());
+  }
   if (const auto& h = v.health) {
     line(out, "LOOP    period %.0f us   wake latency min/mean/p99/max %.1f/%.1f/%.1f/%.1f us", h->period_us(),
          h->wake_latency_min_us(), h->wake_latency_mean_us(), h->wake_latency_p99_us(), h->wake_latency_max_us());
@@ -178,6 +184,13 @@ std::string render(const RigView& v, long domain_id) {
          static_cast<unsigned long long>(h->overruns()), static_cast<unsigned long long>(h->cycles()),
          name<dds::BusState>(h->bus_state()), h->sched_policy().c_str(), h->sched_priority(),
          h->memory_locked() ? "" : " (memory not locked)", static_cast<unsigned long long>(h->dds_dropped_samples()));
+    if (h->error_counters_known()) {
+      line(out, "  CAN error counters: TEC %u  REC %u   bus-off restarts by the daemon %llu", h->tx_error_count(),
+           h->rx_error_count(), static_cast<unsigned long long>(h->bus_off_restarts()));
+    } else {
+      line(out, "  CAN error counters: not reported   bus-off restarts by the daemon %llu",
+           static_cast<unsigned long long>(h->bus_off_restarts()));
+    }
     line(out, "  bus junk dropped: %llu PDOs of wrong length, %llu implausible samples, %llu EMCYs",
          static_cast<unsigned long long>(h->pdo_length_errors()),
          static_cast<unsigned long long>(h->implausible_samples()), static_cast<unsigned long long>(h->emcy_junk()));
@@ -339,6 +352,12 @@ int run(int argc, char** argv) {
     if (stream_json) emit("drive_state", tools::to_json(s));
     view.drives[s.node_id()] = s;
   });
+  Listener<msg::DriveIdentity> identity_listener([&](const msg::DriveIdentity& s) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++view.samples;
+    if (stream_json) emit("drive_identity", tools::to_json(s));
+    view.identities[s.node_id()] = s;
+  });
   Listener<msg::FeederSetpoint> setpoint_listener(
       [&](const msg::FeederSetpoint& s) { keep("setpoint", view.setpoint, s); });
   Listener<msg::FeederPrediction> prediction_listener(
@@ -377,6 +396,10 @@ int run(int argc, char** argv) {
     };
     subscribe([&] {
       participant.make_reader<msg::DriveStatePubSubType>(dds::kDriveStateTopic, TopicQos::kTelemetry, &drive_listener);
+    });
+    subscribe([&] {
+      participant.make_reader<msg::DriveIdentityPubSubType>(dds::kDriveIdentityTopic, TopicQos::kState,
+                                                            &identity_listener);
     });
     subscribe([&] {
       participant.make_reader<msg::FeederSetpointPubSubType>(dds::kSetpointTopic, TopicQos::kTelemetry,
@@ -435,6 +458,7 @@ int run(int argc, char** argv) {
     if (once) {
       if (json) {
         for (const auto& [node, d] : view.drives) emit("drive_state", tools::to_json(d));
+        for (const auto& [node, i] : view.identities) emit("drive_identity", tools::to_json(i));
         if (view.setpoint) emit("setpoint", tools::to_json(*view.setpoint));
         if (view.prediction) emit("prediction", tools::to_json(*view.prediction));
         if (view.health) emit("loop_health", tools::to_json(*view.health));

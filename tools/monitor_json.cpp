@@ -35,6 +35,19 @@ nlohmann::json to_json(const msg::DriveState& s) {
   return j;
 }
 
+nlohmann::json to_json(const msg::DriveIdentity& s) {
+  nlohmann::json j;
+  AFSD_NUM(node_id);
+  AFSD_ENUM(role, DriveRole);
+  AFSD_NUM(vendor_id);
+  AFSD_NUM(product_code);
+  AFSD_NUM(revision);
+  AFSD_NUM(serial_number);
+  AFSD_STR(device_name);
+  AFSD_NUM(time_unix_ns);
+  return j;
+}
+
 nlohmann::json to_json(const msg::FeederSetpoint& s) {
   nlohmann::json j;
   AFSD_NUM(cycle);
@@ -147,6 +160,10 @@ nlohmann::json to_json(const msg::LoopHealth& s) {
   AFSD_NUM(overruns);
   AFSD_NUM(cycles);
   AFSD_ENUM(bus_state, BusState);
+  AFSD_NUM(error_counters_known);
+  AFSD_NUM(tx_error_count);
+  AFSD_NUM(rx_error_count);
+  AFSD_NUM(bus_off_restarts);
   AFSD_STR(sched_policy);
   AFSD_NUM(sched_priority);
   AFSD_NUM(memory_locked);
@@ -197,6 +214,11 @@ nlohmann::json to_json(const msg::FeederCommand& s) {
   AFSD_NUM(gap_mm);
   AFSD_STR(powder_name);
   AFSD_NUM(alarm_code);
+  AFSD_NUM(node_id);
+  AFSD_NUM(sdo_index);
+  AFSD_NUM(sdo_sub);
+  AFSD_ENUM(sdo_type, SdoType);
+  AFSD_NUM(sdo_value);
   AFSD_NUM(time_unix_ns);
   return j;
 }
@@ -208,6 +230,11 @@ nlohmann::json to_json(const msg::CommandReply& s) {
   AFSD_NUM(accepted);
   AFSD_STR(field);
   AFSD_STR(reason);
+  AFSD_NUM(sdo_abort_code);
+  AFSD_NUM(sdo_raw);
+  AFSD_NUM(sdo_value);
+  AFSD_NUM(sdo_size);
+  AFSD_STR(sdo_text);
   AFSD_NUM(time_unix_ns);
   return j;
 }

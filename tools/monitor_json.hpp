@@ -14,6 +14,7 @@
 namespace afsd::tools {
 
 nlohmann::json to_json(const msg::DriveState& s);
+nlohmann::json to_json(const msg::DriveIdentity& s);
 nlohmann::json to_json(const msg::FeederSetpoint& s);
 nlohmann::json to_json(const msg::FeederPrediction& s);
 nlohmann::json to_json(const msg::DemResult& s);

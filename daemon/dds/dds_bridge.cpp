@@ -65,6 +65,7 @@ struct DdsBridge::Impl {
   std::unique_ptr<CommandListener> command_listener;
   std::unique_ptr<Participant> participant;
   fdds::DataWriter* drive_writer = nullptr;
+  fdds::DataWriter* identity_writer = nullptr;
   fdds::DataWriter* setpoint_writer = nullptr;
   fdds::DataWriter* prediction_writer = nullptr;
   fdds::DataWriter* dem_writer = nullptr;
@@ -126,6 +127,7 @@ DdsBridge::DdsBridge(const config::DdsConfig& config, const std::string& partici
   d.participant = std::make_unique<Participant>(config_.domain_id, config_.profile_file, participant_name);
   Participant& p = *d.participant;
   d.drive_writer = p.make_writer<msg::DriveStatePubSubType>(kDriveStateTopic, TopicQos::kTelemetry);
+  d.identity_writer = p.make_writer<msg::DriveIdentityPubSubType>(kDriveIdentityTopic, TopicQos::kState);
   d.setpoint_writer = p.make_writer<msg::FeederSetpointPubSubType>(kSetpointTopic, TopicQos::kTelemetry);
   d.prediction_writer = p.make_writer<msg::FeederPredictionPubSubType>(kPredictionTopic, TopicQos::kTelemetry);
   d.dem_writer = p.make_writer<msg::DemResultPubSubType>(kDemResultTopic, TopicQos::kState);
@@ -174,6 +176,11 @@ void DdsBridge::count_drop(bool pushed) noexcept {
 
 bool DdsBridge::push_drive_state(const DriveStateSample& s) noexcept {
   const bool ok = drive_queue_.try_push(s);
+  count_drop(ok);
+  return ok;
+}
+bool DdsBridge::push_drive_identity(const DriveIdentitySample& s) noexcept {
+  const bool ok = identity_queue_.try_push(s);
   count_drop(ok);
   return ok;
 }
@@ -260,6 +267,13 @@ void DdsBridge::drain_and_publish(std::int64_t now_ns, bool flush) {
     msg::CommandReply out;
     to_idl(reply, out);
     write(d.reply_writer, out);
+  }
+  DriveIdentitySample identity;
+  while (identity_queue_.try_pop(identity)) {
+    stamp(identity);
+    msg::DriveIdentity out;
+    to_idl(identity, out);
+    write(d.identity_writer, out);
   }
   DemResultSample dem;
   while (dem_queue_.try_pop(dem)) {

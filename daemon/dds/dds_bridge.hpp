@@ -3,7 +3,7 @@
 //
 // Threading contract (docs/architecture.md sections 2 and 4: the loop never waits on DDS):
 //   - push_*() are wait-free and allocation-free; each queue has ONE producer thread. The real-time
-//     loop owns drive state, setpoint, prediction, alarm, health and reply; the DEM thread owns
+//     loop owns drive state, drive identity, setpoint, prediction, alarm, health and reply; the DEM thread owns
 //     push_dem_result(). A full queue drops the sample and counts it (reported in LoopHealth).
 //   - The publisher thread drains the queues. Telemetry (drive state, setpoint, prediction) is
 //     decimated to telemetry_rate_hz, newest sample wins (per node for drive state); health to
@@ -55,6 +55,7 @@ class DdsBridge {
 
   // Real-time side: wait-free, no allocation. False when the queue was full (sample dropped).
   bool push_drive_state(const DriveStateSample& sample) noexcept;
+  bool push_drive_identity(const DriveIdentitySample& sample) noexcept;  // published one for one
   bool push_setpoint(const SetpointSample& sample) noexcept;
   bool push_prediction(const PredictionSample& sample) noexcept;
   bool push_alarm(const AlarmSample& sample) noexcept;
@@ -81,6 +82,7 @@ class DdsBridge {
   rt::SpscQueue<SetpointSample, kTelemetryQueueCapacity> setpoint_queue_;
   rt::SpscQueue<PredictionSample, kTelemetryQueueCapacity> prediction_queue_;
   rt::SpscQueue<LoopHealthSample, kTelemetryQueueCapacity> health_queue_;
+  rt::SpscQueue<DriveIdentitySample, kEventQueueCapacity> identity_queue_;
   rt::SpscQueue<AlarmSample, kEventQueueCapacity> alarm_queue_;
   rt::SpscQueue<CommandReplySample, kEventQueueCapacity> reply_queue_;
   rt::SpscQueue<DemResultSample, kEventQueueCapacity> dem_queue_;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -26,6 +27,15 @@ namespace {
 constexpr const char* kCurrentName = "events.jsonl";
 
 fs::path rotated_name(const fs::path& dir, std::size_t n) { return dir / ("events." + std::to_string(n) + ".jsonl"); }
+
+// The object of an SDO command: node, "0x6083:0" and the data type.
+void add_sdo_object(json& j, const dds::CommandSample& c) {
+  char object[16];
+  std::snprintf(object, sizeof object, "0x%04X:%u", c.sdo_index, c.sdo_sub);
+  j["node_id"] = c.node_id;
+  j["object"] = object;
+  j["type"] = dds::to_string(c.sdo_type);
+}
 
 // A loop event as its JSON line's fields (the writer thread: allocation is fine here).
 struct ToJson {
@@ -58,11 +68,39 @@ struct ToJson {
       case dds::CommandKind::kSetGap: j["gap_mm"] = c.gap_mm; break;
       case dds::CommandKind::kSetPowder: j["powder_name"] = c.powder_name.data; break;
       case dds::CommandKind::kAckAlarm: j["alarm_code"] = c.alarm_code; break;
+      case dds::CommandKind::kSdoRead:
+      case dds::CommandKind::kSdoWrite:
+        add_sdo_object(j, c);
+        if (c.kind == dds::CommandKind::kSdoWrite) j["value"] = c.sdo_value;
+        break;
+      case dds::CommandKind::kNmtReset: j["node_id"] = c.node_id; break;
       default: break;
     }
     if (!e.accepted) {
       j["field"] = e.field.data;
       j["reason"] = e.reason.data;
+    }
+    return j;
+  }
+  json operator()(const SdoEvent& e) const {
+    const dds::CommandSample& c = e.command;
+    json j{{"kind", "sdo"},
+           {"command_id", c.command_id},
+           {"sender", c.sender.data},
+           {"sender_guid", c.sender_guid.data},
+           {"command", dds::to_string(c.kind)},
+           {"done", e.done}};
+    add_sdo_object(j, c);
+    if (c.kind == dds::CommandKind::kSdoWrite) j["value"] = c.sdo_value;
+    if (e.done && c.kind == dds::CommandKind::kSdoRead) {
+      j["value"] = e.value;
+      j["size"] = e.size;
+    }
+    if (!e.done) {
+      char code[16];
+      std::snprintf(code, sizeof code, "0x%08X", e.abort_code);
+      j["abort_code"] = code;
+      j["abort_text"] = e.abort_text.data;
     }
     return j;
   }

@@ -1,5 +1,5 @@
 // The event log (docs/recorder.md): every alarm, every command (accepted or rejected, why, and who
-// sent it), every lifecycle change, every calibration and parameter set, and the daemon's own start
+// sent it), the result of every SDO transfer an operator asked for, every lifecycle change, every calibration and parameter set, and the daemon's own start
 // and stop, as JSON lines appended to <state_dir>/events.jsonl.
 //
 // Threading: push() is the loop's (one producer, wait-free, no allocation; a full queue drops the
@@ -36,6 +36,16 @@ struct CommandEvent {
   dds::FixedText<48> field;    // the rejected field
   dds::FixedText<192> reason;  // why it was rejected
 };
+// The end of an operator's SDO transfer (docs/architecture.md section 6.3): the command it answers
+// (with its sender) and the result.
+struct SdoEvent {
+  dds::CommandSample command;
+  bool done = false;             // false: aborted or lost
+  std::uint32_t abort_code = 0;  // CiA 301
+  dds::FixedText<96> abort_text;
+  std::int64_t value = 0;  // a read's value, as the command's type reads it
+  std::uint32_t size = 0;  // a read's bytes
+};
 // The names point at static text (the loop's to_string()).
 struct LifecycleEvent {
   const char* from = "";
@@ -59,7 +69,7 @@ struct ParametersEvent {
 // One event of the loop, stamped there (CLOCK_REALTIME).
 struct LoopEvent {
   std::int64_t time_unix_ns = 0;
-  std::variant<AlarmEvent, CommandEvent, LifecycleEvent, CalibrationEvent, ParametersEvent> what;
+  std::variant<AlarmEvent, CommandEvent, LifecycleEvent, CalibrationEvent, ParametersEvent, SdoEvent> what;
 };
 
 struct EventLogSettings {

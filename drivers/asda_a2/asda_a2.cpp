@@ -23,6 +23,34 @@ constexpr std::array<Alarm, 8> kAlarms{{
 
 }  // namespace
 
+ParameterParse parse_parameter(std::string_view text) {
+  ParameterParse out;
+  if (text.empty() || (text[0] != 'P' && text[0] != 'p')) return out;
+  const auto dash = text.find('-');
+  const std::string_view group = text.substr(1, dash == std::string_view::npos ? std::string_view::npos : dash - 1);
+  const std::string_view number = dash == std::string_view::npos ? std::string_view{} : text.substr(dash + 1);
+  auto decimal = [](std::string_view digits, unsigned max, unsigned& value) {
+    if (digits.empty() || digits.size() > 2) return false;
+    value = 0;
+    for (char c : digits) {
+      if (c < '0' || c > '9') return false;
+      value = value * 10 + static_cast<unsigned>(c - '0');
+    }
+    return value <= max;
+  };
+  unsigned g = 0;
+  unsigned n = 0;
+  if (!decimal(group, kParameterGroupMax, g) || !decimal(number, kParameterNumberMax, n)) {
+    // appended, not added: GCC 12's -Wrestrict misreads a chain of std::string + on a literal.
+    out.error.append("'").append(text).append("' is not an ASD-A2 parameter; allowed Px-yy with group x 0 .. ");
+    out.error.append(std::to_string(kParameterGroupMax)).append(" and number yy 00 .. ");
+    out.error.append(std::to_string(kParameterNumberMax)).append(" (P1-01)");
+    return out;
+  }
+  out.index = parameter_index(g, n);
+  return out;
+}
+
 int baud_code(long bitrate_kbit_s) {
   switch (bitrate_kbit_s) {
     case 1000: return 4;

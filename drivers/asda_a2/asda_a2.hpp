@@ -9,15 +9,29 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 
 #include "drivers/ds402/cia402_drive.hpp"
 
 namespace afsd::asda_a2 {
 
-// Pg-nn is object 0x2000 + (g << 8) + nn, sub-index 0 (P3-00 = 0x2300).
+// Pg-nn is object 0x2000 + (g << 8) + nn, sub-index 0, nn the decimal parameter number written in
+// hex (P3-00 = 0x2300, P1-45 = 0x212D; Delta, docs/architecture.md section 6.3).
 constexpr std::uint16_t parameter_index(unsigned group, unsigned number) {
   return static_cast<std::uint16_t>(0x2000u + (group << 8) + number);
 }
+inline constexpr unsigned kParameterGroupMax = 7;    // P0 (monitor) .. P7 (PR paths)
+inline constexpr unsigned kParameterNumberMax = 99;  // two decimal digits
+
+// Delta's notation "P1-01" (or "p1-01", "P1-1") as its object. Empty with `error` set (naming the
+// allowed range) when `text` starts with P but is not a parameter; empty with no error when it does
+// not start with P at all (another notation).
+struct ParameterParse {
+  std::optional<std::uint16_t> index;
+  std::string error;
+};
+ParameterParse parse_parameter(std::string_view text);
 namespace parameter {
 inline constexpr std::uint16_t kControlMode = parameter_index(1, 1);  // P1-01, 0x0C = CANopen
 inline constexpr std::uint16_t kNodeId = parameter_index(3, 0);       // P3-00

@@ -37,4 +37,10 @@ BusState apply_error_frame(BusState current, std::uint32_t error_class, const st
   return current;
 }
 
+std::optional<ErrorCounters> error_counters_of(std::uint32_t error_class, const std::array<std::uint8_t, 8>& data) {
+  // A restarted controller starts from zero; its frame carries zeros.
+  if ((error_class & (CAN_ERR_CNT | CAN_ERR_CRTL | CAN_ERR_RESTARTED)) == 0) return std::nullopt;
+  return ErrorCounters{true, data[6], data[7]};
+}
+
 }  // namespace afsd::can

@@ -10,6 +10,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -31,6 +32,13 @@ struct Frame {
 // Controller states as ISO 11898 defines them, plus "down" for an interface that is not up.
 enum class BusState : std::uint8_t { kErrorActive, kErrorWarning, kErrorPassive, kBusOff, kDown };
 const char* to_string(BusState state);
+
+// The controller's error counters (ISO 11898-1 transmit / receive error counters, TEC / REC).
+struct ErrorCounters {
+  bool known = false;  // false until the controller reported them
+  std::uint16_t tx = 0;
+  std::uint16_t rx = 0;
+};
 
 // Receive filter: a frame passes when (frame.id & mask) == (id & mask).
 struct Filter {
@@ -75,11 +83,17 @@ class CanBus {
   virtual const BusStatistics& statistics() const = 0;
   // Replaces the receive filters; an empty list passes everything. Setup time only.
   virtual void set_filters(std::span<const Filter> filters) = 0;
+  // The error counters the last error frame carried; unknown on a bus without a controller.
+  virtual ErrorCounters error_counters() const { return {}; }
 };
 
 // Applies one SocketCAN error frame (CAN_ERR_FLAG set; linux/can/error.h layout) to a bus state:
 // bus-off, restarted, and the controller bits of data[1] (warning, passive, back to active).
 // Frames that say nothing about the controller state leave it unchanged.
 BusState apply_error_frame(BusState current, std::uint32_t error_class, const std::array<std::uint8_t, 8>& data);
+// The error counters of one error frame: TEC in data[6] and REC in data[7] when its class has
+// CAN_ERR_CNT (Linux 6.1 on) or CAN_ERR_CRTL (whose frames carry them on older kernels too), zeros
+// after CAN_ERR_RESTARTED; none for other classes.
+std::optional<ErrorCounters> error_counters_of(std::uint32_t error_class, const std::array<std::uint8_t, 8>& data);
 
 }  // namespace afsd::can

@@ -9,9 +9,10 @@
 #include <sys/time.h>
 #include <unistd.h>
 
-#include <array>
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
+#include <vector>
 
 #include "drivers/can/can_bus.hpp"
 
@@ -48,8 +49,86 @@ void parse_can_data(std::span<const std::uint8_t> data, CanLink& link) {
       link.bitrate_bit_s = read_at<can_bittiming>(payload, 0).bitrate;
     } else if (type == IFLA_CAN_STATE && payload.size() >= sizeof(std::uint32_t)) {
       link.state = read_at<std::uint32_t>(payload, 0);
+    } else if (type == IFLA_CAN_BERR_COUNTER && payload.size() >= sizeof(can_berr_counter)) {
+      const auto counter = read_at<can_berr_counter>(payload, 0);
+      link.error_counters = ErrorCounters{true, counter.txerr, counter.rxerr};
     }
   });
+}
+
+// One rtnetlink request on a socket of its own and the kernel's answer (within a second). Throws CanError naming `what` on a socket error.
+std::vector<std::uint8_t> netlink_exchange(std::span<const std::uint8_t> request, const std::string& what) {
+  const int fd = socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
+  if (fd < 0) throw CanError(std::string("rtnetlink socket: ") + std::strerror(errno));
+  const timeval timeout{1, 0};  // the kernel answers at once; this only bounds a broken one
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  std::vector<std::uint8_t> reply(16384);
+  ssize_t received = -1;
+  if (send(fd, request.data(), request.size(), 0) == static_cast<ssize_t>(request.size())) {
+    received = recv(fd, reply.data(), reply.size(), 0);
+  }
+  const int error = errno;
+  close(fd);
+  if (received < 0) throw CanError("rtnetlink " + what + ": " + std::strerror(error));
+  reply.resize(static_cast<std::size_t>(received));
+  return reply;
+}
+
+// An RTM_NEWLINK request for interface `index`, built attribute by attribute.
+class LinkRequest {
+ public:
+  LinkRequest(int index, unsigned flags, unsigned change) {
+    nlmsghdr header{};
+    header.nlmsg_type = RTM_NEWLINK;
+    header.nlmsg_flags = NLM_F_REQUEST | NLM_F_ACK;
+    header.nlmsg_seq = 1;
+    append(&header, sizeof header);
+    ifinfomsg link{};
+    link.ifi_family = AF_UNSPEC;
+    link.ifi_index = index;
+    link.ifi_flags = flags;
+    link.ifi_change = change;
+    append(&link, sizeof link);
+  }
+  // Opens a nested attribute; close() it with the offset returned.
+  std::size_t open(std::uint16_t type) {
+    const std::size_t at = bytes_.size();
+    rtattr a{};
+    a.rta_type = type;
+    append(&a, sizeof a);
+    return at;
+  }
+  void close(std::size_t at) {
+    const auto length = static_cast<std::uint16_t>(bytes_.size() - at);
+    std::memcpy(bytes_.data() + at + offsetof(rtattr, rta_len), &length, sizeof length);
+  }
+  void attribute(std::uint16_t type, const void* data, std::size_t size) {
+    const std::size_t at = open(type);
+    append(data, size);
+    close(at);
+  }
+  std::span<const std::uint8_t> bytes() {
+    const auto length = static_cast<std::uint32_t>(bytes_.size());
+    std::memcpy(bytes_.data() + offsetof(nlmsghdr, nlmsg_len), &length, sizeof length);
+    return bytes_;
+  }
+
+ private:
+  void append(const void* data, std::size_t size) {
+    const auto* p = static_cast<const std::uint8_t*>(data);
+    bytes_.insert(bytes_.end(), p, p + size);
+    bytes_.resize(align4(bytes_.size()));
+  }
+  std::vector<std::uint8_t> bytes_;
+};
+
+// Sends `request` and reads the kernel's acknowledgement; its refusal throws, naming what was asked.
+void send_link_request(LinkRequest& request, const std::string& interface, const std::string& what) {
+  try {
+    parse_can_link(netlink_exchange(request.bytes(), what + " " + interface));
+  } catch (const CanError& e) {
+    throw CanError("CAN interface " + interface + ": " + what + " refused: " + e.what());
+  }
 }
 
 }  // namespace
@@ -99,8 +178,6 @@ CanLink parse_can_link(std::span<const std::uint8_t> reply) {
 CanLink read_can_link(const std::string& interface) {
   const unsigned index = if_nametoindex(interface.c_str());
   if (index == 0) throw CanError("CAN interface " + interface + ": " + std::strerror(errno));
-  const int fd = socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
-  if (fd < 0) throw CanError(std::string("rtnetlink socket: ") + std::strerror(errno));
   struct Request {
     nlmsghdr header;
     ifinfomsg link;
@@ -111,17 +188,31 @@ CanLink read_can_link(const std::string& interface) {
   request.header.nlmsg_seq = 1;
   request.link.ifi_family = AF_UNSPEC;
   request.link.ifi_index = static_cast<int>(index);
-  const timeval timeout{1, 0};  // the kernel answers at once; this only bounds a broken one
-  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
-  std::array<std::uint8_t, 16384> reply{};
-  ssize_t received = -1;
-  if (send(fd, &request, sizeof(request), 0) == static_cast<ssize_t>(sizeof(request))) {
-    received = recv(fd, reply.data(), reply.size(), 0);
+  const std::vector<std::uint8_t> reply = netlink_exchange(
+      std::span(reinterpret_cast<const std::uint8_t*>(&request), sizeof request), "RTM_GETLINK " + interface);
+  return parse_can_link(reply);
+}
+
+std::string restart_can_link(const std::string& interface, const CanLink& link) {
+  const unsigned index = if_nametoindex(interface.c_str());
+  if (index == 0) throw CanError("CAN interface " + interface + ": " + std::strerror(errno));
+  if (link.kind == "can") {
+    LinkRequest request(static_cast<int>(index), 0, 0);
+    const std::size_t info = request.open(IFLA_LINKINFO);
+    request.attribute(IFLA_INFO_KIND, "can", 3);
+    const std::size_t data = request.open(IFLA_INFO_DATA);
+    const std::uint32_t restart = 1;
+    request.attribute(IFLA_CAN_RESTART, &restart, sizeof restart);
+    request.close(data);
+    request.close(info);
+    send_link_request(request, interface, "IFLA_CAN_RESTART");
+    return "IFLA_CAN_RESTART";
   }
-  const int error = errno;
-  close(fd);
-  if (received < 0) throw CanError("rtnetlink RTM_GETLINK " + interface + ": " + std::strerror(error));
-  return parse_can_link(std::span(reply.data(), static_cast<std::size_t>(received)));
+  LinkRequest down(static_cast<int>(index), 0, IFF_UP);
+  send_link_request(down, interface, "link down");
+  LinkRequest up(static_cast<int>(index), IFF_UP, IFF_UP);
+  send_link_request(up, interface, "link up");
+  return "link down/up";
 }
 
 std::string bitrate_mismatch(const CanLink& link, const std::string& interface, long bitrate_kbit_s) {

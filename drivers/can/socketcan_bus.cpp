@@ -152,6 +152,7 @@ bool SocketCanBus::receive(Frame& out) {
       std::array<std::uint8_t, 8> data{};
       std::memcpy(data.data(), in.data, 8);
       enter(apply_error_frame(state_, in.can_id & CAN_ERR_MASK, data));
+      if (const auto counters = error_counters_of(in.can_id & CAN_ERR_MASK, data)) counters_ = *counters;
       continue;
     }
     // Traffic from the bus proves the interface is back even before the flag check runs.

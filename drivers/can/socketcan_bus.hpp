@@ -1,6 +1,6 @@
 // CanBus on a raw AF_CAN socket bound to one kernel interface (can0, vcan0).
 //
-// Error frames are enabled (CAN_RAW_ERR_FILTER) and decoded into state(); the socket is
+// Error frames are enabled (CAN_RAW_ERR_FILTER) and decoded into state() and error_counters(); the socket is
 // non-blocking and receives kernel timestamps (SO_TIMESTAMPNS). Recovery: after bus-off the kernel
 // restarts the controller (restart-ms, or `ip link set can0 type can restart`) and sends a
 // "restarted" error frame, which returns the state to error-active; when the interface goes down
@@ -35,6 +35,7 @@ class SocketCanBus final : public CanBus {
   BusState state() const override { return state_; }
   const BusStatistics& statistics() const override { return stats_; }
   void set_filters(std::span<const Filter> filters) override;
+  ErrorCounters error_counters() const override { return counters_; }
 
  private:
   void enter(BusState next);
@@ -44,6 +45,7 @@ class SocketCanBus final : public CanBus {
   int fd_ = -1;
   BusState state_ = BusState::kErrorActive;
   BusStatistics stats_;
+  ErrorCounters counters_;
   std::chrono::steady_clock::time_point next_recovery_check_{};
 };
 

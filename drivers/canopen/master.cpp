@@ -105,7 +105,7 @@ void Master::boot(TimePoint now) {
   for (NodeId id : registered_) boot_node(id, now);
 }
 
-void Master::boot_node(NodeId id, TimePoint now) {
+void Master::boot_node(NodeId id, TimePoint now, NmtCommand reset) {
   if (id < 1 || id > kMaxNodeId || nodes_[id].driver == nullptr) return;
   Node& n = nodes_[id];
   n.boot_attempts = 0;
@@ -114,14 +114,14 @@ void Master::boot_node(NodeId id, TimePoint now) {
   // Transfers queued before the reset would hit a node that forgot its state; drop them.
   n.queue_size = 0;
   n.sdo = SdoPhase::kIdle;
-  start_boot_attempt(n, now);
+  start_boot_attempt(n, now, reset);
 }
 
-void Master::start_boot_attempt(Node& n, TimePoint now) {
+void Master::start_boot_attempt(Node& n, TimePoint now, NmtCommand reset) {
   ++n.boot_attempts;
   n.boot = BootPhase::kWaitBootUp;
   n.boot_deadline = now + config_.boot_timeout;
-  send(encode_nmt(NmtCommand::kResetCommunication, n.driver->node_id()));
+  send(encode_nmt(reset, n.driver->node_id()));
 }
 
 void Master::boot_done(Node& n, BootResult result) {

@@ -127,9 +127,11 @@ class Master {
   void add_frame_observer(FrameObserver& observer);
 
   // Starts booting every registered node / one node. Non-blocking; the result arrives in
-  // Driver::on_boot() during later poll() calls.
+  // Driver::on_boot() during later poll() calls. `reset` is the NMT command of the first attempt
+  // (kResetNode: the node's application too, as an operator's `afsd-cmd nmt reset` asks); retries
+  // reset communication.
   void boot(TimePoint now);
-  void boot_node(NodeId node, TimePoint now);
+  void boot_node(NodeId node, TimePoint now, NmtCommand reset = NmtCommand::kResetCommunication);
 
   // Processes every received frame and every timer (boot, SDO, heartbeat) due at `now`, and sends
   // the master's heartbeat when it is due.
@@ -157,6 +159,7 @@ class Master {
   const NodeIdentity& identity(NodeId node) const;
   TimePoint next_sync() const { return next_sync_; }
   can::BusState bus_state() const { return bus_state_; }
+  const can::CanBus& bus() const { return bus_; }
   const MasterStatistics& statistics() const { return stats_; }
   const MasterConfig& config() const { return config_; }
 
@@ -217,7 +220,7 @@ class Master {
   void finish_sdo(Node& n, std::uint32_t abort_code, std::uint32_t value, TimePoint now);
   void abort_sdo(Node& n, std::uint32_t code, TimePoint now);
   void boot_step(Node& n, TimePoint now);
-  void start_boot_attempt(Node& n, TimePoint now);
+  void start_boot_attempt(Node& n, TimePoint now, NmtCommand reset = NmtCommand::kResetCommunication);
   void boot_done(Node& n, BootResult result);
   void read_identity_step(Node& n, TimePoint now);
   void finish_identity_sdo(Node& n, const SdoRequest& done, std::uint32_t abort_code, TimePoint now);

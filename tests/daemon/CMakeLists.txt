@@ -4,6 +4,9 @@ afsd_add_gtest(test_control LABEL unit
 afsd_add_gtest(test_loop_parameters LABEL unit
   SOURCES test_loop_parameters.cpp
   LIBS afsd_daemon)
+afsd_add_gtest(test_commissioning LABEL unit
+  SOURCES test_commissioning.cpp
+  LIBS afsd_daemon)
 afsd_add_gtest(test_deadline_skip LABEL unit
   SOURCES test_deadline_skip.cpp)
 target_include_directories(test_deadline_skip PRIVATE ${CMAKE_SOURCE_DIR})
@@ -30,6 +33,20 @@ afsd_add_gtest(test_daemon_hil LABEL hil PREFIX vcan.
 unset(CMAKE_CROSSCOMPILING_EMULATOR)
 target_compile_definitions(test_daemon_hil PRIVATE AFSD_DAEMON_HIL=1)
 add_dependencies(test_daemon_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-drive)
+
+# Commissioning through the daemon (SDO, NMT reset, drive identity): in-process drives, and again
+# in User-Mode Linux on vcan0 with the CAN error counters and the daemon's bus-off restart.
+afsd_add_gtest(test_daemon_commissioning LABEL integration
+  SOURCES test_daemon_commissioning.cpp
+  LIBS afsd_config nlohmann_json::nlohmann_json Threads::Threads)
+add_dependencies(test_daemon_commissioning afsd-feederd afsd-cmd afsd-monitor)
+set(CMAKE_CROSSCOMPILING_EMULATOR ${CMAKE_SOURCE_DIR}/scripts/uml-run.sh)
+afsd_add_gtest(test_daemon_commissioning_hil LABEL hil PREFIX vcan.
+  SOURCES test_daemon_commissioning.cpp
+  LIBS afsd_config nlohmann_json::nlohmann_json Threads::Threads)
+unset(CMAKE_CROSSCOMPILING_EMULATOR)
+target_compile_definitions(test_daemon_commissioning_hil PRIVATE AFSD_DAEMON_HIL=1)
+add_dependencies(test_daemon_commissioning_hil afsd-feederd afsd-cmd afsd-monitor afsd-sim-drive)
 
 # The DEM twin with the daemon as a process: the reduced case from the settled bed the
 # dem_settled_bed fixture leaves; serial, since a busy DEM would load the cores other tests time.

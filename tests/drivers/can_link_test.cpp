@@ -2,6 +2,7 @@
 // kernel's own structures, parsed; the bit-rate check on both; and one real RTM_GETLINK on this
 // machine's loopback (no CAN here: the HIL tests ask vcan0 inside User-Mode Linux).
 #include <gtest/gtest.h>
+#include <linux/can/error.h>
 #include <linux/can/netlink.h>
 #include <linux/if_link.h>
 #include <linux/netlink.h>
@@ -65,7 +66,8 @@ class Reply {
 };
 
 std::vector<std::uint8_t> link_reply(const char* kind, std::optional<std::uint32_t> bitrate,
-                                     std::optional<std::uint32_t> state) {
+                                     std::optional<std::uint32_t> state,
+                                     std::optional<can_berr_counter> counters = std::nullopt) {
   Reply r(RTM_NEWLINK);
   r.string(IFLA_IFNAME, "can0");
   const std::size_t info = r.open(IFLA_LINKINFO);
@@ -79,6 +81,7 @@ std::vector<std::uint8_t> link_reply(const char* kind, std::optional<std::uint32
       r.attribute(IFLA_CAN_BITTIMING, timing);
     }
     if (state) r.attribute(IFLA_CAN_STATE, *state);
+    if (counters) r.attribute(IFLA_CAN_BERR_COUNTER, *counters);
     r.close(data);
   }
   r.close(info);
@@ -132,4 +135,42 @@ TEST(CanLink, KernelAnswersForLoopbackAndRefusesAMissingInterface) {
   } catch (const can::CanError& e) {
     EXPECT_NE(std::string(e.what()).find("nocan7"), std::string::npos) << e.what();
   }
+}
+
+// IFLA_CAN_BERR_COUNTER: the controller's TEC and REC, as `ip -details -statistics link` shows them.
+TEST(CanLink, ControllerErrorCountersAreRead) {
+  const can::CanLink link =
+      can::parse_can_link(link_reply("can", 1000000, CAN_STATE_ERROR_WARNING, can_berr_counter{97, 12}));
+  ASSERT_TRUE(link.error_counters.known);
+  EXPECT_EQ(link.error_counters.tx, 97);
+  EXPECT_EQ(link.error_counters.rx, 12);
+  EXPECT_FALSE(can::parse_can_link(link_reply("vcan", std::nullopt, std::nullopt)).error_counters.known);
+}
+
+// The restart asks the kernel about the interface first; one that does not exist is named (the
+// restart itself, of vcan0, is the HIL test vcan.Commissioning.BusOffRestartByTheDaemon).
+TEST(CanLink, RestartOfAMissingInterfaceIsRefusedNamingIt) {
+  try {
+    can::restart_can_link("nocan7", can::CanLink{"can", std::nullopt, std::nullopt, {}});
+    FAIL() << "no error for a missing interface";
+  } catch (const can::CanError& e) {
+    EXPECT_NE(std::string(e.what()).find("nocan7"), std::string::npos) << e.what();
+  }
+}
+
+// An error frame's counters: TEC in data[6], REC in data[7] with CAN_ERR_CNT or CAN_ERR_CRTL, zeros
+// after a restart, none from other classes.
+TEST(ErrorFrames, CarryTheControllersErrorCounters) {
+  std::array<std::uint8_t, 8> data{};
+  data[1] = CAN_ERR_CRTL_TX_WARNING;
+  data[6] = 97;
+  data[7] = 12;
+  const auto warning = can::error_counters_of(CAN_ERR_CRTL | CAN_ERR_CNT, data);
+  ASSERT_TRUE(warning.has_value());
+  EXPECT_TRUE(warning->known);
+  EXPECT_EQ(warning->tx, 97);
+  EXPECT_EQ(warning->rx, 12);
+  EXPECT_EQ(can::error_counters_of(CAN_ERR_CNT, data)->tx, 97);
+  EXPECT_EQ(can::error_counters_of(CAN_ERR_RESTARTED, std::array<std::uint8_t, 8>{})->tx, 0);
+  EXPECT_FALSE(can::error_counters_of(CAN_ERR_BUSERROR, data).has_value());
 }

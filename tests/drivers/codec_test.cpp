@@ -344,6 +344,22 @@ TEST(AsdaA2, ParameterObjects) {
   EXPECT_EQ(asda_a2::baud_code(800), -1);
 }
 
+// Delta's notation: the parameter number is decimal, written into the index in hex (Delta: P1-45 is
+// 0x212D); sub-index 0. Anything else starting with P is refused naming the allowed range.
+TEST(AsdaA2, ParameterNotationIsItsObject) {
+  EXPECT_EQ(asda_a2::parse_parameter("P1-01").index, 0x2101);
+  EXPECT_EQ(asda_a2::parse_parameter("P1-45").index, 0x212D);
+  EXPECT_EQ(asda_a2::parse_parameter("p3-0").index, 0x2300);
+  EXPECT_EQ(asda_a2::parse_parameter("P7-99").index, 0x2763);
+  EXPECT_FALSE(asda_a2::parse_parameter("0x6060").index.has_value());
+  EXPECT_TRUE(asda_a2::parse_parameter("0x6060").error.empty());
+  for (const char* bad : {"P8-01", "P1-100", "P1", "P1-", "P-01", "P1-0x1", "Px-01"}) {
+    const asda_a2::ParameterParse p = asda_a2::parse_parameter(bad);
+    EXPECT_FALSE(p.index.has_value()) << bad;
+    EXPECT_NE(p.error.find("allowed Px-yy with group x 0 .. 7 and number yy 00 .. 99"), std::string::npos) << p.error;
+  }
+}
+
 TEST(AsdaA2, UnitConversionsThroughGearAndLead) {
   asda_a2::Profile p;
   p.gear_ratio = 10.0;

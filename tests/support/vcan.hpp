@@ -14,7 +14,9 @@
 
 namespace afsd::test {
 
-inline void inject_error_frame(canid_t error_class, std::uint8_t controller_bits = 0, const char* interface = "vcan0") {
+// `tec` / `rec`: the error counters the frame reports (data[6], data[7]), as a controller's do.
+inline void inject_error_frame(canid_t error_class, std::uint8_t controller_bits = 0, std::uint8_t tec = 0,
+                               std::uint8_t rec = 0, const char* interface = "vcan0") {
   const int fd = ::socket(PF_CAN, SOCK_RAW, CAN_RAW);
   ASSERT_GE(fd, 0);
   sockaddr_can addr{};
@@ -25,6 +27,8 @@ inline void inject_error_frame(canid_t error_class, std::uint8_t controller_bits
   f.can_id = CAN_ERR_FLAG | error_class;
   f.len = CAN_ERR_DLC;
   f.data[1] = controller_bits;
+  f.data[6] = tec;
+  f.data[7] = rec;
   ASSERT_EQ(::write(fd, &f, sizeof(f)), static_cast<ssize_t>(sizeof(f)));
   ::close(fd);
 }

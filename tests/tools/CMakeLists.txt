@@ -12,3 +12,6 @@ afsd_add_gtest(test_afsd_model_figures LABEL integration
   SOURCES test_afsd_model_figures.cpp
   LIBS afsd_config PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 add_dependencies(test_afsd_model_figures afsd-model)
+afsd_add_gtest(test_sdo_args LABEL unit
+  SOURCES test_sdo_args.cpp
+  LIBS afsd_sdo_args)
