@@ -7,8 +7,10 @@ include(GNUInstallDirs)
 
 if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
   set(AFSD_SYSTEMD_UNIT_DIR "/lib/systemd/system")
+  set(AFSD_SYSTEMD_NETWORK_DIR "/lib/systemd/network")
 else()
   set(AFSD_SYSTEMD_UNIT_DIR "${CMAKE_INSTALL_PREFIX}/lib/systemd/system")
+  set(AFSD_SYSTEMD_NETWORK_DIR "${CMAKE_INSTALL_PREFIX}/lib/systemd/network")
 endif()
 set(AFSD_SYSUSERS_DIR "${CMAKE_INSTALL_PREFIX}/lib/sysusers.d")
 set(AFSD_TMPFILES_DIR "${CMAKE_INSTALL_PREFIX}/lib/tmpfiles.d")
@@ -25,6 +27,8 @@ install(DIRECTORY config/powders DESTINATION ${AFSD_INSTALLED_CONFIG_DIR} FILES_
 # The unit names the installed daemon and config.
 configure_file(config/afsd-feederd.service.in ${CMAKE_BINARY_DIR}/afsd-feederd.service @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/afsd-feederd.service DESTINATION ${AFSD_SYSTEMD_UNIT_DIR})
+# can0 for systemd-networkd: its bit rate (can.bitrate_kbit_s) and the kernel's bus-off restart.
+install(FILES config/80-afsd-can0.network DESTINATION ${AFSD_SYSTEMD_NETWORK_DIR})
 install(FILES config/afsd-feeder.sysusers.conf DESTINATION ${AFSD_SYSUSERS_DIR} RENAME afsd-feeder.conf)
 install(FILES config/afsd-feeder.tmpfiles.conf DESTINATION ${AFSD_TMPFILES_DIR} RENAME afsd-feeder.conf)
 

@@ -22,7 +22,8 @@ inline constexpr std::uint32_t kDriveNotOperational = 0xA016;  // critical: a dr
 inline constexpr std::uint32_t kIdentityMismatch = 0xA017;     // critical: a node's 0x1018 is not its role's
 inline constexpr std::uint32_t kBusJunk = 0xA018;              // warning: frames dropped as junk, once per burst
 inline constexpr std::uint32_t kBusIntegrity = 0xA019;         // critical: implausible samples in a row, safe stop
-inline constexpr std::uint32_t kBusOffRestart = 0xA01A;  // warning: the daemon restarted the interface; critical: it could not
+inline constexpr std::uint32_t kBusOffRestart =
+    0xA01A;  // warning: the daemon restarted the interface; critical: it could not
 
 // Operator and configuration.
 inline constexpr std::uint32_t kCommandRejected = 0xA020;  // warning: a command failed validation

@@ -62,7 +62,8 @@ void CanWatch::restart(long bus_off_restart_ms) {
     alarm.severity = dds::AlarmSeverity::kCritical;
     alarm.message.format("%s bus-off for %ld ms; restart failed: %s", interface_.c_str(), bus_off_restart_ms, e.what());
     spdlog::error("{}", alarm.message.data);
-    events_.append("can", {{"event", "bus_off_restart"}, {"interface", interface_}, {"ok", false}, {"error", e.what()}});
+    events_.append("can",
+                   {{"event", "bus_off_restart"}, {"interface", interface_}, {"ok", false}, {"error", e.what()}});
   }
   if (!loop_.push_main_alarm(alarm)) spdlog::warn("alarm 0x{:04X} not raised: the loop's queue is full", alarm.code);
 }

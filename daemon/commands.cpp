@@ -146,8 +146,8 @@ CommandOutcome apply_command(const dds::CommandSample& command, const LoopParame
       if (!dds::is_known(command.sdo_type) || (write && command.sdo_type == dds::SdoType::kNone)) {
         return reject("sdo_type", "unknown data type; allowed u8, u16, u32, i8, i16, i32");
       }
-      if (write && (command.sdo_value < dds::sdo_min(command.sdo_type) ||
-                    command.sdo_value > dds::sdo_max(command.sdo_type))) {
+      if (write &&
+          (command.sdo_value < dds::sdo_min(command.sdo_type) || command.sdo_value > dds::sdo_max(command.sdo_type))) {
         out.field.set("sdo_value");
         out.reason.format("%lld is out of range for %s; allowed %lld <= value <= %lld",
                           static_cast<long long>(command.sdo_value), dds::to_string(command.sdo_type),

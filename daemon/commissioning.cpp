@@ -51,9 +51,7 @@ void PendingSdos::release(std::uint32_t tag) noexcept {
 
 namespace {
 
-dds::CommandReplySample base_reply(const PendingSdo& sdo) noexcept {
-  return dds::make_reply(sdo.command, false);
-}
+dds::CommandReplySample base_reply(const PendingSdo& sdo) noexcept { return dds::make_reply(sdo.command, false); }
 
 void fail(dds::CommandReplySample& reply, const PendingSdo& sdo, std::uint32_t abort_code, const char* why) noexcept {
   reply.accepted = false;

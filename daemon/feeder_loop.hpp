@@ -84,7 +84,7 @@ struct LoopStatus {
 
 // What the main thread learns of the CAN interface outside the loop.
 struct LinkReport {
-  can::ErrorCounters counters;     // rtnetlink's IFLA_CAN_BERR_COUNTER; unknown on vcan
+  can::ErrorCounters counters;         // rtnetlink's IFLA_CAN_BERR_COUNTER; unknown on vcan
   std::uint64_t bus_off_restarts = 0;  // the daemon's restarts of the interface (can.bus_off_restart_ms)
 };
 

@@ -23,9 +23,9 @@ void FeederLoop::start_sdo(const dds::CommandSample& command, CommandOutcome& ou
   const SdoRequest& r = outcome.sdo_request;
   const std::uint32_t tag = sdos_.add(command, r, sdo_deadline(master_.config(), now));
   const bool queued =
-      tag != 0 && (r.upload ? master_.sdo_upload(static_cast<canopen::NodeId>(r.node), r.index, r.sub, tag)
-                            : master_.sdo_download(static_cast<canopen::NodeId>(r.node), r.index, r.sub, r.value,
-                                                   r.size, tag));
+      tag != 0 &&
+      (r.upload ? master_.sdo_upload(static_cast<canopen::NodeId>(r.node), r.index, r.sub, tag)
+                : master_.sdo_download(static_cast<canopen::NodeId>(r.node), r.index, r.sub, r.value, r.size, tag));
   if (queued) return;
   if (tag != 0) sdos_.release(tag);
   outcome.accepted = false;

@@ -21,7 +21,7 @@ constexpr std::array<const char*, 4> kSeverityNames{"info", "warning", "error", 
 constexpr std::array<const char*, 6> kBusNames{"unknown",       "error_active", "error_warning",
                                                "error_passive", "bus_off",      "simulated"};
 constexpr std::array<const char*, 3> kTargetNames{"none", "omega", "mfr"};
-constexpr std::array<const char*, 11> kCommandNames{"enable",    "disable",   "set",      "set_gap",
+constexpr std::array<const char*, 11> kCommandNames{"enable",     "disable",   "set",       "set_gap",
                                                     "set_powder", "clear_jam", "ack_alarm", "dump",
                                                     "sdo_read",   "sdo_write", "nmt_reset"};
 constexpr std::array<const char*, 7> kSdoTypeNames{"none", "u8", "u16", "u32", "i8", "i16", "i32"};

@@ -180,7 +180,8 @@ int run(int argc, char** argv) {
   sdo_write->add_option("--type", type_text, "u8|u16|u32|i8|i16|i32: the object's data type")->required();
   CLI::App* nmt = app.add_subcommand("nmt", "NMT command to one drive, through the daemon");
   nmt->require_subcommand(1);
-  CLI::App* nmt_reset = nmt->add_subcommand("reset", "NMT reset node NODE; the daemon boots it again (only while disabled)");
+  CLI::App* nmt_reset =
+      nmt->add_subcommand("reset", "NMT reset node NODE; the daemon boots it again (only while disabled)");
   nmt_reset->add_option("node", node_text, "the drive's CANopen node ID")->required();
 
   try {

@@ -93,7 +93,8 @@ std::int64_t parse_sdo_value(std::string_view text, dds::SdoType type) {
                             dds::to_string(type) + " (decimal, or hex 0x.. / ..h)";
   if (!magnitude) throw ArgumentError("VALUE " + quoted(text) + ": not a number; " + range);
   const bool too_big = *magnitude > static_cast<std::uint64_t>(max) + (negative ? 1 : 0);
-  const std::int64_t value = too_big ? 0 : (negative ? -static_cast<std::int64_t>(*magnitude) : static_cast<std::int64_t>(*magnitude));
+  const std::int64_t value =
+      too_big ? 0 : (negative ? -static_cast<std::int64_t>(*magnitude) : static_cast<std::int64_t>(*magnitude));
   if (too_big || value < min || value > max) throw ArgumentError("VALUE " + quoted(text) + ": out of range; " + range);
   return value;
 }

@@ -1,6 +1,6 @@
 // The event log (docs/recorder.md): every alarm, every command (accepted or rejected, why, and who
-// sent it), the result of every SDO transfer an operator asked for, every lifecycle change, every calibration and parameter set, and the daemon's own start
-// and stop, as JSON lines appended to <state_dir>/events.jsonl.
+// sent it), the result of every SDO transfer an operator asked for, every lifecycle change, every calibration and
+// parameter set, and the daemon's own start and stop, as JSON lines appended to <state_dir>/events.jsonl.
 //
 // Threading: push() is the loop's (one producer, wait-free, no allocation; a full queue drops the
 // event and counts it, and the count goes into the log). append() is for the other threads (main,

@@ -56,7 +56,8 @@ void parse_can_data(std::span<const std::uint8_t> data, CanLink& link) {
   });
 }
 
-// One rtnetlink request on a socket of its own and the kernel's answer (within a second). Throws CanError naming `what` on a socket error.
+// One rtnetlink request on a socket of its own and the kernel's answer (within a second). Throws CanError naming `what`
+// on a socket error.
 std::vector<std::uint8_t> netlink_exchange(std::span<const std::uint8_t> request, const std::string& what) {
   const int fd = socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
   if (fd < 0) throw CanError(std::string("rtnetlink socket: ") + std::strerror(errno));

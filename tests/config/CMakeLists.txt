@@ -15,3 +15,7 @@ afsd_add_gtest(test_config_docs LABEL unit SOURCES test_config_docs.cpp)
 # GCC 12's <regex> warns maybe-uninitialized inside libstdc++ (std::function in _NFA) under the
 # sanitizer build's optimisation: a false positive in the library, not in this test.
 target_compile_options(test_config_docs PRIVATE -Wno-maybe-uninitialized)
+# config/80-afsd-can0.network against the shipped config (its BitRate) and systemd-networkd's keys.
+afsd_add_gtest(test_network_file LABEL unit
+  SOURCES test_network_file.cpp
+  LIBS afsd_config)

@@ -38,6 +38,7 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
   erase("canopen");
   erase("simulation");
   erase("can.recovery_check_interval_ms");
+  erase("can.bus_off_restart_ms");
   for (const std::string drive : {"screw", "traverse"}) {
     for (const char* key : {"velocity_unit_rpm", "torque_unit_percent", "profile_acceleration_drive_units",
                             "profile_deceleration_drive_units"}) {
@@ -62,6 +63,16 @@ TEST_F(CanConfigFiles, KeysAreOptionalWithDocumentedDefaults) {
   EXPECT_EQ(c.canopen.traverse_expected.product_code, canopen_defaults.traverse_expected.product_code);
   EXPECT_FALSE(c.canopen.traverse_expected.serial_number.has_value());
   EXPECT_EQ(c.simulation.screw_serial_number, 1);
+  EXPECT_EQ(c.can.bus_off_restart_ms, 0) << "the daemon restarts no interface unless asked";
+}
+
+TEST_F(CanConfigFiles, BusOffRestartIsMillisecondsUpToAMinute) {
+  set("can.bus_off_restart_ms", 500);
+  EXPECT_EQ(load_feeder_config(config()).can.bus_off_restart_ms, 500);
+  set("can.bus_off_restart_ms", -1);
+  const ConfigError e = expect_error();
+  EXPECT_EQ(e.key(), "can.bus_off_restart_ms");
+  EXPECT_NE(std::string(e.what()).find("allowed 0 <= value <= 60000"), std::string::npos) << e.what();
 }
 
 TEST_F(CanConfigFiles, SdoTimeoutOutOfRangeNamesKeyLineAndRange) {

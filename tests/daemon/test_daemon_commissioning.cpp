@@ -102,7 +102,8 @@ TEST_F(Commissioning, SdoReadWriteAndNmtResetThroughTheDaemon) {
   EXPECT_TRUE(has(after_reset.out, "0x6083:0 = 200 (0x000000C8, u32)")) << after_reset.out;
 
   // Every write and its result are in the event log with the sender; the reset too.
-  const auto sdo_events = wait_for_events("sdo", [](const json& e) { return e.value("abort_code", "") == "0x06070010"; });
+  const auto sdo_events =
+      wait_for_events("sdo", [](const json& e) { return e.value("abort_code", "") == "0x06070010"; });
   ASSERT_FALSE(sdo_events.empty()) << "no aborted write in the event log";
   bool write_done = false;
   for (const json& e : sdo_events) {
@@ -181,6 +182,14 @@ TEST_F(Commissioning, DriveIdentityIsOnDdsAndInTheMonitor) {
 TEST_F(Commissioning, ErrorCountersAndBusStateFromErrorFramesOnLoopHealth) {
   start();
   start_monitor();
+  const auto last_health = [this] {
+    const auto health = of_topic(monitor_samples(), "loop_health");
+    return health.empty() ? std::string("none") : health.back().dump();
+  };
+  // The monitor has matched the daemon (discovery in a loaded guest takes seconds).
+  ASSERT_TRUE(wait_for_sample(
+      "loop_health", [](const json&) { return true; }, 60.0))
+      << "no loop_health at all";
   inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_WARNING, 97, 12);
   EXPECT_TRUE(wait_for_sample(
       "loop_health",
@@ -189,15 +198,16 @@ TEST_F(Commissioning, ErrorCountersAndBusStateFromErrorFramesOnLoopHealth) {
                h["rx_error_count"] == 12;
       },
       30.0))
-      << "TEC 97 / REC 12 and error-warning not on loop_health";
+      << "TEC 97 / REC 12 and error-warning not on loop_health; the last: " << last_health();
   inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_PASSIVE, 130, 12);
   EXPECT_TRUE(wait_for_sample(
       "loop_health", [](const json& h) { return h["bus_state"] == "error_passive" && h["tx_error_count"] == 130; },
-      30.0));
+      30.0))
+      << last_health();
   inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_ACTIVE, 20, 3);
   EXPECT_TRUE(wait_for_sample(
-      "loop_health", [](const json& h) { return h["bus_state"] == "error_active" && h["tx_error_count"] == 20; },
-      30.0));
+      "loop_health", [](const json& h) { return h["bus_state"] == "error_active" && h["tx_error_count"] == 20; }, 30.0))
+      << last_health();
 }
 
 // can.bus_off_restart_ms: after that long in bus-off the daemon restarts the interface itself (vcan:
@@ -208,9 +218,13 @@ TEST_F(Commissioning, BusOffRestartByTheDaemon) {
   start();
   start_monitor();
   ok({"enable"});
+  ASSERT_TRUE(wait_for_sample(
+      "loop_health", [](const json&) { return true; }, 60.0))
+      << "no loop_health at all";
   inject_error_frame(CAN_ERR_BUSOFF);
   EXPECT_TRUE(wait_for_sample(
-      "loop_health", [](const json& h) { return h["bus_off_restarts"] == 1 && h["bus_state"] == "error_active"; }, 30.0))
+      "loop_health", [](const json& h) { return h["bus_off_restarts"] == 1 && h["bus_state"] == "error_active"; },
+      30.0))
       << "the daemon did not restart vcan0 after bus-off";
   const auto restarts = wait_for_events("can", [](const json& e) { return e.value("event", "") == "bus_off_restart"; });
   ASSERT_EQ(restarts.size(), 1u);
@@ -219,14 +233,17 @@ TEST_F(Commissioning, BusOffRestartByTheDaemon) {
   enable_once_the_fault_is_gone(30.0);
   ok({"set", "--omega-rpm", "30"});
   EXPECT_TRUE(wait_for_sample(
-      "setpoint", [](const json& s) { return s["enabled"].get<bool>() && std::abs(s["omega_measured_rpm"].get<double>() - 30.0) < 0.5; },
+      "setpoint",
+      [](const json& s) {
+        return s["enabled"].get<bool>() && std::abs(s["omega_measured_rpm"].get<double>() - 30.0) < 0.5;
+      },
       20.0))
       << "the screw never ran at 30 rpm after the restart";
   bool restart_alarm = false;
   for (const auto& a : of_topic(samples_after(0.5), "alarm")) {
-    restart_alarm |= a["code"].get<std::uint32_t>() == alarm_code::kBusOffRestart && a["severity"] == "warning" &&
-                     a["message"].get<std::string>().find("the daemon restarted it (link down/up, restart 1)") !=
-                         std::string::npos;
+    restart_alarm |=
+        a["code"].get<std::uint32_t>() == alarm_code::kBusOffRestart && a["severity"] == "warning" &&
+        a["message"].get<std::string>().find("the daemon restarted it (link down/up, restart 1)") != std::string::npos;
   }
   EXPECT_TRUE(restart_alarm) << "no alarm 0xA01A for the restart";
 }

@@ -36,8 +36,9 @@ TEST(SdoArgs, DeltaParametersAreTheirObjectsAtSubIndexZero) {
   EXPECT_EQ(p.sub, 0);
   EXPECT_TRUE(p.parameter);
   EXPECT_EQ(parse_sdo_object("P1-45").index, 0x212D);
-  EXPECT_NE(error_of([] { parse_sdo_object("P9-01"); }).find("INDEX 'P9-01': 'P9-01' is not an ASD-A2 parameter; "
-                                                               "allowed Px-yy with group x 0 .. 7"),
+  EXPECT_NE(error_of([] { parse_sdo_object("P9-01"); })
+                .find("INDEX 'P9-01': 'P9-01' is not an ASD-A2 parameter; "
+                      "allowed Px-yy with group x 0 .. 7"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_sdo_object("P1-01:1"); }).find("sub-index 0 only"), std::string::npos);
 }
@@ -58,8 +59,9 @@ TEST(SdoArgs, NodesAndTypes) {
             std::string::npos);
   EXPECT_FALSE(error_of([] { parse_node("128"); }).empty());
   EXPECT_EQ(parse_sdo_type("i16"), dds::SdoType::kI16);
-  EXPECT_NE(error_of([] { parse_sdo_type("u64"); }).find("--type 'u64': unknown data type; allowed u8, u16, u32, i8, "
-                                                         "i16, i32"),
+  EXPECT_NE(error_of([] { parse_sdo_type("u64"); })
+                .find("--type 'u64': unknown data type; allowed u8, u16, u32, i8, "
+                      "i16, i32"),
             std::string::npos);
 }
 
@@ -69,8 +71,9 @@ TEST(SdoArgs, ValuesWithinTheirTypesRange) {
   EXPECT_EQ(parse_sdo_value("FFFFFFFFh", dds::SdoType::kU32), 0xFFFFFFFFLL);
   EXPECT_EQ(parse_sdo_value("-128", dds::SdoType::kI8), -128);
   EXPECT_EQ(parse_sdo_value("-2147483648", dds::SdoType::kI32), -2147483648LL);
-  EXPECT_NE(error_of([] { parse_sdo_value("300", dds::SdoType::kU8); })
-                .find("VALUE '300': out of range; allowed 0 .. 255 for u8"),
+  EXPECT_NE(error_of([] {
+              parse_sdo_value("300", dds::SdoType::kU8);
+            }).find("VALUE '300': out of range; allowed 0 .. 255 for u8"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_sdo_value("-1", dds::SdoType::kU16); }).find("allowed 0 .. 65535 for u16"),
             std::string::npos);
