@@ -67,21 +67,20 @@ TEST_F(Commissioning, SdoReadWriteAndNmtResetThroughTheDaemon) {
   const auto p101 = cmd({"sdo", "read", "1", "P1-01", "--type", "u16"});
   EXPECT_EQ(p101.exit_code, 0) << p101.err;
   EXPECT_TRUE(has(p101.out, "0x2101:0 (P1-01) = 12 (0x000C, u16)")) << p101.out;  // 0x0C: CANopen mode
-  const auto name = cmd({"sdo", "read", "2", "0x1008"});
-  EXPECT_EQ(name.exit_code, 0) << name.err;
-  EXPECT_TRUE(has(name.out, "0x1008:0 = 'ASDA-A2 (simulated traverse)'")) << name.out;
   const auto missing = cmd({"sdo", "read", "1", "0x2FFF"});
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_TRUE(has(missing.err, "node 1, object 0x2FFF:0: SDO abort 0x06020000: object does not exist")) << missing.err;
-
   const auto write = cmd({"sdo", "write", "1", "0x6083", "500", "--type", "u32"});
   EXPECT_EQ(write.exit_code, 0) << write.err;
   const auto back = cmd({"sdo", "read", "1", "6083h:0"});
   EXPECT_TRUE(has(back.out, "0x6083:0 = 500 (0x000001F4, 4 bytes)")) << back.out << back.err;
+#ifndef AFSD_DAEMON_HIL  // fewer commands in the guest, where each afsd-cmd's discovery takes seconds
+  const auto name = cmd({"sdo", "read", "2", "0x1008"});
+  EXPECT_EQ(name.exit_code, 0) << name.err;
+  EXPECT_TRUE(has(name.out, "0x1008:0 = 'ASDA-A2 (simulated traverse)'")) << name.out;
   const auto wrong_size = cmd({"sdo", "write", "1", "0x6083", "5", "--type", "u8"});
   EXPECT_EQ(wrong_size.exit_code, 1);
   EXPECT_TRUE(has(wrong_size.err, "SDO abort 0x06070010")) << wrong_size.err;
-
   ok({"enable"});
   const auto while_enabled = cmd({"sdo", "write", "1", "0x6083", "300", "--type", "u32"});
   EXPECT_EQ(while_enabled.exit_code, 1);
@@ -90,6 +89,7 @@ TEST_F(Commissioning, SdoReadWriteAndNmtResetThroughTheDaemon) {
   EXPECT_EQ(reset_while_enabled.exit_code, 1);
   EXPECT_TRUE(has(reset_while_enabled.err, "the feeder is enabled")) << reset_while_enabled.err;
   ok({"disable"});
+#endif
 
   const std::size_t before_reset = monitor_samples().size();
   ok({"nmt", "reset", "1"});
@@ -102,23 +102,28 @@ TEST_F(Commissioning, SdoReadWriteAndNmtResetThroughTheDaemon) {
   EXPECT_TRUE(has(after_reset.out, "0x6083:0 = 200 (0x000000C8, u32)")) << after_reset.out;
 
   // Every write and its result are in the event log with the sender; the reset too.
-  const auto sdo_events =
-      wait_for_events("sdo", [](const json& e) { return e.value("abort_code", "") == "0x06070010"; });
-  ASSERT_FALSE(sdo_events.empty()) << "no aborted write in the event log";
-  bool write_done = false;
+  const auto sdo_events = wait_for_events("sdo", [](const json& e) {
+    return e["command"] == "sdo_write" && e["object"] == "0x6083:0" && e["value"] == 500 && e["done"] == true &&
+           e["type"] == "u32" && e["node_id"] == 1;
+  });
+  ASSERT_FALSE(sdo_events.empty()) << "the write of 500 is not in the event log as done";
+  bool abort_logged = false;
   for (const json& e : sdo_events) {
     EXPECT_TRUE(e.value("sender", "").starts_with("afsd-cmd@")) << e.dump();
     EXPECT_FALSE(e.value("sender_guid", "").empty()) << e.dump();
-    write_done |= e["command"] == "sdo_write" && e["object"] == "0x6083:0" && e["value"] == 500 && e["done"] == true &&
-                  e["type"] == "u32" && e["node_id"] == 1;
+    abort_logged |= e["object"] == "0x2FFF:0" && e["done"] == false && e["abort_code"] == "0x06020000" &&
+                    has(e.value("abort_text", ""), "object does not exist");
   }
-  EXPECT_TRUE(write_done) << "the write of 500 is not in the event log as done";
+  EXPECT_TRUE(abort_logged) << "the aborted read is not in the event log";
   const auto commands = wait_for_events("command", [](const json& e) { return e["command"] == "nmt_reset"; });
+  EXPECT_FALSE(commands.empty()) << "the NMT reset is not in the event log";
+#ifndef AFSD_DAEMON_HIL
   bool refused_write = false;
   for (const json& e : commands) {
     refused_write |= e["command"] == "sdo_write" && e["accepted"] == false && has(e.value("reason", ""), "enabled");
   }
   EXPECT_TRUE(refused_write) << "the write refused while enabled is not in the event log";
+#endif
 }
 
 #ifndef AFSD_DAEMON_HIL
