@@ -62,6 +62,9 @@ bool has(const std::string& text, const std::string& part) { return text.find(pa
 // NMT reset after which the master boots the drive again (its boot script's values return). In User-
 // Mode Linux this is the HIL test of commissioning: the same commands over vcan0 to afsd-sim-drive.
 TEST_F(Commissioning, SdoReadWriteAndNmtResetThroughTheDaemon) {
+  // Every system call in the guest is a ptrace round trip: afsd-sim-drive's answer can take longer
+  // than the rig's 100 ms (as in tests/drivers/hil_test.cpp).
+  if (kHil) set("canopen.sdo_timeout_ms", 500);
   start();
   start_monitor();
   const auto p101 = cmd({"sdo", "read", "1", "P1-01", "--type", "u16"});
