@@ -220,33 +220,25 @@ TEST_F(Commissioning, ErrorCountersAndBusStateFromErrorFramesOnLoopHealth) {
 
 // can.bus_off_restart_ms: after that long in bus-off the daemon restarts the interface itself (vcan:
 // link down and up; a CAN controller: IFLA_CAN_RESTART), logs it, raises 0xA01A and counts it on
-// loop_health; the bus is error-active again and the operator's enable restarts the drives.
+// loop_health, and the bus is error-active again (what an operator's enable does then is
+// vcan.Daemon.BusOffSafeStopsAndTheOperatorRestartsAfterRecovery's). No afsd-cmd: its discovery in a
+// loaded guest takes longer than the rest of the test.
 TEST_F(Commissioning, BusOffRestartByTheDaemon) {
   set("can.bus_off_restart_ms", 500);
   start();
   start_monitor();
-  ok({"enable"});
   ASSERT_TRUE(wait_for_sample(
-      "loop_health", [](const json&) { return true; }, 60.0))
+      "loop_health", [](const json&) { return true; }, 120.0))
       << "no loop_health at all";
   inject_error_frame(CAN_ERR_BUSOFF);
   EXPECT_TRUE(wait_for_sample(
       "loop_health", [](const json& h) { return h["bus_off_restarts"] == 1 && h["bus_state"] == "error_active"; },
-      30.0))
+      60.0))
       << "the daemon did not restart vcan0 after bus-off";
   const auto restarts = wait_for_events("can", [](const json& e) { return e.value("event", "") == "bus_off_restart"; });
   ASSERT_EQ(restarts.size(), 1u);
   EXPECT_EQ(restarts[0]["ok"], true) << restarts[0].dump();
   EXPECT_EQ(restarts[0]["method"], "link down/up") << restarts[0].dump();
-  enable_once_the_fault_is_gone(30.0);
-  ok({"set", "--omega-rpm", "30"});
-  EXPECT_TRUE(wait_for_sample(
-      "setpoint",
-      [](const json& s) {
-        return s["enabled"].get<bool>() && std::abs(s["omega_measured_rpm"].get<double>() - 30.0) < 0.5;
-      },
-      20.0))
-      << "the screw never ran at 30 rpm after the restart";
   bool restart_alarm = false;
   for (const auto& a : of_topic(samples_after(0.5), "alarm")) {
     restart_alarm |=
