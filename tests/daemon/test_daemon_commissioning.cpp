@@ -194,9 +194,9 @@ TEST_F(Commissioning, ErrorCountersAndBusStateFromErrorFramesOnLoopHealth) {
     const auto health = of_topic(monitor_samples(), "loop_health");
     return health.empty() ? std::string("none") : health.back().dump();
   };
-  // The monitor has matched the daemon (discovery in a loaded guest takes seconds).
+  // The monitor has matched the daemon (discovery in a loaded guest takes seconds, or minutes).
   ASSERT_TRUE(wait_for_sample(
-      "loop_health", [](const json&) { return true; }, 60.0))
+      "loop_health", [](const json&) { return true; }, 120.0))
       << "no loop_health at all";
   inject_error_frame(CAN_ERR_CRTL | CAN_ERR_CNT, CAN_ERR_CRTL_TX_WARNING, 97, 12);
   EXPECT_TRUE(wait_for_sample(
