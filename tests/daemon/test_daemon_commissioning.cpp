@@ -96,13 +96,14 @@ TEST_F(Commissioning, SdoReadWriteAndNmtResetThroughTheDaemon) {
 
   const std::size_t before_reset = monitor_samples().size();
   ok({"nmt", "reset", "1"});
-  EXPECT_TRUE(wait_for_sample_from(
-      before_reset, "drive_identity", [](const json& s) { return s["node_id"] == 1; }, 60.0))
-      << "node 1 was not booted again after the reset";
-  // The reset brought the drive's defaults back; the boot wrote 0x6083 from the config again.
+  // The reset brought the drive's defaults back; the boot wrote 0x6083 from the config again. The
+  // read waits until the daemon has booted and enabled the drives again.
   const auto after_reset = once_booted({"sdo", "read", "1", "0x6083", "--type", "u32"});
   EXPECT_EQ(after_reset.exit_code, 0) << after_reset.err;
   EXPECT_TRUE(has(after_reset.out, "0x6083:0 = 200 (0x000000C8, u32)")) << after_reset.out;
+  EXPECT_TRUE(wait_for_sample_from(
+      before_reset, "drive_identity", [](const json& s) { return s["node_id"] == 1; }, 60.0))
+      << "no identity of node 1 from its boot after the reset";
 
   // Every write and its result are in the event log with the sender; the reset too.
   const auto sdo_events = wait_for_events("sdo", [](const json& e) {
