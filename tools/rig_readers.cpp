@@ -15,6 +15,8 @@ RigReaders::RigReaders(long domain_id, const std::string& profile_file, const st
     : participant_(std::make_unique<dds::Participant>(domain_id, profile_file, participant_name, naming)) {
   using dds::TopicQos;
   subscribe<msg::DriveStatePubSubType>(dds::kDriveStateTopic, TopicQos::kTelemetry, callbacks.drive_state, left_out);
+  subscribe<msg::DriveIdentityPubSubType>(dds::kDriveIdentityTopic, TopicQos::kState, callbacks.drive_identity,
+                                          left_out);
   subscribe<msg::FeederSetpointPubSubType>(dds::kSetpointTopic, TopicQos::kTelemetry, callbacks.setpoint, left_out);
   subscribe<msg::FeederPredictionPubSubType>(dds::kPredictionTopic, TopicQos::kTelemetry, callbacks.prediction,
                                              left_out);

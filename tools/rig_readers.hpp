@@ -21,6 +21,7 @@ namespace afsd::tools {
 // A topic whose callback is empty is not read.
 struct RigCallbacks {
   std::function<void(const msg::DriveState&)> drive_state;
+  std::function<void(const msg::DriveIdentity&)> drive_identity;
   std::function<void(const msg::FeederSetpoint&)> setpoint;
   std::function<void(const msg::FeederPrediction&)> prediction;
   std::function<void(const msg::DemResult&)> dem_result;

@@ -27,3 +27,6 @@ afsd_add_gtest(test_afsd_web LABEL integration
 target_include_directories(test_afsd_web PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_definitions(test_afsd_web PRIVATE AFSD_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(test_afsd_web afsd-web afsd-feederd afsd-cmd)
+afsd_add_gtest(test_sdo_args LABEL unit
+  SOURCES test_sdo_args.cpp
+  LIBS afsd_sdo_args)
