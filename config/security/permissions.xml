@@ -24,6 +24,7 @@
             <topic>afsd/dem_result</topic>
             <topic>afsd/alarm</topic>
             <topic>afsd/loop_health</topic>
+            <topic>afsd/drive_identity</topic>
             <topic>afsd/configuration</topic>
             <topic>afsd/command_reply</topic>
           </topics>
