@@ -4,7 +4,8 @@ add_subdirectory(rt)
 add_subdirectory(systemd)
 add_subdirectory(recorder)
 
-# afsd_daemon: the real-time loop (feeder_loop.cpp), command validation and the loop's parameters.
+# afsd_daemon: the real-time loop (feeder_loop.cpp the cycle; loop_lifecycle.cpp, loop_commands.cpp and
+# loop_commissioning.cpp its other rooms), command validation and the loop's parameters.
 add_library(afsd_daemon
   can_watch.cpp
   commands.cpp
@@ -12,7 +13,9 @@ add_library(afsd_daemon
   alarm_book.cpp
   feeder_loop.cpp
   loop_drive.cpp
+  loop_commands.cpp
   loop_commissioning.cpp
+  loop_lifecycle.cpp
   loop_parameters.cpp
   telemetry.cpp
 )

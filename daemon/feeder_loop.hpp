@@ -49,8 +49,19 @@
 
 namespace afsd::daemon {
 
-enum class Lifecycle : std::uint8_t { kBooting, kEnabling, kRunning, kSafeStop, kStopping, kStopped, kFailed };
+// The loop's lifecycle (docs/architecture.md section 3.1; moved by loop_lifecycle.cpp, one enter() each).
+enum class Lifecycle : std::uint8_t {
+  kBooting,   // the master boots both drives (identity, PDO mapping, NMT start); nothing moves
+  kEnabling,  // both booted: CiA 402 brought to Operation Enabled, within LoopOptions::enable_timeout_s
+  kRunning,   // both enabled: the policy commands ω and U; the only state that takes set/enable commands as feeding
+  kSafeStop,  // a fault: the screw brought to rest, then the traverse, then both disabled; an enable leaves it
+  kStopping,  // SIGTERM: the same sequence as safe stop, then stopped
+  kStopped,   // the drives disabled after a stop; the loop ends
+  kFailed,    // boot or first enable failed: nothing was enabled; the loop ends
+};
 const char* to_string(Lifecycle lifecycle);
+// The same state as afsd/setpoint carries it (idl/common.idl lists the states in this order).
+dds::Lifecycle wire_lifecycle(Lifecycle lifecycle) noexcept;
 
 // What the main thread sees of the loop (systemd STATUS=, stop sequencing, tests).
 struct LoopStatus {

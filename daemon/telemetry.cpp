@@ -49,10 +49,11 @@ dds::DriveStateSample drive_state_sample(const LoopDrive& drive, double velocity
   return d;
 }
 
-dds::SetpointSample setpoint_sample(std::uint64_t cycle, const OperatorSettings& settings,
+dds::SetpointSample setpoint_sample(std::uint64_t cycle, dds::Lifecycle lifecycle, const OperatorSettings& settings,
                                     const control::Setpoint& setpoint, const control::PlantState& plant) noexcept {
   dds::SetpointSample s;
   s.cycle = cycle;
+  s.lifecycle = lifecycle;
   s.enabled = settings.request.enabled;
   s.target_mode = settings.request.mfr_mode ? dds::TargetMode::kMfr : dds::TargetMode::kOmega;
   s.omega_asked_rpm = setpoint.omega_asked_rpm;

@@ -45,7 +45,7 @@ dds::BusState wire_bus_state(can::BusState state, bool simulated) noexcept;
 
 // `velocity_target_rpm`: the output speed the drive was told this cycle.
 dds::DriveStateSample drive_state_sample(const LoopDrive& drive, double velocity_target_rpm) noexcept;
-dds::SetpointSample setpoint_sample(std::uint64_t cycle, const OperatorSettings& settings,
+dds::SetpointSample setpoint_sample(std::uint64_t cycle, dds::Lifecycle lifecycle, const OperatorSettings& settings,
                                     const control::Setpoint& setpoint, const control::PlantState& plant) noexcept;
 // The model's prediction at the measured operating point, with the DEM calibration when it is for
 // the powder in use.

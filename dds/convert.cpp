@@ -58,6 +58,7 @@ void to_idl(const DriveIdentitySample& in, msg::DriveIdentity& out) {
 void to_idl(const SetpointSample& in, msg::FeederSetpoint& out) {
   out.cycle(in.cycle);
   out.enabled(in.enabled);
+  out.lifecycle(idl<msg::Lifecycle>(in.lifecycle));
   out.target_mode(idl<msg::TargetMode>(in.target_mode));
   out.omega_asked_rpm(in.omega_asked_rpm);
   out.omega_cmd_rpm(in.omega_cmd_rpm);

@@ -21,6 +21,8 @@ constexpr std::array<const char*, 4> kSeverityNames{"info", "warning", "error", 
 constexpr std::array<const char*, 6> kBusNames{"unknown",       "error_active", "error_warning",
                                                "error_passive", "bus_off",      "simulated"};
 constexpr std::array<const char*, 3> kTargetNames{"none", "omega", "mfr"};
+constexpr std::array<const char*, 7> kLifecycleNames{"booting",  "enabling", "running", "safe_stop",
+                                                     "stopping", "stopped",  "failed"};
 constexpr std::array<const char*, 11> kCommandNames{"enable",     "disable",   "set",       "set_gap",
                                                     "set_powder", "clear_jam", "ack_alarm", "dump",
                                                     "sdo_read",   "sdo_write", "nmt_reset"};
@@ -33,6 +35,7 @@ const char* to_string(DriveRole v) noexcept { return name_of(v, kRoleNames); }
 const char* to_string(AlarmSeverity v) noexcept { return name_of(v, kSeverityNames); }
 const char* to_string(BusState v) noexcept { return name_of(v, kBusNames); }
 const char* to_string(TargetMode v) noexcept { return name_of(v, kTargetNames); }
+const char* to_string(Lifecycle v) noexcept { return name_of(v, kLifecycleNames); }
 const char* to_string(CommandKind v) noexcept { return name_of(v, kCommandNames); }
 const char* to_string(SdoType v) noexcept { return name_of(v, kSdoTypeNames); }
 

@@ -57,6 +57,7 @@ enum class DriveRole : std::uint8_t { kScrew, kTraverse };
 enum class AlarmSeverity : std::uint8_t { kInfo, kWarning, kError, kCritical };
 enum class BusState : std::uint8_t { kUnknown, kErrorActive, kErrorWarning, kErrorPassive, kBusOff, kSimulated };
 enum class TargetMode : std::uint8_t { kNone, kOmega, kMfr };
+enum class Lifecycle : std::uint8_t { kBooting, kEnabling, kRunning, kSafeStop, kStopping, kStopped, kFailed };
 enum class CommandKind : std::uint8_t {
   kEnable,
   kDisable,
@@ -79,6 +80,7 @@ const char* to_string(DriveRole v) noexcept;
 const char* to_string(AlarmSeverity v) noexcept;
 const char* to_string(BusState v) noexcept;
 const char* to_string(TargetMode v) noexcept;
+const char* to_string(Lifecycle v) noexcept;
 const char* to_string(CommandKind v) noexcept;
 const char* to_string(SdoType v) noexcept;  // "u8" ... "i32", "none"
 
@@ -108,6 +110,7 @@ struct DriveStateSample {
 struct SetpointSample {
   std::uint64_t cycle = 0;
   bool enabled = false;
+  Lifecycle lifecycle = Lifecycle::kBooting;
   TargetMode target_mode = TargetMode::kNone;
   double omega_asked_rpm = 0.0;
   double omega_cmd_rpm = 0.0;

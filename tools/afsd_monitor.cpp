@@ -111,8 +111,9 @@ std::string render(const RigView& v, long domain_id) {
   line(out, "afsd-monitor   domain %ld   %s   samples %llu", domain_id, clock_text(dds::now_unix_ns()).c_str(),
        static_cast<unsigned long long>(v.samples));
   if (const auto& s = v.setpoint) {
-    line(out, "FEEDER  %-8s  target %-5s  clamp %s", s->enabled() ? "enabled" : "disabled",
-         name<dds::TargetMode>(s->target_mode()), name<dds::ClampReason>(s->clamp_reason()));
+    line(out, "FEEDER  %-9s  %-8s  target %-5s  clamp %s", name<dds::Lifecycle>(s->lifecycle()),
+         s->enabled() ? "enabled" : "disabled", name<dds::TargetMode>(s->target_mode()),
+         name<dds::ClampReason>(s->clamp_reason()));
     line(out, "  omega  asked %8.1f rpm   cmd %8.1f rpm   measured %8.1f rpm", s->omega_asked_rpm(), s->omega_cmd_rpm(),
          s->omega_measured_rpm());
     line(out, "  U      asked %8.2f mm/s  cmd %8.2f mm/s  measured %8.2f mm/s   gap %.2f mm", s->u_asked_mm_s(),

@@ -63,6 +63,7 @@ nlohmann::json to_json(const msg::FeederSetpoint& s) {
   AFSD_NUM(mfr_target_g_s);
   AFSD_NUM(gap_mm);
   AFSD_ENUM(clamp_reason, ClampReason);
+  AFSD_ENUM(lifecycle, Lifecycle);
   AFSD_NUM(time_unix_ns);
   return j;
 }

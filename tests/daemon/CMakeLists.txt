@@ -4,6 +4,9 @@ afsd_add_gtest(test_control LABEL unit
 afsd_add_gtest(test_loop_parameters LABEL unit
   SOURCES test_loop_parameters.cpp
   LIBS afsd_daemon)
+afsd_add_gtest(test_lifecycle LABEL unit
+  SOURCES test_lifecycle.cpp
+  LIBS afsd_daemon)
 afsd_add_gtest(test_commissioning LABEL unit
   SOURCES test_commissioning.cpp
   LIBS afsd_daemon)

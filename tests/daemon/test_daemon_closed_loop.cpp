@@ -240,7 +240,11 @@ TEST_F(Daemon, DriveFaultSafeStopsAndTheOperatorsEnableResetsIt) {
   ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
   sim("alarm 2 0x2310");
   ASSERT_TRUE(wait_for_sample(
-      "setpoint", [](const json& s) { return s["clamp_reason"] == "fault" && !s["enabled"].get<bool>(); }, 20.0))
+      "setpoint",
+      [](const json& s) {
+        return s["lifecycle"] == "safe_stop" && s["clamp_reason"] == "fault" && !s["enabled"].get<bool>();
+      },
+      20.0))
       << "no safe stop";
   ok({"enable"});
   // The traverse that tripped runs again. (The screw may have to clear a jam first: the traverse
@@ -248,7 +252,8 @@ TEST_F(Daemon, DriveFaultSafeStopsAndTheOperatorsEnableResetsIt) {
   EXPECT_TRUE(wait_for_sample(
       "setpoint",
       [](const json& s) {
-        return s["enabled"].get<bool>() && std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.5;
+        return s["lifecycle"] == "running" && s["enabled"].get<bool>() &&
+               std::abs(s["u_measured_mm_s"].get<double>() - 10.0) < 0.5;
       },
       20.0))
       << "the traverse did not run again";

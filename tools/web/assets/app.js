@@ -27,12 +27,19 @@ async function getJson(path) {
   return r.json();
 }
 
-// What the daemon is doing, from the setpoint: its lifecycle as the clamp shows it.
+// What the daemon is doing: its lifecycle from the setpoint, and within running what the clamp says.
 function lifecycle(s) {
   if (!s) return ['waiting for the daemon', 'stale'];
-  if (s.clamp_reason === 'fault') return ['safe stop', 'bad'];
+  switch (s.lifecycle) {
+    case 'booting': return ['booting the drives', 'warn'];
+    case 'enabling': return ['enabling the drives', 'warn'];
+    case 'safe_stop': return ['safe stop', 'bad'];
+    case 'stopping': return ['stopping', 'warn'];
+    case 'stopped': return ['stopped', 'stale'];
+    case 'failed': return ['failed', 'bad'];
+  }
   if (s.clamp_reason === 'jam_clearing') return ['clearing a jam', 'warn'];
-  if (!s.enabled) return ['disabled', ''];
+  if (!s.enabled) return ['running, disabled', ''];
   if (s.clamp_reason === 'sequencing') return ['sequencing', 'warn'];
   return ['running', 'ok'];
 }
