@@ -17,6 +17,10 @@ option(AFSD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AFSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AFSD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; the fuzz preset)" OFF)
 
+# fastddsgen runs one at a time (idl/ and tests/dds/ both generate from idl/): two at once once
+# left a ROS 2 common.h without its enumerations.
+set_property(GLOBAL APPEND PROPERTY JOB_POOLS fastddsgen=1)
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(AFSD_WERROR)
   add_compile_options(-Werror)

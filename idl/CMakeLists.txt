@@ -28,6 +28,7 @@ add_custom_command(
   DEPENDS ${idl_files}
   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
   COMMENT "fastddsgen: generating the afsd DDS types"
+  JOB_POOL fastddsgen
   VERBATIM)
 
 add_library(afsd_idl ${gen_sources} ${gen_headers})

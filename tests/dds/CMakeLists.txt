@@ -38,6 +38,7 @@ add_custom_command(
           ${CMAKE_SOURCE_DIR}/idl/common.idl ${CMAKE_SOURCE_DIR}/idl/feeder.idl
   DEPENDS ${CMAKE_SOURCE_DIR}/idl/common.idl ${CMAKE_SOURCE_DIR}/idl/feeder.idl
   COMMENT "fastddsgen -typeros2: the setpoint type under its ROS 2 name"
+  JOB_POOL fastddsgen
   VERBATIM)
 add_library(afsd_test_ros2_types STATIC ${ros2_types})
 target_include_directories(afsd_test_ros2_types PUBLIC ${ros2_types_dir})
