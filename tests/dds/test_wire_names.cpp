@@ -3,12 +3,14 @@
 // enumerations as uint32, the key kept.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "dds/topics.hpp"
 #include "idl/drivePubSubTypes.h"
@@ -25,6 +27,78 @@ std::string text_of(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The IDL is read line by line (std::regex trips GCC 12's -Wmaybe-uninitialized under the sanitizers).
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+bool is_word(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+
+// "enum NAME" anywhere in a line.
+std::set<std::string> enum_names(const std::string& text) {
+  std::set<std::string> out;
+  for (const std::string& line : lines_of(text)) {
+    const std::size_t at = line.find("enum ");
+    if (at == std::string::npos) continue;
+    std::size_t end = at + 5;
+    while (end < line.size() && is_word(line[end])) ++end;
+    if (end > at + 5) out.insert(line.substr(at + 5, end - at - 5));
+  }
+  return out;
+}
+
+struct IdlField {
+  std::string key;  // "@key " or empty
+  std::string type, name;
+};
+struct IdlStruct {
+  std::string name;
+  std::vector<IdlField> fields;
+};
+
+// "struct NAME {" at the start of a line, up to "};"; a field is "[@key ]TYPE NAME;" with TYPE made of
+// word characters, '<', '>' and spaces (comment lines and anything else are skipped).
+std::vector<IdlStruct> structs_of(const std::string& text) {
+  std::vector<IdlStruct> out;
+  bool inside = false;
+  for (const std::string& line : lines_of(text)) {
+    if (!inside) {
+      if (line.rfind("struct ", 0) == 0 && line.size() > 9 && line.compare(line.size() - 2, 2, " {") == 0) {
+        out.push_back({line.substr(7, line.size() - 9), {}});
+        inside = true;
+      }
+      continue;
+    }
+    if (line.rfind("};", 0) == 0) {
+      inside = false;
+      continue;
+    }
+    std::string decl = line.substr(std::min(line.find_first_not_of(" \t"), line.size()));
+    const std::size_t semicolon = decl.find(';');
+    if (semicolon == std::string::npos) continue;
+    decl.resize(semicolon);
+    IdlField field;
+    if (decl.rfind("@key ", 0) == 0) {
+      field.key = "@key ";
+      decl.erase(0, 5);
+    }
+    const std::size_t space = decl.rfind(' ');
+    if (space == std::string::npos || space == 0) continue;
+    field.type = decl.substr(0, space);
+    field.name = decl.substr(space + 1);
+    const auto type_char = [](char c) { return is_word(c) || c == '<' || c == '>' || c == ' '; };
+    if (field.name.empty() || !std::all_of(field.name.begin(), field.name.end(), is_word) ||
+        !std::all_of(field.type.begin(), field.type.end(), type_char)) {
+      continue;
+    }
+    out.back().fields.push_back(field);
+  }
+  return out;
 }
 
 TEST(WireNames, AfsdNamingKeepsTheNames) {
@@ -44,31 +118,24 @@ TEST(Ros2Package, EveryStructOfTheIdlIsAMessageWithItsFields) {
   const fs::path pkg = fs::path(AFSD_ROS2_PACKAGE_DIR);
   EXPECT_NE(text_of(pkg / "package.xml").find("<name>afsd</name>"), std::string::npos);
   EXPECT_TRUE(fs::exists(pkg / "CMakeLists.txt"));
-  static const std::regex struct_re(R"(\nstruct (\w+) \{([^}]*)\};)");
-  static const std::regex field_re(R"(\n\s*(@key )?([\w<> ]+?) (\w+);)");
-  static const std::regex enum_re(R"(enum (\w+))");
-  std::set<std::string> enums;
-  const std::string common = text_of(fs::path(AFSD_SOURCE_DIR) / "idl" / "common.idl");
-  for (std::sregex_iterator e(common.begin(), common.end(), enum_re), end; e != end; ++e) {
-    enums.insert((*e)[1]);
-  }
+  const std::set<std::string> enums = enum_names(text_of(fs::path(AFSD_SOURCE_DIR) / "idl" / "common.idl"));
   ASSERT_FALSE(enums.empty());
   std::size_t structs = 0;
   for (const auto& idl : fs::directory_iterator(fs::path(AFSD_SOURCE_DIR) / "idl")) {
     if (idl.path().extension() != ".idl") continue;
-    const std::string source = text_of(idl.path());
-    for (std::sregex_iterator s(source.begin(), source.end(), struct_re), end; s != end; ++s, ++structs) {
-      const std::string name = (*s)[1], body = (*s)[2];
-      const fs::path message = pkg / "msg" / (name + ".idl");
+    for (const IdlStruct& s : structs_of(text_of(idl.path()))) {
+      ++structs;
+      const fs::path message = pkg / "msg" / (s.name + ".idl");
       ASSERT_TRUE(fs::exists(message)) << message;
       const std::string ros = text_of(message);
       EXPECT_NE(ros.find("module afsd {\n  module msg {"), std::string::npos) << message;
       EXPECT_EQ(ros.find("#include"), std::string::npos) << message;
+      ASSERT_FALSE(s.fields.empty()) << message;
       // Field by field, in order: the same name and type, an enum as uint32.
       std::size_t at = 0;
-      for (std::sregex_iterator f(body.begin(), body.end(), field_re); f != end; ++f) {
-        const std::string type = enums.count((*f)[2]) != 0 ? "uint32" : std::string((*f)[2]);
-        const std::string field = std::string((*f)[1]) + type + " " + std::string((*f)[3]) + ";";
+      for (const IdlField& f : s.fields) {
+        const std::string type = enums.count(f.type) != 0 ? "uint32" : f.type;
+        const std::string field = f.key + type + " " + f.name + ";";
         const std::size_t found = ros.find(field, at);
         ASSERT_NE(found, std::string::npos) << message << ": " << field;
         at = found + field.size();
