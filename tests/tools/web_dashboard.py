@@ -71,6 +71,8 @@ def main():
         driver.get(a.read_only_url)
         wait.until(lambda d: by_id("mode").text == "read-only")
         wait.until(lambda d: by_id("omega-cmd").text != "-")
+        # The lifecycle from afsd/setpoint: drives booted and enabled, feeding not yet asked for.
+        wait.until(lambda d: by_id("lifecycle").text == "running, disabled")
         assert not by_id("controls").is_displayed(), "the read-only page shows the controls"
         shot("1-read-only")
 
@@ -96,6 +98,7 @@ def main():
         print(f"web_dashboard: after afsd-cmd returned, the page showed omega asked 40.0 rpm in {asked_s:.2f} s "
               f"and omega_cmd 40.0 rpm (the end of the ramp) in {time.monotonic() - changed:.2f} s")
         wait.until(lambda d: abs(number("u-measured") - 10.0) < 0.05)
+        wait.until(lambda d: by_id("lifecycle").text == "running")
         shot("3-omega-40-u-10")
 
         # The map's live point moves right when U goes up.
