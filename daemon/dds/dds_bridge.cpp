@@ -255,34 +255,18 @@ void DdsBridge::drain_and_publish(std::int64_t now_ns, bool flush) {
   };
 
   // Events: one for one, in order.
-  AlarmSample alarm;
-  while (alarm_queue_.try_pop(alarm)) {
-    stamp(alarm);
-    msg::Alarm out;
-    to_idl(alarm, out);
-    write(d.alarm_writer, out);
-  }
-  CommandReplySample reply;
-  while (reply_queue_.try_pop(reply)) {
-    stamp(reply);
-    msg::CommandReply out;
-    to_idl(reply, out);
-    write(d.reply_writer, out);
-  }
-  DriveIdentitySample identity;
-  while (identity_queue_.try_pop(identity)) {
-    stamp(identity);
-    msg::DriveIdentity out;
-    to_idl(identity, out);
-    write(d.identity_writer, out);
-  }
-  DemResultSample dem;
-  while (dem_queue_.try_pop(dem)) {
-    stamp(dem);
-    msg::DemResult out;
-    to_idl(dem, out);
-    write(d.dem_writer, out);
-  }
+  auto publish_each = [&write](auto& queue, auto sample, fdds::DataWriter* writer, auto idl_type) {
+    while (queue.try_pop(sample)) {
+      stamp(sample);
+      decltype(idl_type) out;  // a fresh IDL sample each time, as the DDS reader sees it
+      to_idl(sample, out);
+      write(writer, out);
+    }
+  };
+  publish_each(alarm_queue_, AlarmSample{}, d.alarm_writer, msg::Alarm{});
+  publish_each(reply_queue_, CommandReplySample{}, d.reply_writer, msg::CommandReply{});
+  publish_each(identity_queue_, DriveIdentitySample{}, d.identity_writer, msg::DriveIdentity{});
+  publish_each(dem_queue_, DemResultSample{}, d.dem_writer, msg::DemResult{});
 
   // Telemetry and health: keep only the newest.
   DriveStateSample drive;
