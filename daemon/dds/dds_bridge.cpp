@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 
 #include "daemon/dds/decimator.hpp"
 #include "daemon/dds/shm_cleaner.hpp"
@@ -255,18 +256,19 @@ void DdsBridge::drain_and_publish(std::int64_t now_ns, bool flush) {
   };
 
   // Events: one for one, in order.
-  auto publish_each = [&write](auto& queue, auto sample, fdds::DataWriter* writer, auto idl_type) {
+  auto publish_each = [&write]<typename Idl>(auto& queue, auto sample, fdds::DataWriter* writer,
+                                             std::type_identity<Idl>) {
     while (queue.try_pop(sample)) {
       stamp(sample);
-      decltype(idl_type) out;  // a fresh IDL sample each time, as the DDS reader sees it
+      Idl out;  // a fresh IDL sample each time, as the DDS reader sees it
       to_idl(sample, out);
       write(writer, out);
     }
   };
-  publish_each(alarm_queue_, AlarmSample{}, d.alarm_writer, msg::Alarm{});
-  publish_each(reply_queue_, CommandReplySample{}, d.reply_writer, msg::CommandReply{});
-  publish_each(identity_queue_, DriveIdentitySample{}, d.identity_writer, msg::DriveIdentity{});
-  publish_each(dem_queue_, DemResultSample{}, d.dem_writer, msg::DemResult{});
+  publish_each(alarm_queue_, AlarmSample{}, d.alarm_writer, std::type_identity<msg::Alarm>{});
+  publish_each(reply_queue_, CommandReplySample{}, d.reply_writer, std::type_identity<msg::CommandReply>{});
+  publish_each(identity_queue_, DriveIdentitySample{}, d.identity_writer, std::type_identity<msg::DriveIdentity>{});
+  publish_each(dem_queue_, DemResultSample{}, d.dem_writer, std::type_identity<msg::DemResult>{});
 
   // Telemetry and health: keep only the newest.
   DriveStateSample drive;
