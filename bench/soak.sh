@@ -9,7 +9,11 @@
 # Checks (exit 1 when one fails; each prints its figures):
 #   rss       RSS sampled every RSS_EVERY_S: after a warm-up (the first 20 % of the run, at least 20 s)
 #             the median of the last 10 % of the samples is at most 4 MiB above the median of the
-#             first 10 % after the warm-up (the least-squares slope is printed too)
+#             first 10 % after the warm-up (the least-squares slope is printed too); samples taken
+#             while the DEM thread settles a new powder's bed are left out (that bed's working set is
+#             in use, not leaked: a finer powder has more particles) and its peak is printed. Settling
+#             takes minutes, so a run shorter than 10 minutes changes only among powders whose bed is
+#             already in the DEM cache
 #   overruns  the host-steal rule of tests/support/deadline_skip.hpp, per 10 s window of
 #             loop_health: a miss needs the loop to lose most of a period, so S seconds the hypervisor
 #             stole excuse up to S / period overruns. S is /proc/stat's steal plus what a probe per CPU
@@ -85,6 +89,8 @@ def key(name):
 omega_max, u_max, real_gap = key("omega_max_rpm"), key("u_max_mm_s"), key("gap_mm")
 powders = sorted(p[:-5] for p in os.listdir(os.path.join(work, "powders")) if p.endswith(".yaml"))
 powder_now = re.search(r"^powder:\s*(\S+)", text, re.M).group(1)
+settled = {m.group(1) for f in os.listdir(dem_cache) if (m := re.match(r"feeder-bed-(.+)-v\d+-[0-9a-f]+\.ckpt$", f))}
+powder_choices = powders if duration_s >= 600 else [p for p in powders if p in settled] or [powder_now]
 
 # ---- the daemon, the monitor, the RSS and steal sampler ----
 state_dir = os.path.join(work, "state")
@@ -323,7 +329,7 @@ def act_gap():
 def act_powder():
     def run():
         cmd("disable")
-        state["powder"] = rng.choice(powders)
+        state["powder"] = rng.choice(powder_choices)
         cmd("powder", state["powder"])
         feed(rng.uniform(0, omega_max), rng.uniform(1, u_max))
         time.sleep(rng.uniform(1, 3))
@@ -448,7 +454,27 @@ with open(os.path.join(work, "rss.csv"), "w") as f:
         f.write(f"{t - t_start:.1f},{rss},{steal:.2f}\n")
 mib = 1024.0
 warm_until = t_start + max(20.0, 0.2 * (t_stop - t_start))
-after = [(t, r) for t, r, _ in rss_samples if t >= warm_until]
+# Bed settles, from the daemon's log: "settling it first" up to the DEM thread's next line.
+def log_time(line):
+    m = re.match(r"\[(\d{4}-\d\d-\d\d \d\d:\d\d:\d\d)\.(\d{3})\]", line)
+    return time.mktime(time.strptime(m.group(1), "%Y-%m-%d %H:%M:%S")) + int(m.group(2)) / 1000.0 if m else None
+settles, settle_from = [], None
+for line in log.splitlines():
+    if "] dem: " not in line:
+        continue
+    if "settling it first" in line:
+        settle_from = log_time(line)
+    elif settle_from is not None:
+        settles.append((settle_from, log_time(line) or t_stop))
+        settle_from = None
+if settle_from is not None:
+    settles.append((settle_from, t_stop))
+settling = lambda t: any(a <= t <= b + rss_every_s for a, b in settles)
+for a, b in settles:
+    peak = max((r for t, r, _ in rss_samples if a <= t <= b + rss_every_s), default=0)
+    print(f"# rss: a bed settled from {a - t_start:.0f} s to {b - t_start:.0f} s, RSS up to {peak / 1024.0:.1f} MiB "
+          "meanwhile (left out of the check)")
+after = [(t, r) for t, r, _ in rss_samples if t >= warm_until and not settling(t)]
 if len(after) >= 10:
     tenth = max(1, len(after) // 10)
     early, late = statistics.median(r for _, r in after[:tenth]), statistics.median(r for _, r in after[-tenth:])
