@@ -2,7 +2,9 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -54,10 +56,23 @@ std::string file_stamp_utc(std::int64_t unix_ns) {
 std::optional<std::int64_t> parse_since(const std::string& text, std::int64_t now_unix_ns) {
   if (text.empty()) return std::nullopt;
   if (text[0] == '@') {
-    char* end = nullptr;
-    const double s = std::strtod(text.c_str() + 1, &end);
-    if (end == text.c_str() + 1 || *end != '\0' || !(s >= 0.0 && s < 1e11)) return std::nullopt;
-    return static_cast<std::int64_t>(s * 1e9);
+    // Whole seconds and up to 9 digits of fraction, as integers: a double holds a Unix time to
+    // about 0.2 us only.
+    const std::size_t dot = text.find('.');
+    const std::string whole = text.substr(1, dot == std::string::npos ? std::string::npos : dot - 1);
+    const std::string fraction = dot == std::string::npos ? "" : text.substr(dot + 1);
+    const auto digits = [](const std::string& d) {
+      return std::all_of(d.begin(), d.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+    };
+    if (whole.empty() || whole.size() > 11 || !digits(whole) || fraction.size() > 9 || !digits(fraction) ||
+        (dot != std::string::npos && fraction.empty())) {
+      return std::nullopt;
+    }
+    const std::int64_t seconds = std::strtoll(whole.c_str(), nullptr, 10);
+    if (seconds >= 100000000000LL) return std::nullopt;
+    return seconds * kNsPerS +
+           (fraction.empty() ? 0
+                             : std::strtoll((fraction + std::string(9 - fraction.size(), '0')).c_str(), nullptr, 10));
   }
   // An age: digits (a fraction allowed) and one unit.
   {
@@ -101,7 +116,7 @@ std::optional<std::int64_t> parse_since(const std::string& text, std::int64_t no
   t.tm_hour = hour;
   t.tm_min = minute;
   const time_t whole = timegm(&t);
-  return static_cast<std::int64_t>(whole) * kNsPerS + static_cast<std::int64_t>(second * 1e9);
+  return static_cast<std::int64_t>(whole) * kNsPerS + std::llround(second * 1e9);
 }
 
 }  // namespace afsd::recorder

@@ -36,9 +36,16 @@ TEST(TimeText, SinceTakesIsoTimesAgesAndUnixSeconds) {
 
 TEST(TimeText, SinceRefusesAnythingElse) {
   for (const char* bad : {"", "yesterday", "15", "15x", "-5m", "2026-13-01", "2026-12-16T25:00:00Z",
-                          "2026-12-16T18:40:00Zjunk", "@", "@abc", "2026/12/16"}) {
+                          "2026-12-16T18:40:00Zjunk", "@", "@abc", "@1.", "@1.2.3", "@-5", "2026/12/16"}) {
     EXPECT_FALSE(parse_since(bad, 0).has_value()) << bad;
   }
+}
+
+// The microseconds the event log writes come back exactly: 32.449456 is 32.44945599999... in binary,
+// which truncated would lose a microsecond.
+TEST(TimeText, MicrosecondsThatBinaryCannotHoldComeBackExactly) {
+  EXPECT_EQ(parse_since("2026-12-20T21:12:32.449456Z", 0).value(), 1797801152449456000LL);
+  EXPECT_EQ(parse_since("@1797801152.449456", 0).value() / 1000, 1797801152449456LL);
 }
 
 }  // namespace
