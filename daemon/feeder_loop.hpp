@@ -175,6 +175,9 @@ class FeederLoop {
   void end_lost_sdos(canopen::TimePoint now, std::uint16_t node, const char* why) noexcept;
   void finish_sdo(const PendingSdo& sdo, const dds::CommandReplySample& reply) noexcept;
   void reset_node(canopen::NodeId node, canopen::TimePoint now) noexcept;
+  // The master boots `drive` again (NMT `reset`, then the boot script); its operator transfers end,
+  // since the master drops them. kBooting enables it once booted.
+  void boot_again(LoopDrive& drive, canopen::TimePoint now, canopen::NmtCommand reset) noexcept;
   bool axes_standing() const noexcept;
   void publish_identity(const LoopDrive& drive, const canopen::NodeIdentity& identity) noexcept;
   void take_parameters(const LoopParameters& next);

@@ -52,9 +52,7 @@ void FeederLoop::handle_command(const dds::CommandSample& command, canopen::Time
     bool reboot = false;
     for (LoopDrive* drive : {&screw_, &traverse_}) {
       if (drive->operational()) continue;
-      drive->reboot_started();  // kBooting enables both once it is booted
-      master_.boot_node(drive->node_id(), now);
-      end_lost_sdos(now, drive->node_id(), "the node is booted again");
+      boot_again(*drive, now, canopen::NmtCommand::kResetCommunication);
       reboot = true;
     }
     screw_.fault_reset();

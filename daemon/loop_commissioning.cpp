@@ -69,13 +69,16 @@ void FeederLoop::finish_sdo(const PendingSdo& sdo, const dds::CommandReplySample
 }
 
 void FeederLoop::reset_node(canopen::NodeId node, canopen::TimePoint now) noexcept {
-  LoopDrive& drive = node == screw_.node_id() ? screw_ : traverse_;
-  drive.reboot_started();  // kBooting enables it again once booted
-  master_.boot_node(node, now, canopen::NmtCommand::kResetNode);
-  end_lost_sdos(now, node, "the node is booted again");
+  boot_again(node == screw_.node_id() ? screw_ : traverse_, now, canopen::NmtCommand::kResetNode);
   drives_disabled_ = false;
   log_.line(LogEvent::Level::kInfo, "NMT reset node %u: the master boots it again", node);
   enter(Lifecycle::kBooting, "NMT reset of a drive by an operator");
+}
+
+void FeederLoop::boot_again(LoopDrive& drive, canopen::TimePoint now, canopen::NmtCommand reset) noexcept {
+  drive.reboot_started();
+  master_.boot_node(drive.node_id(), now, reset);
+  end_lost_sdos(now, drive.node_id(), "the node is booted again");
 }
 
 void FeederLoop::publish_identity(const LoopDrive& drive, const canopen::NodeIdentity& identity) noexcept {
