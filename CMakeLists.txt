@@ -16,6 +16,7 @@ option(AFSD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(AFSD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AFSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AFSD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; the fuzz preset)" OFF)
+option(AFSD_HARDENING "Optimised builds with Debian's hardening flags, as dpkg-buildflags gives the package's own build" ON)
 
 # fastddsgen runs one at a time (idl/ and tests/dds/ both generate from idl/): two at once once
 # left a ROS 2 common.h without its enumerations.
@@ -24,6 +25,14 @@ set_property(GLOBAL APPEND PROPERTY JOB_POOLS fastddsgen=1)
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(AFSD_WERROR)
   add_compile_options(-Werror)
+endif()
+# The same protections in CI's release tree as in a package built by dpkg-buildpackage, since CI
+# packages that tree (scripts/build-deb.sh --from-build). _FORTIFY_SOURCE needs optimisation, and
+# the sanitizers check more than it does.
+if(AFSD_HARDENING AND NOT AFSD_SANITIZE AND NOT AFSD_FUZZ)
+  set(optimised "$<CONFIG:Release,RelWithDebInfo,MinSizeRel>")
+  add_compile_options("$<${optimised}:-fstack-protector-strong;-D_FORTIFY_SOURCE=2>")
+  add_link_options("$<${optimised}:LINKER:-z,relro;LINKER:-z,now>")
 endif()
 if(AFSD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -72,8 +81,12 @@ endif()
 # config/, installed ones to AFSD_INSTALLED_CONFIG_DIR (/etc/afsd-feeder for the package; docs/install.md).
 include(GNUInstallDirs)
 set(AFSD_CONFIG_DIR "${CMAKE_SOURCE_DIR}/config" CACHE PATH "Directory holding afsd-feeder.yaml and powders/")
-set(AFSD_INSTALLED_CONFIG_DIR "${CMAKE_INSTALL_FULL_SYSCONFDIR}/afsd-feeder" CACHE PATH
-    "Where the installed programs look for afsd-feeder.yaml")
+# Empty: it follows the prefix, also when a tree is configured again under another one.
+set(AFSD_INSTALLED_CONFIG_DIR "" CACHE PATH
+    "Where the installed programs look for afsd-feeder.yaml (empty: <sysconfdir>/afsd-feeder)")
+if(AFSD_INSTALLED_CONFIG_DIR STREQUAL "")
+  set(AFSD_INSTALLED_CONFIG_DIR "${CMAKE_INSTALL_FULL_SYSCONFDIR}/afsd-feeder")
+endif()
 
 add_subdirectory(models)
 add_subdirectory(config)

@@ -3,13 +3,32 @@
 # out/afsd-feeder_VERSION_ARCH.deb, with its .buildinfo and .changes. Fails on any lintian error;
 # warnings are printed (docs/install.md lists the ones kept and why).
 #
-#   scripts/build-deb.sh
+#   scripts/build-deb.sh                    # builds what it ships, in obj-<triplet>/
+#   scripts/build-deb.sh --from-build DIR   # packages DIR, a tree configured with
+#                                           # -DCMAKE_INSTALL_PREFIX=/usr and built (CI's release build)
 #
-# The package builds only what it ships (no tests, no benchmarks), in obj-<triplet>/. Set
+# The package's own build makes only what it ships (no tests, no benchmarks). Set
 # CMAKE_CXX_COMPILER_LAUNCHER=ccache (and CMAKE_C_COMPILER_LAUNCHER) to build it through ccache.
 # Needs debhelper, dpkg-dev and lintian (scripts/install-deps.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+unset AFSD_PREBUILT_DIR
+case $# in
+  0) ;;
+  2)
+    [ "$1" = --from-build ] || { echo "build-deb: unknown argument '$1'; usage: $0 [--from-build DIR]" >&2; exit 2; }
+    [ -f "$2/CMakeCache.txt" ] || { echo "build-deb: --from-build: '$2' is no configured build tree (no CMakeCache.txt)" >&2; exit 2; }
+    grep -qx 'CMAKE_INSTALL_PREFIX:PATH=/usr' "$2/CMakeCache.txt" || {
+      echo "build-deb: --from-build: '$2' has CMAKE_INSTALL_PREFIX $(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$2/CMakeCache.txt");" \
+        "the package needs /usr (configure it with -DCMAKE_INSTALL_PREFIX=/usr)" >&2
+      exit 2
+    }
+    export AFSD_PREBUILT_DIR
+    AFSD_PREBUILT_DIR=$(cd "$2" && pwd)
+    ;;
+  *) echo "build-deb: usage: $0 [--from-build DIR]" >&2; exit 2 ;;
+esac
 
 version=$(dpkg-parsechangelog -S Version)
 arch=$(dpkg-architecture -q DEB_HOST_ARCH)
