@@ -16,10 +16,16 @@
 #             already in the DEM cache
 #   overruns  the host-steal rule of tests/support/deadline_skip.hpp, per 10 s window of
 #             loop_health: a miss needs the loop to lose most of a period, so S seconds the hypervisor
-#             stole excuse up to S / period overruns. S is /proc/stat's steal plus what a probe per CPU
-#             lost (pinned, SCHED_FIFO one below the loop, waking every period; wakes later than
-#             PROBE_LATE_S, default 0.5 ms, count): some VMs report no steal at all though their vCPUs
-#             are taken away for milliseconds, which the probes see as the loop does; enforced when the loop runs
+#             stole excuse up to S / period overruns. S is /proc/stat's steal plus the time the CPUs
+#             were away as probes see it (one per CPU, pinned, SCHED_FIFO one below the loop, waking
+#             every PROBE_PERIOD_S, a quarter of the loop's period): a wake later than PROBE_LATE_S by
+#             L says the CPU was away for at most L plus one probe period (the probe fell due within
+#             the first probe period of the stall); those spans, merged across CPUs so one stall of
+#             the whole VM counts once, are S. Some VMs report no steal at all though their vCPUs are
+#             taken away for milliseconds, which the probes see as the loop does. The probes sit below
+#             the loop, so a loop that computed through its period would delay its CPU's probe as a
+#             stall would: the rule judges the host, the loop's own cycle times are loop_health's.
+#             Enforced when the loop runs
 #             SCHED_FIFO (as root), reported otherwise; a window in which other programs' threads ran
 #             at SCHED_FIFO/RR too (sampled from /proc) is reported, not judged
 #   alarms    every alarm seen on afsd/alarm is accounted for by what the soak did (its code belongs
@@ -35,7 +41,8 @@
 # env: SEED (random), WORK (temp dir; keeps config, logs, monitor.jsonl, rss.csv, actions.jsonl),
 #      DEM_CACHE (settled beds; default WORK/dem-cache, starting from a copy of build/test-dem-cache,
 #      which ctest's dem_settled_bed fills; a bed missing there the DEM thread settles first, minutes),
-#      RSS_EVERY_S=2, PROBE_LATE_S=0.0005 (probe-cpuN.txt in WORK: each late wake, time and lateness)
+#      RSS_EVERY_S=2, PROBE_PERIOD_S=(loop period / 4), PROBE_LATE_S=0.0005 (probe-cpuN.txt in WORK:
+#      each late wake, time and lateness)
 # Run as root for SCHED_FIFO and locked memory, as under the shipped systemd unit.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -108,9 +115,10 @@ monitor_path = os.path.join(work, "monitor.jsonl")
 monitor = None
 # The host's own delays, per CPU: /proc/stat's steal stays 0 on some VMs (this one: 0 all run, while
 # a bare SCHED_FIFO thread woke 2-5 ms late a few times a second under load, as the loop did). A
-# probe per CPU, pinned there at one priority below the loop, wakes every period and notes each wake
-# later than PROBE_LATE_S: what it lost is time that CPU was not given to a real-time thread, which
-# /proc/stat would show as steal.
+# probe per CPU, pinned there at one priority below the loop, wakes every PROBE_PERIOD_S and notes
+# each wake later than PROBE_LATE_S: what it lost is time that CPU was not given to a real-time
+# thread, which /proc/stat would show as steal. It wakes four times per loop period, so a stall that
+# costs the loop a deadline shows as nearly its whole length, not anything from 0 to it.
 probe_code = r"""
 import os, sys, time
 cpu, priority, period_s, late_s, path = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
@@ -126,28 +134,38 @@ while True:
     late = time.monotonic() - due
     if late > late_s:
         out.write(f"{time.time():.6f} {late:.6f}\n")
-    if late > period_s:
+    if late > max(period_s, late_s):
         due = time.monotonic()
 """
 loop_priority = int(key("rt_priority"))
 period_s = 1.0 / key("loop_rate_hz")
 probe_late_s = float(os.environ.get("PROBE_LATE_S", "0.0005"))
+probe_period_s = float(os.environ.get("PROBE_PERIOD_S", period_s / 4))
 probes = []  # (cpu, process, file)
 if os.geteuid() == 0:
     for cpu in sorted(os.sched_getaffinity(0)):
         path = os.path.join(work, f"probe-cpu{cpu}.txt")
         probes.append((cpu, subprocess.Popen([sys.executable, "-c", probe_code, str(cpu), str(loop_priority - 1),
-                                              str(period_s), str(probe_late_s), path]), path))
+                                              str(probe_period_s), str(probe_late_s), path]), path))
 def probe_lost_s(t0, t1):
-    lost = 0.0
+    """How long the CPUs were away between t0 and t1 at most: each late wake at t, late by L, bounds a
+    stall to [t - L - probe period, t]; the spans of all probes merged, so a stall of the whole VM
+    that both probes saw counts once."""
+    spans = []
     for _, _, path in probes:
         try:
             for line in open(path):
                 t, late = map(float, line.split())
                 if t0 <= t <= t1:
-                    lost += late
+                    spans.append((t - late - probe_period_s, t))
         except (OSError, ValueError):
             continue
+    lost, end = 0.0, float("-inf")
+    for begin, stop in sorted(spans):
+        begin = max(begin, end)
+        if stop > begin:
+            lost += stop - begin
+            end = stop
     return lost
 
 def kill_children():  # whatever way the soak ends, nothing of it keeps running on the domain
@@ -515,7 +533,7 @@ total_steal = rss_samples[-1][2] - steal_at_start
 probe_late = sum(1 for _, _, path in probes for _ in open(path)) if probes else 0
 figures = (f"{overruns} overruns in {cycles} cycles; {total_steal:.2f} s stolen by the host (/proc/stat); "
            + (f"{probe_lost_s(t_start, t_stop) * 1e3:.1f} ms lost by the probes on CPUs "
-              f"{','.join(str(c) for c, _, _ in probes)} ({probe_late} wakes later than {probe_late_s * 1e3:.1f} ms); "
+              f"{','.join(str(c) for c, _, _ in probes)} ({probe_late} wakes later than {probe_late_s * 1e3:.1f} ms, every {probe_period_s * 1e3:.2f} ms); "
               if probes else "no probes (not root); ") +
            f"{len(bad_windows)} windows beyond the steal rule{': ' + '; '.join(bad_windows[:5]) if bad_windows else ''}; "
            f"{len(excused_windows)} not judged, other real-time threads on the cores"
