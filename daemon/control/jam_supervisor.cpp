@@ -42,7 +42,11 @@ JamOutputs JamSupervisor::output(JamEvent event) const {
 void JamSupervisor::declare_jam(const JamInputs& in, const char* cause) {
   cause_ = cause;
   ++tries_;
-  omega_at_jam_rpm_ = std::max(in.omega_cmd_rpm, std::abs(in.screw_omega_rpm));
+  // The speed to resume from is the one the screw fed at when it jammed. A jam found while clearing
+  // (the clearing speed is no feeding speed), or with the screw standing still (an overload at
+  // standstill), keeps the one before: a share of 0 rpm would cap feeding at 0 rpm for good.
+  const double speed_rpm = std::max(in.omega_cmd_rpm, std::abs(in.screw_omega_rpm));
+  if (phase_ == JamPhase::kMonitoring && speed_rpm >= parameters_.stopped_omega_rpm) omega_at_jam_rpm_ = speed_rpm;
   phase_ = tries_ > parameters_.max_tries ? JamPhase::kLockedOut : JamPhase::kStopping;
   phase_time_s_ = 0.0;
   above_limit_s_ = 0.0;
@@ -55,6 +59,7 @@ void JamSupervisor::operator_clear() {
   phase_ = JamPhase::kMonitoring;
   tries_ = 0;
   omega_cap_rpm_ = 1e300;
+  omega_at_jam_rpm_ = 0.0;
   phase_time_s_ = 0.0;
   above_limit_s_ = 0.0;
   rising_s_ = 0.0;
@@ -85,7 +90,11 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
         if (age_s > window_s + 1e-12) break;
         if (age_s > 0.0) slope_percent_s = (in.screw_torque_percent - torque_history_[idx]) / age_s;
       }
-      above_limit_s_ = in.screw_torque_percent > parameters_.torque_limit_percent ? above_limit_s_ + dt_s : 0.0;
+      // The level, like the slope, only while the screw is asked to turn: torque at standstill (a
+      // screw held in packed powder) is no jam of a turning screw, and declared one it would clear a
+      // screw the operator has stopped (bench/soak.sh: detected at 0 rpm, resumed at most 0 rpm).
+      above_limit_s_ =
+          in.feeding && in.screw_torque_percent > parameters_.torque_limit_percent ? above_limit_s_ + dt_s : 0.0;
       // The slope, like the level, must hold for torque_hold_ms: a jam is consistent evidence, not
       // one fast step (a transient of the plant, a late or corrupted sample).
       const bool rising = in.feeding && slope_percent_s > parameters_.torque_slope_percent_s &&
@@ -153,7 +162,8 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
           return output(JamEvent::kNone);
         }
         phase_ = JamPhase::kMonitoring;
-        omega_cap_rpm_ = parameters_.resume_factor * omega_at_jam_rpm_;
+        // No feeding speed known yet (the first jam came at standstill): no cap to set.
+        if (omega_at_jam_rpm_ > 0.0) omega_cap_rpm_ = parameters_.resume_factor * omega_at_jam_rpm_;
         feeding_clean_s_ = 0.0;
         history_count_ = 0;
         return output(JamEvent::kCleared);

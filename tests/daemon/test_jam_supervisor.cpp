@@ -132,6 +132,52 @@ TEST(JamSupervisor, ClearingStopsResetsReversesForwardsAndResumesLower) {
   EXPECT_NEAR(reverse_cycles, 500, 2);
 }
 
+// Torque at standstill (a screw held in packed powder, a screw the operator stopped) is no jam: only
+// a screw asked to turn jams. bench/soak.sh found one declared at 0 rpm, which then capped the
+// resumed feeding at 0.7 x 0 rpm.
+TEST(JamSupervisor, TorqueAboveTheLimitWhileNotFeedingIsNoJam) {
+  JamSupervisor jam(parameters());
+  JamInputs held = feeding(300.0, 0.0);
+  held.feeding = false;
+  for (int i = 0; i < 5000; ++i) ASSERT_EQ(jam.update(held, kDt).event, JamEvent::kNone) << "cycle " << i;
+  int cycles = 0;
+  JamOutputs out;
+  do {
+    out = jam.update(feeding(300.0), kDt);
+    ++cycles;
+  } while (out.event == JamEvent::kNone && cycles < 1000);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_EQ(cycles, 50);  // the hold time counts from the first cycle of feeding
+}
+
+// An overload alarm at standstill (not feeding), then the manoeuvre with a screw that follows its
+// command; returns the outputs of the cycle that cleared it.
+JamOutputs clear_an_overload_at_standstill(JamSupervisor& jam) {
+  JamInputs overloaded;
+  overloaded.overload_alarm = true;
+  JamOutputs out = jam.update(overloaded, kDt);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  double omega = 0.0;
+  for (int i = 0; i < 10000 && out.event != JamEvent::kCleared; ++i) {
+    JamInputs in;
+    in.screw_omega_rpm = omega;
+    out = jam.update(in, kDt);
+    if (out.screw_owned) omega = out.screw_omega_rpm;
+  }
+  EXPECT_EQ(out.event, JamEvent::kCleared);
+  return out;
+}
+
+TEST(JamSupervisor, AJamAtStandstillSetsNoSpeedCapOfItsOwn) {
+  JamSupervisor first(parameters());
+  EXPECT_GT(clear_an_overload_at_standstill(first).omega_cap_rpm, 1e299);  // no cap, not 0 rpm
+  // After a jam while feeding at 60 rpm, one at standstill keeps that speed to resume from.
+  JamSupervisor after_feeding(parameters());
+  int reverse_cycles = 0;
+  EXPECT_NEAR(run_clearing(after_feeding, false, &reverse_cycles).omega_cap_rpm, 0.7 * 60.0, 1e-9);
+  EXPECT_NEAR(clear_an_overload_at_standstill(after_feeding).omega_cap_rpm, 0.7 * 60.0, 1e-9);
+}
+
 TEST(JamSupervisor, TooManyTriesLocksOutUntilTheOperatorClears) {
   JamSupervisor jam(parameters());
   int reverse_cycles = 0;
