@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -155,6 +156,7 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   ok({"enable"});
   ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
   ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
+  const std::size_t before_silence = monitor_samples().size();
   sim("heartbeat 2 off");
   EXPECT_TRUE(wait_for_sample(
       "setpoint",
@@ -163,6 +165,15 @@ TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
       },
       10.0))
       << "no safe stop";
+  // The alarm comes on a topic of its own, so it may reach the monitor after the safe stop's
+  // setpoint: seconds after it from a stalled guest (bench/hil-busy.sh found it so).
+  EXPECT_TRUE(wait_for_sample_from(
+      before_silence, "alarm",
+      [](const json& a) {
+        return a["code"].get<std::uint32_t>() == alarm_code::kHeartbeatLost && a["active"].get<bool>();
+      },
+      20.0))
+      << "no lost-heartbeat alarm";
   const auto samples = samples_after(0.5);
   bool lost = false;
   for (const auto& a : of_topic(samples, "alarm")) {
@@ -277,7 +288,15 @@ TEST_F(Daemon, InvalidCommandsAreRejectedWithAnAlarmAndChangeNothing) {
   const auto unknown_powder = cmd({"powder", "Q"});
   EXPECT_EQ(unknown_powder.exit_code, 1);
   EXPECT_NE(unknown_powder.err.find("powder_name"), std::string::npos) << unknown_powder.err;
-  const auto samples = samples_after(1.5);
+  // The replies came; their alarms travel on their own topic.
+  EXPECT_TRUE(wait_for(
+      [](const std::vector<json>& seen) {
+        return std::count_if(seen.begin(), seen.end(), [](const json& a) {
+                 return a["topic"] == "alarm" && a["code"].get<std::uint32_t>() == alarm_code::kCommandRejected;
+               }) >= 3;
+      },
+      20.0));
+  const auto samples = samples_after(0.5);
   int rejections = 0;
   for (const auto& a : of_topic(samples, "alarm")) {
     if (a["code"].get<std::uint32_t>() == alarm_code::kCommandRejected) ++rejections;
@@ -318,9 +337,19 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   ok({"enable"});
   ok({"set", "--omega-rpm", "60", "--u-mm-s", "20"});
   ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(60.0), 20.0)) << "the screw never reached 60 rpm";
+  const std::size_t before_stop = monitor_samples().size();
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait(), 0);
-  const auto samples = samples_after(1.0);
+  // Its last samples, both drives at rest and disabled, may reach the monitor after it has exited.
+  EXPECT_TRUE(wait_for_sample_from(
+      before_stop, "setpoint",
+      [](const json& s) {
+        return !s["enabled"].get<bool>() && std::abs(s["omega_measured_rpm"].get<double>()) < 0.5 &&
+               std::abs(s["u_measured_mm_s"].get<double>()) < 0.01;
+      },
+      20.0))
+      << "no sample with both drives at rest";
+  const auto samples = samples_after(0.5);
   std::int64_t screw_stopped = -1;
   std::int64_t traverse_stopped = -1;
   bool stop_began = false;

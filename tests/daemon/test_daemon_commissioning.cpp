@@ -240,13 +240,16 @@ TEST_F(Commissioning, BusOffRestartByTheDaemon) {
   ASSERT_EQ(restarts.size(), 1u);
   EXPECT_EQ(restarts[0]["ok"], true) << restarts[0].dump();
   EXPECT_EQ(restarts[0]["method"], "link down/up") << restarts[0].dump();
-  bool restart_alarm = false;
-  for (const auto& a : of_topic(samples_after(0.5), "alarm")) {
-    restart_alarm |=
-        a["code"].get<std::uint32_t>() == alarm_code::kBusOffRestart && a["severity"] == "warning" &&
-        a["message"].get<std::string>().find("the daemon restarted it (link down/up, restart 1)") != std::string::npos;
-  }
-  EXPECT_TRUE(restart_alarm) << "no alarm 0xA01A for the restart";
+  // The alarm travels on its own topic, so it may come after loop_health's sample: waited for.
+  EXPECT_TRUE(wait_for_sample_from(
+      0, "alarm",
+      [](const json& a) {
+        return a["code"].get<std::uint32_t>() == alarm_code::kBusOffRestart && a["severity"] == "warning" &&
+               a["message"].get<std::string>().find("the daemon restarted it (link down/up, restart 1)") !=
+                   std::string::npos;
+      },
+      30.0))
+      << "no alarm 0xA01A for the restart";
 }
 
 #endif

@@ -296,7 +296,9 @@ TEST_F(DemDaemon, DemFailureLeavesTheDaemonOnTheModelWithAnAlarm) {
   sleep_s(2.0);
   ASSERT_TRUE(daemon_->running());
   ok({"set", "--omega-rpm", "80"});  // still steered, on the model alone
-  const auto samples = samples_after(2.0);
+  EXPECT_TRUE(wait_for_sample(
+      "setpoint", [](const json& s) { return std::abs(s["omega_cmd_rpm"].get<double>() - 80.0) < 1e-6; }, 20.0));
+  const auto samples = samples_after(0.5);
   const json alarm = alarms_with_code(samples, kDemFailed).front();
   EXPECT_EQ(alarm["severity"], "error");
   EXPECT_EQ(alarm["source"], "dem");
