@@ -551,7 +551,7 @@ missing = sorted(set(range(ids[0], ids[-1] + 1)) - set(ids)) if ids else []
 raised = set()
 unaccounted = []
 rejections = 0
-dem_codes = {0xA051, 0xA052}  # the DEM disagreeing with the model at a point, a calibration
+dem_codes = {0xA051, 0xA052, 0xA054}  # the DEM disagreeing with the model at a point, a calibration, a powder refused
 for a in sorted(alarms, key=lambda a: a["alarm_id"]):
     t, code = a["time_unix_ns"] / 1e9, a["code"]
     ok = any(b <= t <= e and code in codes for b, e, codes in windows)

@@ -173,6 +173,7 @@ dem:
   rayleigh_fraction: 0.2           # time step as a fraction of the Rayleigh time of the smallest particle
   phi_jam: 0.6                     # jammed: time-averaged cell I packing fraction above this (section 3.1.2)
   threads: 1                       # engine threads for one operating point (the loop keeps a core)
+  max_bed_particles: 100000        # a settled bed estimated to need more is refused (powder C at its real size: millions)
   rerun_u_mm_s: 2.0                # run the point again when U moves this much,
   rerun_omega_rpm: 10.0            # or omega this much,
   rerun_gap_mm: 0.25               # or the gap this much

@@ -37,6 +37,7 @@ dem::FeederCase feeder_case_from_config(const FeederConfig& c) {
   s.removal_downstream_mm = c.dem.removal_downstream_mm;
   s.rayleigh_fraction = c.dem.rayleigh_fraction;
   s.threads = static_cast<int>(c.dem.threads);
+  s.max_bed_particles = static_cast<std::size_t>(c.dem.max_bed_particles);
   return dem::FeederCase(rig, powder, s);
 }
 

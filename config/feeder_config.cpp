@@ -366,6 +366,7 @@ DemConfig read_dem(YamlMap& root, const std::filesystem::path& config_file, cons
   d.rayleigh_fraction = optional_number(m, "rayleigh_fraction", {0.0, 1.0, "", true}, d.rayleigh_fraction);
   d.phi_jam = optional_number(m, "phi_jam", {0.0, 0.74, "", true}, d.phi_jam);
   d.threads = optional_integer(m, "threads", 1, 256, d.threads);
+  d.max_bed_particles = optional_integer(m, "max_bed_particles", 100, 100000000, d.max_bed_particles);
   d.rerun_u_mm_s = optional_number(m, "rerun_u_mm_s", {0.0, 1000.0, "mm/s", true}, d.rerun_u_mm_s);
   d.rerun_omega_rpm = optional_number(m, "rerun_omega_rpm", {0.0, 3000.0, "rpm", true}, d.rerun_omega_rpm);
   d.rerun_gap_mm = optional_number(m, "rerun_gap_mm", {0.0, 50.0, "mm", true}, d.rerun_gap_mm);

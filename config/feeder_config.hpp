@@ -159,6 +159,7 @@ struct DemConfig {
   double rayleigh_fraction = 0.2;                // time step as a fraction of the Rayleigh time
   double phi_jam = 0.6;                          // jammed: time-averaged cell I packing fraction above this
   long threads = 1;                              // engine threads of one operating point
+  long max_bed_particles = 100000;               // a settled bed needing more is refused before pouring
   double rerun_u_mm_s = 2.0;                     // the point is run again when U moves this much,
   double rerun_omega_rpm = 10.0;                 // or omega this much,
   double rerun_gap_mm = 0.25;                    // or the gap this much

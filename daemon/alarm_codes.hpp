@@ -34,10 +34,11 @@ inline constexpr std::uint32_t kConfigRejected = 0xA031;   // reserved: rejected
 inline constexpr std::uint32_t kOverrun = 0xA040;  // reserved: overruns are in the log and afsd/loop_health
 
 // The DEM twin (daemon/dem): raised by the DEM thread, published through the loop.
-inline constexpr std::uint32_t kDemFailed = 0xA050;        // error: the DEM thread stopped; the model runs alone
-inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;  // warning: DEM jam verdict contradicts the model's
-inline constexpr std::uint32_t kDemCalibrated = 0xA052;    // info: new model coefficients in use
-inline constexpr std::uint32_t kDemWorkerLost = 0xA053;    // warning: a remote worker vanished or timed out
+inline constexpr std::uint32_t kDemFailed = 0xA050;         // error: the DEM thread stopped; the model runs alone
+inline constexpr std::uint32_t kDemJamDisagrees = 0xA051;   // warning: DEM jam verdict contradicts the model's
+inline constexpr std::uint32_t kDemCalibrated = 0xA052;     // info: new model coefficients in use
+inline constexpr std::uint32_t kDemWorkerLost = 0xA053;     // warning: a remote worker vanished or timed out
+inline constexpr std::uint32_t kDemPowderRefused = 0xA054;  // warning: no DEM for this powder (bed too large)
 
 // The event log (daemon/recorder): how the previous run ended, raised once at start.
 inline constexpr std::uint32_t kPreviousRunUnclean = 0xA060;  // warning: it was killed, crashed or lost power

@@ -126,9 +126,20 @@ void DemService::follow_loop() {
     const dem::FeederPoint point = candidate_;
     // The loop's model at the same instant: its jam verdict is what the DEM's is checked against.
     const bool model_jam = status.rf > status.rf_crit;
+    if (refused_powders_.contains(powder)) continue;
     const config::FeederConfig case_config = config::with_powder(config_, powder);
     spdlog::info("dem: running {} (powder {}, {} s simulated)", describe(point), powder, config_.dem.duration_s);
-    const DemRun run = run_counted(case_config, point);
+    DemRun run;
+    try {
+      run = run_counted(case_config, point);
+    } catch (const dem::BedTooLarge& e) {
+      // A powder too fine for the case at its real size: none of its points can run, the others' can.
+      refused_powders_.insert(powder);
+      spdlog::warn("dem: no DEM for powder {}: {}; the loop runs on the model for it", powder, e.what());
+      raise(dds::AlarmSeverity::kWarning, alarm_code::kDemPowderRefused, "max_bed_particles",
+            "no DEM for powder " + powder + ": " + e.what());
+      continue;
+    }
     if (run.result.cancelled) return;
     have_last_run_ = true;
     last_run_ = point;

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -103,6 +104,7 @@ class DemService {
   bool have_last_run_ = false;
   dem::FeederPoint last_run_;
   std::string last_run_powder_;
+  std::set<std::string> refused_powders_;  // their bed is too large (dem.max_bed_particles): skipped
 
   std::atomic<bool> running_{false};
   std::atomic<std::uint64_t> points_begun_{0};

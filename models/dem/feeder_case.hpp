@@ -82,6 +82,9 @@ struct FeederSettings {
   double rayleigh_fraction = 0.2;
   int threads = 1;
   std::uint64_t seed = 1;
+  // A bed that would need more particles is refused before it is poured (estimated_bed_particles):
+  // a fine powder at its real size (powder C, D50 0.098 mm: millions) would settle for hours.
+  std::size_t max_bed_particles = 100000;
 };
 
 struct FeederPoint {
@@ -150,6 +153,13 @@ struct Cancelled : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Thrown by FeederCase::settle for a bed estimated to need more than max_bed_particles: the message
+// names the powder, the estimate and dem.max_bed_particles. The case cannot run for that powder;
+// others still can.
+struct BedTooLarge : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
 class FeederCase {
  public:
   // Throws std::invalid_argument naming the field for an impossible rig (blade wider than the funnel,
@@ -167,7 +177,12 @@ class FeederCase {
   // Pours the bed into a make_engine(0) engine (outlet closed) in pours until it reaches the fill
   // level, and lets it settle. `cancel` set: stops between chunks of steps and throws Cancelled (the
   // bed is unfinished).
+  // Throws BedTooLarge when the bed would need more than max_bed_particles.
   void settle(Engine& engine, const std::atomic<bool>* cancel = nullptr) const;
+  // Particles of a bed up to the fill level: the funnel's volume there, less nothing for the screw,
+  // at packing fraction 0.6 (between random loose and close packing), over the mean particle volume.
+  // An upper estimate of the count settle() pours, for refusing a bed before pouring it.
+  double estimated_bed_particles() const;
   // Runs one operating point on an engine that holds the settled bed (make_engine(point.gap_mm) with
   // the settled checkpoint loaded). Throws std::invalid_argument naming a field out of range.
   FeederResult run(Engine& engine, const FeederPoint& point, const FeederHooks& hooks = {}) const;

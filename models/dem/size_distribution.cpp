@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "models/dem/vec3.hpp"
+
 namespace afsd::dem {
 
 namespace {
@@ -73,6 +75,13 @@ SizeDistribution SizeDistribution::from_quantiles(double d10_m, double d50_m, do
 }
 
 double SizeDistribution::max_diameter_m() const { return classes_.back().diameter_m; }
+
+double SizeDistribution::mean_particle_volume_m3() const {
+  double fraction_per_volume = 0.0;
+  for (const auto& c : classes_)
+    fraction_per_volume += c.mass_fraction / (kPi / 6.0 * c.diameter_m * c.diameter_m * c.diameter_m);
+  return 1.0 / fraction_per_volume;
+}
 double SizeDistribution::min_diameter_m() const { return classes_.front().diameter_m; }
 
 double SizeDistribution::sample_diameter_m(Rng& rng) const {

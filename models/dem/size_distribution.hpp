@@ -45,6 +45,9 @@ class SizeDistribution {
   // The diameter below which `fraction` of the mass lies, interpolated linearly in the cumulative
   // mass between class diameters (reported next to D10/D50/D90 of Table 1).
   double mass_quantile_m(double fraction) const;
+  // The mean volume of a particle drawn by sample_diameter_m: 1 / sum(f_i / v_i) over the classes'
+  // mass fractions f_i and volumes v_i (a number-weighted mean), m^3.
+  double mean_particle_volume_m3() const;
 
  private:
   std::vector<SizeClass> classes_;

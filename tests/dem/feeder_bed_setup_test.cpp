@@ -39,6 +39,9 @@ TEST(FeederSettledBed, PouredBedRestsInTheFunnelAtTheFillLevel) {
     EXPECT_GT(x.z, 0.0) << "below the closed outlet";
   }
   EXPECT_GT(n, 2000u);
+  // The estimate that refuses too large a bed before pouring is an upper one, and not far off.
+  EXPECT_LE(static_cast<double>(n), c.estimated_bed_particles());
+  EXPECT_GE(static_cast<double>(n), 0.5 * c.estimated_bed_particles());
   EXPECT_LT(z_max, 9e-3 + 1e-12);  // trimmed to the fill level
   EXPECT_GT(z_max, 7e-3);          // and reaching close to it
   // At rest: kinetic energy well below that of the bed dropped by one particle diameter.

@@ -256,6 +256,30 @@ TEST_F(DemConfig, ShippedSectionLoadsIntoTheCase) {
   EXPECT_DOUBLE_EQ(f.settings().phi_jam, 0.6);
 }
 
+// A powder too fine for the case at its real size is refused before anything is poured, naming the
+// key; powder A's shipped case is far inside the budget (the points of docs/dem-feeder-validation.md
+// hold 8,000-10,000 particles).
+TEST_F(DemConfig, ABedNeedingMoreThanMaxBedParticlesIsRefusedBeforePouring) {
+  const auto shipped = afsd::config::load_feeder_config(fs::path(AFSD_SOURCE_DIR) / "config" / "afsd-feeder.yaml");
+  const FeederCase a = afsd::config::feeder_case_from_config(shipped);
+  EXPECT_GT(a.estimated_bed_particles(), 8000.0);
+  EXPECT_LT(a.estimated_bed_particles(), 20000.0);
+  EXPECT_EQ(a.settings().max_bed_particles, 100000u);
+  const FeederCase c = afsd::config::feeder_case_from_config(afsd::config::with_powder(shipped, "C"));
+  EXPECT_GT(c.estimated_bed_particles(), 1e6);  // D50 0.098 mm
+  const auto engine = c.make_engine(0.0);
+  try {
+    c.settle(*engine);
+    ADD_FAILURE() << "powder C's bed was poured";
+  } catch (const BedTooLarge& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("dem.max_bed_particles 100000"), std::string::npos) << what;
+    EXPECT_NE(what.find("powder C"), std::string::npos) << what;
+  }
+  EXPECT_EQ(engine->size(), 0u);
+  EXPECT_NE(load_error("dem.max_bed_particles", 10).find("dem.max_bed_particles"), std::string::npos);
+}
+
 TEST_F(DemConfig, BadKeysAreRefusedWithFileLineAndRange) {
   EXPECT_NE(load_error("dem.mode", "threads").find("dem.mode"), std::string::npos);
   const std::string fill = load_error("dem.fill_height_mm", 3.0);
