@@ -17,8 +17,10 @@ DemRun LocalDemRunner::run(const config::FeederConfig& case_config, const dem::F
       built.settled_bed_key() + " duration " + std::to_string(built.settings().duration_s), std::move(built));
   const dem::FeederCase& feeder_case = it->second;
   const std::filesystem::path bed = dem::io::settled_bed_path(feeder_case, cache_dir_);
-  if (!std::filesystem::exists(bed))
+  if (!std::filesystem::exists(bed)) {
+    feeder_case.check_bed_size();  // before saying it settles one
     spdlog::info("dem: no settled bed {} yet: settling it first (minutes, once per rig and powder)", bed.string());
+  }
   const dem::io::SettledEngine settled =
       dem::io::settled_feeder_engine(feeder_case, point.gap_mm, cache_dir_, &cancel_);
   if (settled.settled_now) spdlog::info("dem: bed settled in {:.1f} s: {}", settled.settle_s, settled.file.string());

@@ -327,8 +327,7 @@ double FeederCase::estimated_bed_particles() const {
   return kPackingFraction * kPi * r_m * r_m * fill_m / sizes_.mean_particle_volume_m3();
 }
 
-void FeederCase::settle(Engine& e, const std::atomic<bool>* cancel) const {
-  require(e.size() == 0, "settle", "needs an engine without particles");
+void FeederCase::check_bed_size() const {
   if (const double estimated = estimated_bed_particles();
       estimated > static_cast<double>(settings_.max_bed_particles)) {
     throw BedTooLarge("max_bed_particles: powder " + powder_.name + " (D50 " + num(powder_.d50_mm) +
@@ -336,6 +335,11 @@ void FeederCase::settle(Engine& e, const std::atomic<bool>* cancel) const {
                       num(rig_.fill_height_mm) + " mm bed, more than dem.max_bed_particles " +
                       std::to_string(settings_.max_bed_particles) + " allows");
   }
+}
+
+void FeederCase::settle(Engine& e, const std::atomic<bool>* cancel) const {
+  require(e.size() == 0, "settle", "needs an engine without particles");
+  check_bed_size();
   Rng rng(settings_.seed);
   const double fill_m = rig_.fill_height_mm * kMm;
   const CylinderRegion bed{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}, funnel_radius_m(fill_m), fill_m};

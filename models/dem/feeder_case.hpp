@@ -183,6 +183,8 @@ class FeederCase {
   // at packing fraction 0.6 (between random loose and close packing), over the mean particle volume.
   // An upper estimate of the count settle() pours, for refusing a bed before pouring it.
   double estimated_bed_particles() const;
+  // Throws BedTooLarge when estimated_bed_particles() is above max_bed_particles.
+  void check_bed_size() const;
   // Runs one operating point on an engine that holds the settled bed (make_engine(point.gap_mm) with
   // the settled checkpoint loaded). Throws std::invalid_argument naming a field out of range.
   FeederResult run(Engine& engine, const FeederPoint& point, const FeederHooks& hooks = {}) const;

@@ -31,6 +31,7 @@ using nlohmann::json;
 
 using afsd::daemon::alarm_code::kDemCalibrated;
 using afsd::daemon::alarm_code::kDemFailed;
+using afsd::daemon::alarm_code::kDemPowderRefused;
 using afsd::daemon::alarm_code::kDemWorkerLost;
 
 // Generous: a DEM point of the reduced case takes seconds, more when other builds share the cores.
@@ -281,6 +282,37 @@ TEST_F(DemDaemon, BadMeasuredPointsFileIsRefusedAtStartNamingFileLineAndField) {
   EXPECT_NE(r.err.find(csv.string() + ":3: mfr_g_s: 'lots' is not a number; allowed 0 <= value <= 10000 g/s"),
             std::string::npos)
       << r.err;
+}
+
+// A powder too fine for the case at its real size (powder C: D50 0.098 mm, tens of millions of
+// particles even in the reduced bed) is refused once with 0xA054 instead of settling for hours, and
+// the DEM thread goes on with the next powder's points.
+TEST_F(DemDaemon, APowderTooFineForTheCaseIsRefusedOnceAndTheNextPowderRuns) {
+  start();
+  start_monitor();
+  ok({"powder", "C"});
+  feed_at("60", "10");
+  ASSERT_TRUE(
+      wait_for([](const std::vector<json>& s) { return !alarms_with_code(s, kDemPowderRefused).empty(); }, kDemWaitS))
+      << read_text(dir_ / "daemon.err");
+  ok({"disable"});
+  ok({"powder", "A"});
+  feed_at("60", "10");
+  ASSERT_TRUE(wait_for([](const std::vector<json>& s) { return !of_topic(s, "dem_result").empty(); }, kDemWaitS))
+      << read_text(dir_ / "daemon.err");
+  const auto samples = samples_after(0.5);
+  const auto refused = alarms_with_code(samples, kDemPowderRefused);
+  ASSERT_EQ(refused.size(), 1u);
+  EXPECT_EQ(refused[0]["severity"], "warning");
+  EXPECT_EQ(refused[0]["field"], "max_bed_particles");
+  const std::string message = refused[0]["message"];
+  EXPECT_NE(message.find("no DEM for powder C"), std::string::npos) << message;
+  EXPECT_NE(message.find("dem.max_bed_particles 100000"), std::string::npos) << message;
+  EXPECT_TRUE(alarms_with_code(samples, kDemFailed).empty());
+  const auto results = of_topic(samples, "dem_result");
+  EXPECT_EQ(results.front()["powder_name"], "A");
+  const std::string log = read_text(dir_ / "daemon.err");
+  EXPECT_EQ(log.find("settling it first"), std::string::npos) << "no bed was poured: " << log;
 }
 
 TEST_F(DemDaemon, DemFailureLeavesTheDaemonOnTheModelWithAnAlarm) {

@@ -159,6 +159,22 @@ TEST_F(ReplayTrace, ReportsStatesEmcysAHeartbeatLossAndAJamAsTheDaemonSeesThem) 
   EXPECT_EQ(r.summary().emcys, 1u);
 }
 
+// A recording the daemon wrote at a jam ends with its own answer to it: the screw's target 0, sent
+// before the SYNC that the replay judges the last torque samples at. The replay judges them against
+// the target in force when they were read, as the daemon did, not against that answer
+// (Recorder.ForcedJamIsRecordedAndAfsdReplayFindsItInTheTrace missed its jam so now and then).
+TEST_F(ReplayTrace, AJamIsFoundAlsoWhenTheTraceEndsWithTheDaemonsStopCommand) {
+  afsd::replay::Replayer r(config_);
+  for (int i = 0; i < 100; ++i) period(r, i * 0.01, 100.0, 100.0, 20.0);
+  for (int i = 100; i < 111; ++i) period(r, i * 0.01, 100.0, 0.0, 250.0);  // stalled: 110 ms above the limit
+  for (int i = 111; i < 114; ++i) period(r, i * 0.01, 0.0, 0.0, 250.0);    // the daemon's stop
+  const auto jam = std::find_if(r.events().begin(), r.events().end(),
+                                [](const afsd::replay::ReplayEvent& e) { return e.kind == "jam_detected"; });
+  ASSERT_NE(jam, r.events().end());
+  EXPECT_NE(jam->text.find("torque above limit"), std::string::npos) << jam->text;
+  EXPECT_NE(jam->text.find("(cmd 100.0)"), std::string::npos) << jam->text;
+}
+
 TEST_F(ReplayTrace, NoJamWhileTheTorqueStaysBelowTheLimit) {
   afsd::replay::Replayer r(config_);
   for (int i = 0; i < 300; ++i) period(r, i * 0.01, 100.0, 100.0, 60.0);

@@ -108,6 +108,9 @@ struct Replayer::Impl {
   control::JamSupervisor jam;
   std::int64_t heartbeat_timeout_ns;
   std::optional<std::int64_t> last_sync_ns;
+  // The screw's target as it stood at the last SYNC: the command the daemon's cycle that read that
+  // SYNC's TPDOs judged them against (its own RPDO, the cycle's output, follows them in the trace).
+  double screw_commanded_at_last_sync_rpm = 0.0;
 };
 
 Replayer::Replayer(const config::FeederConfig& config) : impl_(std::make_unique<Impl>(config, events_)) {}
@@ -166,10 +169,11 @@ void Replayer::feed(const LoggedFrame& logged) {
     control::JamInputs in;
     in.screw_torque_percent = d.screw.actual_torque_percent();
     in.screw_omega_rpm = d.screw.actual_output_rpm();
-    in.omega_cmd_rpm = d.screw.commanded_rpm;
+    in.omega_cmd_rpm = d.screw_commanded_at_last_sync_rpm;
     in.overload_alarm = d.screw.overloaded();
     in.drive_faulted = d.screw.state() == ds402::State::kFault;
-    in.feeding = d.screw.commanded_rpm > 0.0;
+    in.feeding = in.omega_cmd_rpm > 0.0;
+    d.screw_commanded_at_last_sync_rpm = d.screw.commanded_rpm;
     const control::JamOutputs out = d.jam.update(in, dt_s);
     char text[224];
     switch (out.event) {
