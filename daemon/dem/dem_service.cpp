@@ -123,10 +123,10 @@ void DemService::follow_loop() {
     const LoopStatus status = loop_.status();
     if (!point_due(status, std::chrono::steady_clock::now())) continue;
     const std::string powder = candidate_powder_;
+    if (refused_powders_.contains(powder)) continue;
     const dem::FeederPoint point = candidate_;
     // The loop's model at the same instant: its jam verdict is what the DEM's is checked against.
     const bool model_jam = status.rf > status.rf_crit;
-    if (refused_powders_.contains(powder)) continue;
     const config::FeederConfig case_config = config::with_powder(config_, powder);
     spdlog::info("dem: running {} (powder {}, {} s simulated)", describe(point), powder, config_.dem.duration_s);
     DemRun run;
