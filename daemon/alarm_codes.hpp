@@ -9,7 +9,7 @@ namespace afsd::daemon::alarm_code {
 // The jam supervisor (daemon/control/jam_supervisor.hpp).
 inline constexpr std::uint32_t kJamDetected = 0xA001;   // error: jam detected, clearing
 inline constexpr std::uint32_t kJamCleared = 0xA002;    // warning: cleared by reverse and forward turns
-inline constexpr std::uint32_t kJamLockedOut = 0xA003;  // critical: not cleared after jam.max_tries
+inline constexpr std::uint32_t kJamLockedOut = 0xA003;  // critical: not cleared (max_tries, a fault while clearing)
 
 // The bus and the drives.
 inline constexpr std::uint32_t kHeartbeatLost = 0xA010;        // critical: a drive's heartbeat stopped

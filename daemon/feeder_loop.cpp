@@ -217,12 +217,13 @@ void FeederLoop::update(double dt_s) noexcept {
                       jam_out_.omega_cap_rpm);
         break;
       case control::JamEvent::kLockedOut:
-        ++jams_;
+        // One jam too many is a new jam; a clearing that failed (the screw did not stop, a drive fault) is not.
+        if (jam_out_.tries > parameters_.jam.max_tries) ++jams_;
         request_recording(recorder::DumpCause::kJam);
         settings_.request.enabled = false;
         alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kJamLockedOut, "screw", "",
-                      "jam not cleared after %d tries (%s): safe stop, waiting for the operator's clear-jam",
-                      jam_out_.tries, jam_out_.cause);
+                      "jam not cleared (%s), try %d: safe stop, waiting for the operator's clear-jam", jam_out_.cause,
+                      jam_out_.tries);
         break;
       case control::JamEvent::kOperatorCleared:
       case control::JamEvent::kNone: break;

@@ -96,8 +96,9 @@ bool FeederLoop::link_fault_present() const {
 }
 
 bool FeederLoop::fault_present() const {
-  const bool screw_fault = screw_.state() == ds402::State::kFault && jam_out_.phase == control::JamPhase::kMonitoring &&
-                           !screw_.overloaded();
+  // An overload is the jam supervisor's to reset, in any phase; every other fault of the screw is a safe stop, also
+  // in the middle of a clearing manoeuvre.
+  const bool screw_fault = screw_.state() == ds402::State::kFault && !screw_.overloaded();
   return link_fault_present() || screw_fault || traverse_.state() == ds402::State::kFault;
 }
 
@@ -109,6 +110,13 @@ void FeederLoop::enter_safe_stop(const char* why) {
   settings_.request.enabled = false;
   failure_.set(why);
   alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kDriveFault, "daemon", "", "safe stop: %s", why);
+  // A clearing manoeuvre cut short has not cleared the jam: the next enable must not resume it.
+  const control::JamOutputs jam = jam_.interrupt("clearing interrupted by a safe stop");
+  if (jam.event == control::JamEvent::kLockedOut) {
+    jam_out_ = jam;
+    alarms_.raise(dds::AlarmSeverity::kCritical, alarm_code::kJamLockedOut, "screw", "",
+                  "jam clearing interrupted by the safe stop (%s): waiting for the operator's clear-jam", why);
+  }
 }
 
 bool FeederLoop::disable_drives_once_stopped(bool stopped) {

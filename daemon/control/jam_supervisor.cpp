@@ -54,6 +54,17 @@ void JamSupervisor::declare_jam(const JamInputs& in, const char* cause) {
   history_count_ = 0;
 }
 
+JamOutputs JamSupervisor::lock_out(const char* cause) {
+  phase_ = JamPhase::kLockedOut;
+  cause_ = cause;
+  return output(JamEvent::kLockedOut);
+}
+
+JamOutputs JamSupervisor::interrupt(const char* cause) {
+  if (phase_ == JamPhase::kMonitoring || phase_ == JamPhase::kLockedOut) return output(JamEvent::kNone);
+  return lock_out(cause);
+}
+
 void JamSupervisor::operator_clear() {
   const bool was_locked = phase_ == JamPhase::kLockedOut;
   phase_ = JamPhase::kMonitoring;
@@ -126,24 +137,27 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
       return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);
     }
     case JamPhase::kStopping: {
+      if (in.drive_faulted && !in.overload_alarm) return lock_out("drive fault other than overload while clearing");
       JamOutputs out = output(JamEvent::kNone);
-      out.request_fault_reset = in.drive_faulted;
+      out.request_fault_reset = in.drive_faulted;  // the overload the jam tripped
       if (!in.drive_faulted && std::abs(in.screw_omega_rpm) < parameters_.stopped_omega_rpm) {
         phase_ = JamPhase::kReversing;
         phase_time_s_ = 0.0;
         angle_deg_ = 0.0;
       } else if (phase_time_s_ * 1000.0 > parameters_.stop_timeout_ms) {
-        phase_ = JamPhase::kLockedOut;
-        cause_ = "screw did not stop after a jam";
-        return output(JamEvent::kLockedOut);
+        return lock_out("screw did not stop after a jam");
       }
       return out;
     }
     case JamPhase::kReversing:
     case JamPhase::kForwarding: {
+      // Only the jam's own trip, the overload, is reset and cleared again; any other fault (overcurrent,
+      // encoder, a lost master) is no jam, and resetting it would turn a screw the drive stopped for a
+      // reason of its own: a lock-out, while the loop safe-stops on the fault.
+      if (in.drive_faulted && !in.overload_alarm) return lock_out("drive fault other than overload while clearing");
       if (in.drive_faulted) {
-        // Tripped again while clearing: back to stopping (counts as a further try).
-        declare_jam(in, "drive fault during clearing");
+        // Overloaded again while clearing: back to stopping (counts as a further try).
+        declare_jam(in, "drive overload during clearing");
         return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);
       }
       // Angle from the measured speed in the commanded direction only.

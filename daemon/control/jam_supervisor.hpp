@@ -7,8 +7,9 @@
 // operator clears must not find the same overload again); a drive left in Fault with an overload
 // already acted on is reset while monitoring, and its next overload is a new jam. Then: stop the screw
 // (fault-reset the drive if it tripped), reverse, forward, and resume at a reduced speed. After max_tries jams without
-// a clean interval in between, a safe stop that waits for the operator's clear-jam. Pure state machine on fixed-size
-// state: no allocation, no I/O.
+// a clean interval in between, a safe stop that waits for the operator's clear-jam. Only the overload is reset: any
+// other drive fault while clearing is no jam and locks out too (the loop safe-stops on it). Pure state machine on
+// fixed-size state: no allocation, no I/O.
 #pragma once
 
 #include <array>
@@ -75,6 +76,11 @@ class JamSupervisor {
 
   JamOutputs update(const JamInputs& in, double dt_s);
 
+  // The loop has left control (a safe stop) in the middle of a clearing manoeuvre: the jam was not
+  // cleared, so lock out; the operator's clear-jam, not the next enable, decides whether the screw
+  // turns again. No change while monitoring or locked out (event kNone then).
+  JamOutputs interrupt(const char* cause);
+
   // The operator's clear-jam: leaves lock-out and drops the speed cap.
   void operator_clear();
 
@@ -82,6 +88,7 @@ class JamSupervisor {
   static constexpr std::size_t kHistory = 1024;  // torque samples for the slope window (>= 1 s at 1 kHz)
 
   JamOutputs output(JamEvent event) const;
+  JamOutputs lock_out(const char* cause);
   void declare_jam(const JamInputs& in, const char* cause);
 
   JamParameters parameters_;

@@ -150,6 +150,58 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
   EXPECT_EQ(jams, 1);
 }
 
+// An overcurrent trip (AL001, EMCY 0x2310) of the screw drive while it turns backwards to clear a jam
+// is no jam: a safe stop, and a lock-out so that the next enable cannot resume the manoeuvre (found by
+// bench/soak.sh: the jam supervisor reset the fault and went on turning the screw).
+TEST_F(Daemon, ADriveFaultOtherThanOverloadWhileClearingAJamSafeStopsAndLocksOut) {
+  start();
+  start_monitor();
+  ok({"gap", "--gap-mm", "6"});  // the simulated rig keeps 3 mm: a speed that jams it
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "100", "--u-mm-s", "10"});
+  ASSERT_TRUE(wait_for_sample(
+      "setpoint",
+      [](const json& s) {
+        return s["clamp_reason"] == "jam_clearing" && s["omega_measured_rpm"].get<double>() < -10.0;
+      },
+      30.0))
+      << "the screw never turned backwards to clear a jam";
+  const std::size_t tripped_at = monitor_samples().size();
+  sim("alarm 1 0x2310");
+  ASSERT_TRUE(wait_for_sample_from(
+      tripped_at, "setpoint", [](const json& s) { return s["lifecycle"] == "safe_stop" && !s["enabled"].get<bool>(); },
+      20.0))
+      << "no safe stop after the screw drive's overcurrent while clearing";
+  ASSERT_TRUE(wait_for_sample_from(
+      tripped_at, "alarm", [](const json& a) { return a["code"].get<std::uint32_t>() == alarm_code::kJamLockedOut; },
+      20.0))
+      << "no jam lock-out";
+  const auto refused = cmd({"enable"});
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("jam lock-out"), std::string::npos) << refused.err << refused.out;
+  // Once safe-stopped, no more clearing (the manoeuvre's setpoints before the trip reached the daemon are allowed).
+  const std::vector<json> seen = monitor_samples();
+  bool stopped = false;
+  for (std::size_t i = tripped_at; i < seen.size(); ++i) {
+    if (seen[i]["topic"] != "setpoint") continue;
+    stopped |= seen[i]["lifecycle"] == "safe_stop";
+    if (stopped) {
+      EXPECT_NE(seen[i]["clamp_reason"], "jam_clearing") << "cleared on after the trip: " << seen[i].dump();
+    }
+  }
+  ok({"gap", "--gap-mm", "3"});
+  ok({"clear-jam"});
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "20", "--u-mm-s", "10"});
+  EXPECT_TRUE(wait_for_sample(
+      "setpoint",
+      [](const json& s) {
+        return s["lifecycle"] == "running" && s["enabled"].get<bool>() && s["omega_measured_rpm"].get<double>() > 15.0;
+      },
+      20.0))
+      << "the screw did not feed again after clear-jam and enable";
+}
+
 TEST_F(Daemon, LostHeartbeatSafeStopsWithinTheTimeoutPlusOnePeriod) {
   start();
   start_monitor();

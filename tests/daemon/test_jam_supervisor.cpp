@@ -111,6 +111,7 @@ JamOutputs run_clearing(JamSupervisor& jam, bool faulted_first, int* reverse_cyc
     JamInputs in;
     in.screw_omega_rpm = omega;
     in.drive_faulted = faulted;
+    in.overload_alarm = faulted;  // the overload the jam tripped, named in 0x603F until the reset
     in.feeding = true;
     out = jam.update(in, kDt);
     if (out.request_fault_reset) faulted = false;
@@ -240,6 +241,99 @@ TEST(JamSupervisor, ScrewThatWillNotTurnBackIsAFurtherTry) {
   EXPECT_EQ(out.event, JamEvent::kDetected);
   EXPECT_STREQ(out.cause, "clearing manoeuvre did not turn the screw");
   EXPECT_EQ(out.tries, 2);
+}
+
+// Jammed by torque, then, at `phase`, the drive trips with a fault that is not an overload (AL001
+// overcurrent: EMCY 0x2310). Returns the outputs of the cycle that fault was first seen in.
+JamOutputs trip_without_overload_at(JamSupervisor& jam, JamPhase phase) {
+  JamOutputs out;
+  for (int i = 0; i < 1000 && out.event != JamEvent::kDetected; ++i) out = jam.update(feeding(300.0), kDt);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  double omega = 60.0;
+  for (int i = 0; i < 10000 && out.phase != phase; ++i) {
+    JamInputs in;
+    in.screw_omega_rpm = omega;
+    out = jam.update(in, kDt);
+    if (out.screw_owned) omega = out.screw_omega_rpm;
+  }
+  EXPECT_EQ(out.phase, phase);
+  JamInputs tripped;
+  tripped.screw_omega_rpm = omega;
+  tripped.drive_faulted = true;
+  return jam.update(tripped, kDt);
+}
+
+// bench/soak.sh: an overcurrent fault of the screw drive while the jam was being cleared was reset by
+// the supervisor, which then went on turning the screw instead of a safe stop. Only the overload is the
+// jam's to reset; any other fault locks out (the loop safe-stops on it) and is never reset here.
+TEST(JamSupervisor, ADriveFaultOtherThanOverloadWhileClearingLocksOutWithoutAReset) {
+  for (const JamPhase phase : {JamPhase::kStopping, JamPhase::kReversing, JamPhase::kForwarding}) {
+    SCOPED_TRACE(to_string(phase));
+    JamSupervisor jam(parameters());
+    const JamOutputs out = trip_without_overload_at(jam, phase);
+    EXPECT_EQ(out.event, JamEvent::kLockedOut);
+    EXPECT_STREQ(out.cause, "drive fault other than overload while clearing");
+    EXPECT_TRUE(out.safe_stop);
+    EXPECT_FALSE(out.request_fault_reset);
+    EXPECT_FALSE(out.screw_owned);
+    JamInputs still_faulted;
+    still_faulted.drive_faulted = true;
+    for (int i = 0; i < 1000; ++i) {
+      const JamOutputs later = jam.update(still_faulted, kDt);
+      ASSERT_TRUE(later.safe_stop) << "cycle " << i;
+      ASSERT_FALSE(later.request_fault_reset) << "cycle " << i;
+    }
+  }
+}
+
+// The drive's overload again while clearing is the jam again: reset, and a further try.
+TEST(JamSupervisor, AnOverloadWhileClearingIsAFurtherTry) {
+  JamSupervisor jam(parameters());
+  int reverse_cycles = 0;
+  run_clearing(jam, false, &reverse_cycles);  // one try behind
+  JamOutputs out;
+  for (int i = 0; i < 1000 && out.event != JamEvent::kDetected; ++i) out = jam.update(feeding(300.0), kDt);
+  for (int i = 0; i < 10000 && out.phase != JamPhase::kReversing; ++i) {
+    JamInputs in;
+    out = jam.update(in, kDt);
+  }
+  JamInputs overloaded;
+  overloaded.screw_omega_rpm = -30.0;
+  overloaded.drive_faulted = true;
+  overloaded.overload_alarm = true;
+  out = jam.update(overloaded, kDt);
+  EXPECT_EQ(out.event, JamEvent::kLockedOut);  // max_tries 2: the third try locks out
+  EXPECT_STREQ(out.cause, "drive overload during clearing");
+  JamSupervisor fresh(parameters());
+  for (int i = 0; i < 1000 && out.event != JamEvent::kDetected; ++i) out = fresh.update(feeding(300.0), kDt);
+  for (int i = 0; i < 10000 && out.phase != JamPhase::kReversing; ++i) out = fresh.update(JamInputs{}, kDt);
+  out = fresh.update(overloaded, kDt);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_EQ(out.phase, JamPhase::kStopping);
+  EXPECT_EQ(out.tries, 2);
+  EXPECT_TRUE(fresh.update(overloaded, kDt).request_fault_reset);
+}
+
+// A safe stop in the middle of clearing (a lost heartbeat) has not cleared the jam: the supervisor locks
+// out, so the enable after the restart cannot resume the manoeuvre; while monitoring it changes nothing.
+TEST(JamSupervisor, AnInterruptedClearingLocksOutAndAnInterruptWhileMonitoringChangesNothing) {
+  JamSupervisor monitoring(parameters());
+  monitoring.update(feeding(40.0), kDt);
+  EXPECT_EQ(monitoring.interrupt("test").event, JamEvent::kNone);
+  EXPECT_EQ(monitoring.update(feeding(40.0), kDt).phase, JamPhase::kMonitoring);
+
+  JamSupervisor clearing(parameters());
+  JamOutputs out;
+  for (int i = 0; i < 1000 && out.event != JamEvent::kDetected; ++i) out = clearing.update(feeding(300.0), kDt);
+  for (int i = 0; i < 10000 && out.phase != JamPhase::kReversing; ++i) out = clearing.update(JamInputs{}, kDt);
+  out = clearing.interrupt("clearing interrupted by a safe stop");
+  EXPECT_EQ(out.event, JamEvent::kLockedOut);
+  EXPECT_TRUE(out.safe_stop);
+  EXPECT_STREQ(out.cause, "clearing interrupted by a safe stop");
+  EXPECT_EQ(clearing.interrupt("again").event, JamEvent::kNone);  // locked out already
+  EXPECT_TRUE(clearing.update(feeding(0.0, 0.0), kDt).safe_stop);
+  clearing.operator_clear();
+  EXPECT_FALSE(clearing.update(feeding(0.0, 0.0), kDt).safe_stop);
 }
 
 TEST(JamSupervisor, CleanIntervalResetsTheTryCount) {

@@ -187,7 +187,7 @@ void Replayer::feed(const LoggedFrame& logged) {
         events_.push_back({t, "screw", "jam_cleared", text, daemon::alarm_code::kJamCleared, {}, {}});
         break;
       case control::JamEvent::kLockedOut:
-        std::snprintf(text, sizeof text, "jam not cleared after %d tries (%s): locked out", out.tries, out.cause);
+        std::snprintf(text, sizeof text, "jam not cleared (%s), try %d: locked out", out.cause, out.tries);
         events_.push_back({t, "screw", "jam_locked_out", text, daemon::alarm_code::kJamLockedOut, {}, {}});
         break;
       case control::JamEvent::kOperatorCleared:
