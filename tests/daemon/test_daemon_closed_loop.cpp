@@ -154,13 +154,17 @@ TEST_F(Daemon, ForcedJamIsDetectedClearedAndFeedingResumes) {
 // is no jam: a safe stop, and a lock-out so that the next enable cannot resume the manoeuvre (found by
 // bench/soak.sh: the jam supervisor reset the fault and went on turning the screw).
 TEST_F(Daemon, ADriveFaultOtherThanOverloadWhileClearingAJamSafeStopsAndLocksOut) {
+  // Backwards for 20 s (3600 deg at 30 rpm), so the trip lands in the manoeuvre also in a guest that
+  // stalls for seconds (bench/hil-busy.sh: the default 2 s were over before afsd-cmd set returned).
+  set("jam.reverse_angle_deg", 3600.0);
   start();
   start_monitor();
   ok({"gap", "--gap-mm", "6"});  // the simulated rig keeps 3 mm: a speed that jams it
   ok({"enable"});
+  const std::size_t before_set = monitor_samples().size();
   ok({"set", "--omega-rpm", "100", "--u-mm-s", "10"});
-  ASSERT_TRUE(wait_for_sample(
-      "setpoint",
+  ASSERT_TRUE(wait_for_sample_from(
+      before_set, "setpoint",
       [](const json& s) {
         return s["clamp_reason"] == "jam_clearing" && s["omega_measured_rpm"].get<double>() < -10.0;
       },
