@@ -90,7 +90,12 @@ TEST_F(Daemon, OmegaBeyondTheBoundaryIsClampedWithTheReason) {
   start_monitor();
   ok({"enable"});
   ok({"set", "--omega-rpm", "110", "--u-mm-s", "10"});
-  const auto setpoints = of_topic(samples_after(5.0), "setpoint");
+  ASSERT_TRUE(wait_for_sample(
+      "setpoint",
+      [](const json& s) { return s["omega_asked_rpm"].get<double>() == 110.0 && s["clamp_reason"] == "jam_margin"; },
+      30.0))
+      << "the asked 110 rpm never reached the monitor clamped";
+  const auto setpoints = of_topic(samples_after(1.0), "setpoint");
   ASSERT_FALSE(setpoints.empty());
   const auto& last = setpoints.back();
   EXPECT_EQ(last["clamp_reason"], "jam_margin");
@@ -433,8 +438,19 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
 TEST_F(Daemon, SighupReloadsOnlyAValidFile) {
   start();
   start_monitor();
+  const std::size_t before_reload = monitor_samples().size();
   set("control.jam_margin_fraction", 0.3);
   reload();
+  // The valid file's configuration and model reach the monitor (seconds late on a loaded machine:
+  // a fixed wait here saw neither) ...
+  ASSERT_TRUE(wait_for_sample_from(
+      before_reload, "configuration",
+      [](const json& c) { return std::abs(c["jam_margin_fraction"].get<double>() - 0.3) < 1e-12; }, 30.0))
+      << "the valid file's configuration never reached the monitor";
+  ASSERT_TRUE(wait_for_sample_from(
+      before_reload, "prediction", [](const json& p) { return p["model_version"].get<int>() == 2; }, 30.0))
+      << "the valid file's model never reached the monitor";
+  // ... and the invalid one, refused (reload() has seen READY=1 again), changes neither.
   set("control.jam_margin_fraction", 3.0);
   reload();
   const auto samples = samples_after(2.0);
