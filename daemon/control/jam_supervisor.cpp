@@ -85,6 +85,14 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
   const bool overload_raised = in.overload_alarm && !overload_before_;
   overload_before_ = in.overload_alarm;
 
+  // While clearing, only the jam's own trip, the overload, is reset and cleared again; any other fault
+  // (overcurrent, encoder, a lost master) is no jam, and resetting it would turn a screw the drive stopped
+  // for a reason of its own: a lock-out, while the loop safe-stops on the fault.
+  const bool clearing =
+      phase_ == JamPhase::kStopping || phase_ == JamPhase::kReversing || phase_ == JamPhase::kForwarding;
+  if (clearing && in.drive_faulted && !in.overload_alarm)
+    return lock_out("drive fault other than overload while clearing");
+
   switch (phase_) {
     case JamPhase::kMonitoring: {
       // Torque history for the slope: a fixed ring, oldest sample within the window is the base.
@@ -137,7 +145,6 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
       return output(phase_ == JamPhase::kLockedOut ? JamEvent::kLockedOut : JamEvent::kDetected);
     }
     case JamPhase::kStopping: {
-      if (in.drive_faulted && !in.overload_alarm) return lock_out("drive fault other than overload while clearing");
       JamOutputs out = output(JamEvent::kNone);
       out.request_fault_reset = in.drive_faulted;  // the overload the jam tripped
       if (!in.drive_faulted && std::abs(in.screw_omega_rpm) < parameters_.stopped_omega_rpm) {
@@ -151,10 +158,6 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
     }
     case JamPhase::kReversing:
     case JamPhase::kForwarding: {
-      // Only the jam's own trip, the overload, is reset and cleared again; any other fault (overcurrent,
-      // encoder, a lost master) is no jam, and resetting it would turn a screw the drive stopped for a
-      // reason of its own: a lock-out, while the loop safe-stops on the fault.
-      if (in.drive_faulted && !in.overload_alarm) return lock_out("drive fault other than overload while clearing");
       if (in.drive_faulted) {
         // Overloaded again while clearing: back to stopping (counts as a further try).
         declare_jam(in, "drive overload during clearing");
