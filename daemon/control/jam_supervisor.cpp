@@ -61,8 +61,7 @@ JamOutputs JamSupervisor::lock_out(const char* cause) {
 }
 
 JamOutputs JamSupervisor::interrupt(const char* cause) {
-  if (phase_ == JamPhase::kMonitoring || phase_ == JamPhase::kLockedOut) return output(JamEvent::kNone);
-  return lock_out(cause);
+  return clearing() ? lock_out(cause) : output(JamEvent::kNone);
 }
 
 void JamSupervisor::operator_clear() {
@@ -88,9 +87,7 @@ JamOutputs JamSupervisor::update(const JamInputs& in, double dt_s) {
   // While clearing, only the jam's own trip, the overload, is reset and cleared again; any other fault
   // (overcurrent, encoder, a lost master) is no jam, and resetting it would turn a screw the drive stopped
   // for a reason of its own: a lock-out, while the loop safe-stops on the fault.
-  const bool clearing =
-      phase_ == JamPhase::kStopping || phase_ == JamPhase::kReversing || phase_ == JamPhase::kForwarding;
-  if (clearing && in.drive_faulted && !in.overload_alarm)
+  if (clearing() && in.drive_faulted && !in.overload_alarm)
     return lock_out("drive fault other than overload while clearing");
 
   switch (phase_) {

@@ -89,6 +89,10 @@ class JamSupervisor {
 
   JamOutputs output(JamEvent event) const;
   JamOutputs lock_out(const char* cause);
+  // Stopping, reversing or forwarding: the manoeuvre owns the screw.
+  bool clearing() const {
+    return phase_ == JamPhase::kStopping || phase_ == JamPhase::kReversing || phase_ == JamPhase::kForwarding;
+  }
   void declare_jam(const JamInputs& in, const char* cause);
 
   JamParameters parameters_;
