@@ -125,6 +125,7 @@ class Daemon : public ::testing::Test {
     if (HasFailure()) {
       std::cerr << "---- daemon log ----\n" << read_text(dir_ / "daemon.err") << "--------------------\n";
       for (const auto& a : of_topic(read_samples(dir_ / "monitor.jsonl"), "alarm")) std::cerr << a.dump() << "\n";
+      keep_logs();
     }
     fs::remove_all(dir_);
   }
@@ -305,6 +306,19 @@ class Daemon : public ::testing::Test {
 
   // Booting two drives over SDO in User-Mode Linux takes seconds; an upper bound, not a wait.
   static constexpr double kReadyTimeoutS = 120.0;
+
+  // A failed test's logs (daemon, monitor, simulated drives) outlive its directory, beside the
+  // CAN trace scripts/uml-run.sh keeps: hil-logs/<test>/ under the working directory.
+  void keep_logs() const {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const fs::path kept = fs::current_path() / "hil-logs" / (std::string(info->test_suite_name()) + "." + info->name());
+    std::error_code ignored;
+    fs::create_directories(kept, ignored);
+    for (const char* name : {"daemon.err", "monitor.jsonl", "monitor.err", "sim.err", "afsd-feeder.yaml"}) {
+      fs::copy_file(dir_ / name, kept / name, fs::copy_options::overwrite_existing, ignored);
+    }
+    std::cerr << "logs of the failed test kept in " << kept.string() << "\n";
+  }
 
   fs::path dir_;
   YAML::Node config_yaml_;  // the config start() writes: the shipped one with the test's set()s
