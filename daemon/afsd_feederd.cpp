@@ -184,6 +184,10 @@ int run(const std::string& config_path, double duration_s) {
   // Before any thread starts: with memory locked (the loop's mlockall), only a block with a mapping
   // of its own gives its pages back when freed (the DEM thread's engines, built at every point).
   if (!afsd::rt::map_large_blocks_apart()) spdlog::warn("mallopt(M_MMAP_THRESHOLD) refused: freed DEM memory stays");
+  // And every thread's stack small, since the lock makes all of it resident (rt::kThreadStackBytes).
+  if (!afsd::rt::set_default_thread_stack()) {
+    spdlog::warn("pthread_setattr_default_np refused: each thread locks a stack of RLIMIT_STACK");
+  }
 
   // Signals go to the main thread only: block them before any thread starts.
   sigset_t signals;

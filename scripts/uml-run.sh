@@ -18,7 +18,7 @@
 # GoogleTest binary's tests (--gtest_list_tests) needs no CAN and runs directly.
 # Environment: AFSD_UML_MEM (default 256M); AFSD_CANDUMP_LINES, trace lines shown (default 400);
 # the full trace is kept in hil-logs/ under the working directory, with the guest's load and
-# memory (every 2 s) and kernel log.
+# memory every 2 s (scripts/uml-guest-stats.sh; not with --systemd) and its kernel log.
 set -euo pipefail
 
 systemd_build=""
@@ -84,12 +84,6 @@ ip link set up vcan0 >> $work/setup.log 2>&1
 candump -td -a -e vcan0,0:0,#FFFFFFFF > $work/candump.log 2>&1 &
 candump_pid=\$!
 echo \$candump_pid > $work/candump.pid
-# The guest's load and memory every 2 s, for reading a slow or failed run afterwards (UML's
-# /proc/stat is too short for vmstat).
-while :; do
-  echo "\$(date +%T) load \$(cut -d' ' -f1-4 /proc/loadavg) \$(awk '/^(MemFree|MemAvailable|Cached):/ { printf "%s %d MiB ", \$1, \$2 / 1024 }' /proc/meminfo)"
-  sleep 2
-done > $work/guest-stats.log 2>&1 &
 sleep 0.2  # let candump bind before the first frame
 INIT
 if [ -n "$systemd_build" ]; then
@@ -99,6 +93,7 @@ exec /bin/sh $(printf '%q' "$(cd "$(dirname "$0")" && pwd)/uml-systemd-init.sh")
 INIT
 else
   cat >> "$work/init" <<INIT
+/bin/bash $(printf '%q' "$(cd "$(dirname "$0")" && pwd)/uml-guest-stats.sh") > $work/guest-stats.log 2>&1 &
 /bin/bash $work/command.sh > $work/output.log 2>&1
 echo \$? > $work/rc
 dmesg > $work/dmesg.log 2>&1

@@ -18,6 +18,15 @@ bool map_large_blocks_apart() {
   return mallopt(M_MMAP_THRESHOLD, static_cast<int>(kOwnMappingBytes)) == 1;
 }
 
+bool set_default_thread_stack() {
+  pthread_attr_t attributes;
+  if (pthread_attr_init(&attributes) != 0) return false;
+  const bool set =
+      pthread_attr_setstacksize(&attributes, kThreadStackBytes) == 0 && pthread_setattr_default_np(&attributes) == 0;
+  pthread_attr_destroy(&attributes);
+  return set;
+}
+
 bool lock_memory(std::string& warning) {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return true;
   warning = std::string("mlockall failed (") + std::strerror(errno) +

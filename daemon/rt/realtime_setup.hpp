@@ -29,6 +29,15 @@ bool lock_memory(std::string& warning);
 inline constexpr std::size_t kOwnMappingBytes = std::size_t{64} * 1024;
 bool map_large_blocks_apart();
 
+// Stack of every thread started afterwards, ours and the libraries' (Fast DDS starts a dozen). Under
+// mlockall(MCL_FUTURE) a thread's whole stack is resident from its start, and glibc's default is
+// RLIMIT_STACK (8 MiB): the daemon's 16 threads held 128 MiB of locked stack, which starved the
+// 256 MiB User-Mode Linux guest of the HIL tests. 2 MiB is four times macOS's 512 KiB for
+// secondary threads, on which Fast DDS, spdlog and yaml-cpp run, and eight times the loop's
+// prefaulted stack. Call before starting threads.
+inline constexpr std::size_t kThreadStackBytes = std::size_t{2} << 20;
+bool set_default_thread_stack();
+
 // Stack the loop may use without a page fault once prefault_stack() has run on its thread.
 inline constexpr std::size_t kPrefaultStackBytes = std::size_t{256} * 1024;
 

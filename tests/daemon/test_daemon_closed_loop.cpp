@@ -490,6 +490,23 @@ TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
   EXPECT_EQ(stopping, 1);
 }
 
+// The loop locks the daemon's memory (mlockall(MCL_FUTURE)), which makes every thread's whole stack
+// resident from its start: at glibc's default of 8 MiB (RLIMIT_STACK) the stacks alone would hold
+// more than the whole daemon does with rt::kThreadStackBytes (159 MiB against 73 MiB here, dem off).
+TEST_F(Daemon, LockedMemoryHoldsNoFullSizeThreadStacks) {
+  start();
+  const std::string status = read_text(fs::path("/proc") / std::to_string(daemon_->pid()) / "status");
+  const auto kib = [&](const std::string& field) {
+    const auto at = status.find(field + ":");
+    return at == std::string::npos ? -1L : std::stol(status.substr(at + field.size() + 1));
+  };
+  if (kib("VmLck") <= 0) GTEST_SKIP() << "the daemon could not lock its memory here (no CAP_IPC_LOCK)";
+  const long threads = kib("Threads");
+  const long default_stack_kib = 8 * 1024;
+  ASSERT_GT(threads, 4) << status;
+  EXPECT_LT(kib("VmRSS"), threads * default_stack_kib) << status;
+}
+
 #endif
 
 #ifdef AFSD_DAEMON_HIL
