@@ -502,7 +502,7 @@ TEST_F(Daemon, LockedMemoryHoldsNoFullSizeThreadStacks) {
   };
   if (kib("VmLck") <= 0) GTEST_SKIP() << "the daemon could not lock its memory here (no CAP_IPC_LOCK)";
   const long threads = kib("Threads");
-  const long default_stack_kib = 8 * 1024;
+  const long default_stack_kib = 8L * 1024;
   ASSERT_GT(threads, 4) << status;
   EXPECT_LT(kib("VmRSS"), threads * default_stack_kib) << status;
 }

@@ -73,7 +73,7 @@ inline std::vector<json> of_topic(const std::vector<json>& samples, const std::s
 // and the test's verdicts apart.
 inline constexpr double kGuestHeartbeatTimeoutMs = 1000.0;
 inline constexpr double kGuestLoopPeriodMs = 10.0;
-inline void set_guest_config(YAML::Node config) {
+inline void set_guest_config(YAML::Node& config) {
   set_key(config, "can.interface", "vcan0");
   set_key(config, "canopen.heartbeat_consumer_timeout_ms", kGuestHeartbeatTimeoutMs);
   set_key(config, "control.loop_rate_hz", 1000.0 / kGuestLoopPeriodMs);

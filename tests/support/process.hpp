@@ -36,6 +36,7 @@ inline ProcessResult run_process(const std::vector<std::string>& argv) {
   // reads below would wait for the daemon to end.
   for (int fd : {out_pipe[0], err_pipe[0], out_pipe[1], err_pipe[1]}) posix_spawn_file_actions_addclose(&actions, fd);
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;
@@ -87,12 +88,14 @@ class BackgroundProcess {
     posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     std::vector<char*> args;
+    args.reserve(argv.size() + 1);
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
     std::vector<std::string> env_text;
     for (char** e = environ; *e != nullptr; ++e) env_text.emplace_back(*e);
     for (const auto& e : extra_env) env_text.push_back(e);
     std::vector<char*> env;
+    env.reserve(env_text.size() + 1);
     for (auto& e : env_text) env.push_back(e.data());
     env.push_back(nullptr);
     const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), env.data());
