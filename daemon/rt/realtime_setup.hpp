@@ -31,7 +31,7 @@ bool map_large_blocks_apart();
 
 // Stack of every thread started afterwards, ours and the libraries' (Fast DDS starts a dozen). Under
 // mlockall(MCL_FUTURE) a thread's whole stack is resident from its start, and glibc's default is
-// RLIMIT_STACK (8 MiB): the daemon's 16 threads held 128 MiB of locked stack, which starved the
+// RLIMIT_STACK (8 MiB): the daemon's 15 threads (DEM off) held 120 MiB of locked stack, which starved the
 // 256 MiB User-Mode Linux guest of the HIL tests. 2 MiB is four times macOS's 512 KiB for
 // secondary threads, on which Fast DDS, spdlog and yaml-cpp run, and eight times the loop's
 // prefaulted stack. Call before starting threads.

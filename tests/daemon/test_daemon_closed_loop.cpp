@@ -496,15 +496,16 @@ TEST_F(Daemon, NotifiesReadyAndPetsTheWatchdog) {
 TEST_F(Daemon, LockedMemoryHoldsNoFullSizeThreadStacks) {
   start();
   const std::string status = read_text(fs::path("/proc") / std::to_string(daemon_->pid()) / "status");
-  const auto kib = [&](const std::string& field) {
+  // A field's number: kiB for the Vm* fields, a count for Threads.
+  const auto number = [&](const std::string& field) {
     const auto at = status.find(field + ":");
     return at == std::string::npos ? -1L : std::stol(status.substr(at + field.size() + 1));
   };
-  if (kib("VmLck") <= 0) GTEST_SKIP() << "the daemon could not lock its memory here (no CAP_IPC_LOCK)";
-  const long threads = kib("Threads");
+  if (number("VmLck") <= 0) GTEST_SKIP() << "the daemon could not lock its memory here (no CAP_IPC_LOCK)";
+  const long threads = number("Threads");
   const long default_stack_kib = 8L * 1024;
   ASSERT_GT(threads, 4) << status;
-  EXPECT_LT(kib("VmRSS"), threads * default_stack_kib) << status;
+  EXPECT_LT(number("VmRSS"), threads * default_stack_kib) << status;
 }
 
 #endif
