@@ -82,16 +82,15 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
   bool stop_seen = false;
 
   while (lifecycle_ != Lifecycle::kStopped && lifecycle_ != Lifecycle::kFailed) {
-    const std::int64_t latency_ns = timer.wait();
-    timing_.wake_latency.record(latency_ns);
+    const std::int64_t woke_ns = timer.wait();
+    timing_.wake_latency.record(woke_ns - timer.scheduled_ns());
     if (stop_requested.load(std::memory_order_relaxed) && !stop_seen) {
       stop_seen = true;
       enter(drives_may_be_enabled(lifecycle_) ? Lifecycle::kStopping : Lifecycle::kStopped);
       settings_.request.enabled = false;
       log_.line(LogEvent::Level::kInfo, "stop requested: omega to zero, then U, then the drives disabled");
     }
-    step(rt::monotonic_ns());
-    timer.end_of_cycle(rt::monotonic_ns());
+    timer.end_of_cycle(step(woke_ns));
     if (timer.overruns() != timing_.overruns) {
       timing_.overruns = timer.overruns();
       log_.line(LogEvent::Level::kWarning, "loop overrun: %llu so far",
@@ -103,15 +102,18 @@ void FeederLoop::run(const std::atomic<bool>& stop_requested) {
   publish_status();
 }
 
-void FeederLoop::step(std::int64_t now_ns) noexcept {
+std::int64_t FeederLoop::step(std::int64_t now_ns) noexcept {
   const std::int64_t dt_ns = last_cycle_ns_ == 0 ? timing_.period_ns : now_ns - last_cycle_ns_;
   last_cycle_ns_ = now_ns;
   const auto now =
       canopen::TimePoint(std::chrono::duration_cast<canopen::Clock::duration>(std::chrono::nanoseconds(now_ns)));
-  cycle(now_ns, now, static_cast<double>(dt_ns) / 1e9);
+  return cycle(now_ns, now, static_cast<double>(dt_ns) / 1e9);
 }
 
-void FeederLoop::cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) noexcept {
+std::int64_t FeederLoop::cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) noexcept {
+  // The cycle's one reading of the wall clock: its sample and the frames it sends are stamped with it.
+  cycle_unix_ns_ = recorder::realtime_ns();
+  if (flight_ != nullptr) flight_->begin_cycle(cycle_unix_ns_);
   read(now);
   const std::int64_t read_done_ns = rt::monotonic_ns();
   update(dt_s);
@@ -124,12 +126,13 @@ void FeederLoop::cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s)
   ++timing_.cycles;
   if (timing_.cycles % health_every_cycles_ == 0) publish_health();
   record_sample();
+  return write_done_ns;
 }
 
 void FeederLoop::record_sample() noexcept {
   if (flight_ == nullptr) return;
   recorder::LoopSampleRecord r;
-  r.time_unix_ns = recorder::realtime_ns();
+  r.time_unix_ns = cycle_unix_ns_;
   r.cycle = timing_.cycles;
   r.lifecycle = to_string(lifecycle_);
   r.enabled = settings_.request.enabled;

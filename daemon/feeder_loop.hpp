@@ -130,8 +130,10 @@ class FeederLoop {
   // One cycle at `now_ns` (CLOCK_MONOTONIC, the clock of canopen::Clock too). Its dt is the time
   // measured since the previous cycle, so the jam timers, the ramp limit and the deposited mass count
   // the periods the cycle timer skipped after an overrun. run() calls it after every wake-up; a test
-  // may call it on a clock of its own (after booting the master itself).
-  void step(std::int64_t now_ns) noexcept;
+  // may call it on a clock of its own (after booting the master itself). Returns the time the
+  // cycle's write phase ended (CLOCK_MONOTONIC, ns), for the cycle timer's overrun count. The
+  // clock is read once per phase (a system call each in a User-Mode Linux guest, docs/hil.md).
+  std::int64_t step(std::int64_t now_ns) noexcept;
 
   // Other threads: new parameters in (one writer: the main thread), status and log lines out.
   rt::TripleBuffer<LoopParameters>& parameters_input() { return parameters_input_; }
@@ -161,7 +163,7 @@ class FeederLoop {
 
  private:
   // The loop hooks: noexcept, like the bus-event handlers; nothing they call throws.
-  void cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) noexcept;
+  std::int64_t cycle(std::int64_t now_ns, canopen::TimePoint now, double dt_s) noexcept;
   void read(canopen::TimePoint now) noexcept;
   void update(double dt_s) noexcept;
   void write(canopen::TimePoint now) noexcept;
@@ -246,6 +248,7 @@ class FeederLoop {
 
   LoopTiming timing_;
   std::int64_t last_cycle_ns_ = 0;  // 0: no cycle yet (the first counts one period)
+  std::int64_t cycle_unix_ns_ = 0;  // CLOCK_REALTIME at the start of this cycle
   std::uint64_t health_every_cycles_ = 250;
 
   rt::TripleBuffer<LoopParameters> parameters_input_;

@@ -12,12 +12,18 @@
 // Events (boot-up, NMT and CiA 402 state changes, alarms, a lost master heartbeat, standstill and
 // turning again, jam) go to stderr, one line each, after the CLOCK_MONOTONIC time in seconds:
 //   [1234.567890] screw: lost the master's heartbeat (silent 301.0 ms): reaction 0x6007 = 3
+#include <poll.h>
 #include <signal.h>
 #include <time.h>
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -119,7 +125,9 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "afsd-feeder.yaml: rig, powder, gap, drives, simulation")
       ->capture_default_str();
   app.add_option("--control", control_path, "UNIX datagram socket for fault commands (see the source header)");
-  app.add_option("--period-us", period_us, "simulation step")->capture_default_str()->check(CLI::Range(100, 100000));
+  app.add_option("--period-us", period_us, "longest time between two simulation steps (a frame steps at once)")
+      ->capture_default_str()
+      ->check(CLI::Range(100, 100000));
   app.add_option("--fault", startup_commands, "a fault command applied at start, e.g. \"pdo-drop 1 0.2\"");
   app.add_option("--screw-serial", screw_serial, "0x1018 sub 4 of the screw drive (default: the config's)");
   app.add_option("--traverse-serial", traverse_serial, "0x1018 sub 4 of the traverse drive (default: the config's)");
@@ -173,20 +181,29 @@ int main(int argc, char** argv) {
               << config.simulation.screw_serial_number << ", " << config.simulation.traverse_serial_number << ")"
               << std::endl;
     EventLog events;
-    timespec next{};
-    clock_gettime(CLOCK_MONOTONIC, &next);
+    // The drives answer a frame (SYNC, SDO, NMT) when it arrives, as real ones do, and step their
+    // motion and heartbeats at least every --period-us in between: ppoll() on both sockets and the
+    // control socket until the next step is due. The rig steps with the time measured, so after a
+    // stall the schedule starts again from now instead of running each missed step at once: at
+    // SCHED_FIFO in a one-CPU User-Mode Linux guest that catching up starved everything else.
+    std::array<pollfd, 3> waits{
+        {{screw_bus.fd(), POLLIN, 0}, {traverse_bus.fd(), POLLIN, 0}, {control ? control->fd() : -1, POLLIN, 0}}};
+    const std::chrono::microseconds period(period_us);
+    auto next_step = std::chrono::steady_clock::now();
     bool running = true;
     while (running && !g_stop) {
       const auto now = std::chrono::steady_clock::now();
       rig.step(now);
       events.report(rig, now);
       if (control) running = control->serve(rig);
-      next.tv_nsec += period_us * 1000;
-      while (next.tv_nsec >= 1'000'000'000L) {
-        next.tv_nsec -= 1'000'000'000L;
-        ++next.tv_sec;
+      if (now >= next_step) next_step = now + period;
+      const auto wait_ns = std::max<std::int64_t>(
+          0,
+          std::chrono::duration_cast<std::chrono::nanoseconds>(next_step - std::chrono::steady_clock::now()).count());
+      const timespec timeout{static_cast<time_t>(wait_ns / 1'000'000'000), static_cast<long>(wait_ns % 1'000'000'000)};
+      if (::ppoll(waits.data(), waits.size(), &timeout, nullptr) < 0 && errno != EINTR) {
+        throw std::runtime_error(std::string("ppoll: ") + std::strerror(errno));
       }
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     }
     return 0;
   } catch (const UsageError& e) {

@@ -1,5 +1,6 @@
 #include "daemon/dds/dds_bridge.hpp"
 
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <array>
@@ -232,6 +233,7 @@ BridgeCounters DdsBridge::counters() const noexcept {
 }
 
 void DdsBridge::run_publisher() {
+  pthread_setname_np(pthread_self(), "afsd-dds-pub");  // for top -H and /proc/PID/task
   std::int64_t next_ns = monotonic_ns();
   for (;;) {
     bool stopping = false;

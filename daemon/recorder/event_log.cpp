@@ -1,6 +1,7 @@
 #include "daemon/recorder/event_log.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -229,6 +230,7 @@ void EventLog::append(const std::string& kind, json fields) {
 }
 
 void EventLog::run() {
+  pthread_setname_np(pthread_self(), "afsd-events");  // for top -H and /proc/PID/task
   const auto interval = std::chrono::milliseconds(settings_.fsync_interval_ms);
   auto next = std::chrono::steady_clock::now() + interval;
   for (;;) {

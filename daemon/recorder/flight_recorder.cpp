@@ -1,5 +1,6 @@
 #include "daemon/recorder/flight_recorder.hpp"
 
+#include <pthread.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -121,7 +122,11 @@ FlightRecorder::~FlightRecorder() {
 
 void FlightRecorder::on_frame(const can::Frame& frame, canopen::FrameDirection direction) noexcept {
   FrameRecord r;
-  r.time_unix_ns = realtime_ns();
+  if (frame.timestamp.count() != 0) {
+    r.time_unix_ns = frame.timestamp.count();
+  } else {
+    r.time_unix_ns = cycle_unix_ns_ != 0 ? cycle_unix_ns_ : realtime_ns();
+  }
   r.id = frame.id;
   r.len = frame.len;
   r.extended = frame.extended;
@@ -142,6 +147,7 @@ void FlightRecorder::flush() const {
 }
 
 void FlightRecorder::run() {
+  pthread_setname_np(pthread_self(), "afsd-recorder");  // for top -H and /proc/PID/task
   for (;;) {
     bool stopping = false;
     {

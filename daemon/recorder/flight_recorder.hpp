@@ -109,7 +109,11 @@ class FlightRecorder final : public canopen::FrameObserver {
   FlightRecorder(const FlightRecorder&) = delete;
   FlightRecorder& operator=(const FlightRecorder&) = delete;
 
-  // Loop thread: the master's frame tap and one sample per cycle.
+  // Loop thread: the master's frame tap and one sample per cycle. A received frame keeps its
+  // reception time (SocketCAN's kernel timestamp); a sent one gets the time of the cycle that sent
+  // it, given by begin_cycle() (CLOCK_REALTIME, ns), so the loop reads the clock once per cycle, not
+  // once per frame. Frames before the first cycle (the boot's first NMT) read the clock.
+  void begin_cycle(std::int64_t cycle_unix_ns) noexcept { cycle_unix_ns_ = cycle_unix_ns; }
   void on_frame(const can::Frame& frame, canopen::FrameDirection direction) noexcept override;
   void record(const LoopSampleRecord& sample) noexcept { samples_.push(sample); }
 
@@ -134,7 +138,8 @@ class FlightRecorder final : public canopen::FrameObserver {
   rt::OverwriteRing<LoopSampleRecord> samples_;
   std::atomic<std::uint32_t> pending_{0};
   std::atomic<std::uint64_t> written_{0};
-  std::atomic<bool> busy_{false};  // the writer is taking or writing a request
+  std::atomic<bool> busy_{false};   // the writer is taking or writing a request
+  std::int64_t cycle_unix_ns_ = 0;  // loop thread only; 0 until the first cycle
   std::mutex mutex_;
   std::condition_variable wake_;
   bool stop_ = false;

@@ -22,7 +22,8 @@ class CycleTimer {
 
   void start(std::int64_t now_ns) { next_ns_ = now_ns + period_ns_; }
 
-  // Sleeps until the next deadline and returns the wake-up latency (actual - scheduled), ns.
+  // Sleeps until the next deadline and returns the time it woke (CLOCK_MONOTONIC, ns): the cycle's
+  // one reading of the clock at its start. The wake-up latency is that minus scheduled_ns().
   std::int64_t wait() {
     timespec deadline{};
     deadline.tv_sec = static_cast<time_t>(next_ns_ / 1'000'000'000);
@@ -33,10 +34,10 @@ class CycleTimer {
     const std::int64_t woke_ns = monotonic_ns();
     scheduled_ns_ = next_ns_;
     next_ns_ += period_ns_;
-    return woke_ns - scheduled_ns_;
+    return woke_ns;
   }
 
-  // Call after the cycle's work. Counts the deadlines already missed and skips them.
+  // Call after the cycle's work with the time it ended. Counts the deadlines already missed and skips them.
   void end_of_cycle(std::int64_t now_ns) {
     if (now_ns < next_ns_) return;
     const std::int64_t missed = (now_ns - next_ns_) / period_ns_ + 1;

@@ -1,5 +1,6 @@
 #include "daemon/systemd/notifier.hpp"
 
+#include <pthread.h>
 #include <systemd/sd-daemon.h>
 
 namespace afsd::systemd {
@@ -38,6 +39,7 @@ WatchdogSupervisor::~WatchdogSupervisor() {
 }
 
 void WatchdogSupervisor::run() {
+  pthread_setname_np(pthread_self(), "afsd-watchdog");  // for top -H and /proc/PID/task
   std::uint64_t last = loop_heartbeat_.load();
   std::unique_lock<std::mutex> lock(mutex_);
   while (!wake_.wait_for(lock, check_period_, [this] { return stop_; })) {

@@ -24,8 +24,8 @@ struct Frame {
   bool extended = false;
   bool rtr = false;
   std::array<std::uint8_t, 8> data{};
-  // Reception time: SO_TIMESTAMPNS (CLOCK_REALTIME) on SocketCAN, steady_clock on the in-process
-  // bus. Zero on frames being sent.
+  // Reception time, CLOCK_REALTIME (ns since the Unix epoch): SO_TIMESTAMPNS on SocketCAN, the
+  // time of receive() on the in-process bus. Zero on frames being sent.
   std::chrono::nanoseconds timestamp{0};
 };
 
@@ -40,11 +40,13 @@ struct ErrorCounters {
   std::uint16_t rx = 0;
 };
 
-// Receive filter: a frame passes when (frame.id & mask) == (id & mask).
+// Receive filter: a frame passes when (frame.id & mask) == (id & mask), or, inverted (SocketCAN's
+// CAN_INV_FILTER), when it does not.
 struct Filter {
   std::uint32_t id = 0;
   std::uint32_t mask = 0;
-  bool matches(std::uint32_t frame_id) const { return (frame_id & mask) == (id & mask); }
+  bool inverted = false;
+  bool matches(std::uint32_t frame_id) const { return ((frame_id & mask) == (id & mask)) != inverted; }
 };
 
 enum class SendStatus : std::uint8_t {

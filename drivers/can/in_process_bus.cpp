@@ -60,7 +60,7 @@ class InProcessBus::Endpoint final : public CanBus {
       if (pass) out = frame;
       oldest->head.store(head + 1, std::memory_order_release);
       if (!pass) continue;
-      out.timestamp = std::chrono::steady_clock::now().time_since_epoch();
+      out.timestamp = std::chrono::system_clock::now().time_since_epoch();
       ++stats_.frames_received;
       return true;
     }

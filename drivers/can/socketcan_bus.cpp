@@ -79,7 +79,7 @@ SocketCanBus::~SocketCanBus() {
 void SocketCanBus::set_filters(std::span<const Filter> filters) {
   std::vector<can_filter> kernel(filters.size());
   for (std::size_t i = 0; i < filters.size(); ++i) {
-    kernel[i].can_id = filters[i].id;
+    kernel[i].can_id = filters[i].id | (filters[i].inverted ? CAN_INV_FILTER : 0U);
     kernel[i].can_mask = filters[i].mask;
   }
   // No filters at all means "pass everything", which the kernel spells as one all-zero filter.

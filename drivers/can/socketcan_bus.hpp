@@ -36,6 +36,8 @@ class SocketCanBus final : public CanBus {
   const BusStatistics& statistics() const override { return stats_; }
   void set_filters(std::span<const Filter> filters) override;
   ErrorCounters error_counters() const override { return counters_; }
+  // The socket, for a caller that waits for frames in poll() (afsd-sim-drive); receive() reads them.
+  int fd() const { return fd_; }
 
  private:
   void enter(BusState next);

@@ -39,6 +39,8 @@ class ControlSocket {
 
   // Applies every waiting command and answers each; false once a "quit" came.
   bool serve(SimRig& rig);
+  // The socket, for a caller that waits for commands in poll().
+  int fd() const { return fd_; }
 
  private:
   std::optional<std::string> receive();

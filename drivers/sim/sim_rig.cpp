@@ -42,7 +42,18 @@ SimRig::SimRig(can::CanBus& screw_bus, can::CanBus& traverse_bus, const RigConfi
     : traverse_load_(config.traverse_friction_torque_percent),
       traverse_(traverse_bus, config.traverse, traverse_load_),
       screw_load_(model, config.screw_load, traverse_),
-      screw_(screw_bus, config.screw, screw_load_) {}
+      screw_(screw_bus, config.screw, screw_load_) {
+  // Each drive's endpoint drops, in the kernel on SocketCAN, every frame whose low seven bits are
+  // the other drive's node ID: that drive's PDOs, SDO answers, EMCYs and heartbeat, and the
+  // master's PDOs and SDOs to it. A drive reads none of them, as a node's acceptance filter would
+  // not pass them; afsd-sim-drive wakes for half the frames (docs/hil.md).
+  const auto ignore_node = [](can::CanBus& bus, canopen::NodeId other) {
+    const can::Filter not_other{other, 0x7F, true};
+    bus.set_filters(std::span<const can::Filter>(&not_other, 1));
+  };
+  ignore_node(screw_bus, config.traverse.node_id);
+  ignore_node(traverse_bus, config.screw.node_id);
+}
 
 SimRigThread::SimRigThread(SimRig& rig, std::chrono::microseconds period, int rt_priority) : rig_(rig) {
   thread_ = std::thread([this, period, rt_priority] {

@@ -18,7 +18,7 @@ namespace {
 
 TEST(LatencyHistogram, SummaryByHand) {
   LatencyHistogram h;
-  for (int i = 1; i <= 100; ++i) h.record(i * 1000);  // 1..100 us
+  for (std::int64_t i = 1; i <= 100; ++i) h.record(i * 1000);  // 1..100 us
   const LatencySummary s = h.summary();
   EXPECT_EQ(s.samples, 100u);
   EXPECT_DOUBLE_EQ(s.min_us, 1.0);
@@ -60,8 +60,12 @@ TEST(CycleTimer, WaitsOnAnAbsoluteSchedule) {
   const std::int64_t t0 = monotonic_ns();
   timer.start(t0);
   // No end_of_cycle(): a loaded machine may wake late, but the deadlines stay on the grid.
-  for (int i = 0; i < 5; ++i) EXPECT_GE(timer.wait(), 0);
-  EXPECT_EQ(timer.scheduled_ns(), t0 + 5 * 2'000'000);
+  for (std::int64_t i = 1; i <= 5; ++i) {
+    const std::int64_t woke_ns = timer.wait();
+    EXPECT_EQ(timer.scheduled_ns(), t0 + i * 2'000'000);
+    EXPECT_GE(woke_ns, timer.scheduled_ns());  // the time it woke: never before the deadline
+    EXPECT_LE(woke_ns, monotonic_ns());
+  }
   EXPECT_GE(monotonic_ns(), t0 + 10'000'000);
 }
 

@@ -53,6 +53,20 @@ TEST(InProcessBus, FiltersPerEndpoint) {
   EXPECT_FALSE(b->receive(f));
 }
 
+TEST(InProcessBus, AnInvertedFilterPassesEverythingElse) {
+  InProcessBus bus;
+  auto a = bus.open(), b = bus.open();
+  const Filter not_node_2[] = {{0x002, 0x07F, true}};  // every frame of node 2 and to node 2 dropped
+  b->set_filters(not_node_2);
+  for (std::uint32_t id : {0x182u, 0x702u, 0x602u, 0x181u, 0x080u, 0x000u, 0x77Fu}) a->send(frame(id));
+  Frame f;
+  for (std::uint32_t id : {0x181u, 0x080u, 0x000u, 0x77Fu}) {
+    ASSERT_TRUE(b->receive(f));
+    EXPECT_EQ(f.id, id);
+  }
+  EXPECT_FALSE(b->receive(f));
+}
+
 TEST(InProcessBus, FullQueueDropsAndCountsOverflow) {
   InProcessBus bus({2, 4});
   auto a = bus.open(), b = bus.open();

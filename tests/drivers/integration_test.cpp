@@ -675,6 +675,37 @@ TEST(Master, RefusesADriverOnItsOwnNodeIdOrAConsumerTimeoutItsHeartbeatCannotKee
   EXPECT_THROW(master.add_driver(too_short), std::invalid_argument);
 }
 
+// Each simulated drive's endpoint drops the other drive's frames (afsd-sim-drive wakes only for its
+// own): the screw's statistics count the master's frames, not the traverse's.
+TEST(SimRig, EachDriveIgnoresTheOtherDrivesFrames) {
+  can::InProcessBus bus;
+  auto master_bus = bus.open(), screw_bus = bus.open(), traverse_bus = bus.open();
+  const feeder::FeederModel model = powder_a_model();
+  sim::SimRig rig(*screw_bus, *traverse_bus, sim::RigConfig{}, model);
+  const canopen::NodeId screw_id = sim::RigConfig{}.screw.node_id;
+  const canopen::NodeId traverse_id = sim::RigConfig{}.traverse.node_id;
+  ASSERT_NE(screw_id, traverse_id);
+  can::Frame f;
+  f.len = 1;
+  for (std::uint32_t id : {0x180u + traverse_id, 0x700u + traverse_id, 0x600u + traverse_id, 0x200u + traverse_id}) {
+    f.id = id;
+    master_bus->send(f);
+  }
+  f.id = 0x600u + screw_id;
+  master_bus->send(f);
+  can::Frame got;
+  ASSERT_TRUE(screw_bus->receive(got));
+  EXPECT_EQ(got.id, 0x600u + screw_id);
+  EXPECT_FALSE(screw_bus->receive(got));
+  // The traverse hears its own four and not the screw's SDO.
+  int traverse_frames = 0;
+  while (traverse_bus->receive(got)) {
+    EXPECT_EQ(got.id & 0x7F, traverse_id);
+    ++traverse_frames;
+  }
+  EXPECT_EQ(traverse_frames, 4);
+}
+
 // The daemon's simulation mode: the rig on its own thread, the master in real time on another.
 TEST(SimRigThread, ServesAMasterInRealTime) {
   can::InProcessBus bus;

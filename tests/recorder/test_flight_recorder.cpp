@@ -138,6 +138,34 @@ TEST_F(FlightRecorderTest, RecordingHoldsFramesInCandumpFormatSamplesAsCsvAndAHe
   EXPECT_TRUE(header.contains("time"));
 }
 
+TEST_F(FlightRecorderTest, ReceivedFramesKeepTheirReceptionTimeAndSentOnesTheirCycles) {
+  FlightRecorder recorder(settings_);
+  using afsd::canopen::FrameDirection;
+  // Before any cycle: the clock, read when the frame is taken.
+  const auto before_ns = std::chrono::system_clock::now().time_since_epoch().count();
+  recorder.on_frame(frame(0x000, {0x82, 0x01}), FrameDirection::kSent);
+  const auto after_ns = std::chrono::system_clock::now().time_since_epoch().count();
+  constexpr std::int64_t kCycleNs = 1797446553'250000000;
+  constexpr std::int64_t kReceivedNs = 1797446553'248123000;
+  recorder.begin_cycle(kCycleNs);
+  afsd::can::Frame received = frame(0x181, {0x37, 0x02});
+  received.timestamp = std::chrono::nanoseconds(kReceivedNs);
+  recorder.on_frame(received, FrameDirection::kReceived);
+  recorder.on_frame(frame(0x201, {0x0F, 0x00}), FrameDirection::kSent);
+  recorder.on_frame(frame(0x080, {}), FrameDirection::kSent);
+  recorder.request_dump(DumpCause::kOperator);
+  wait_written(recorder, 1);
+  std::istringstream in(read(recordings().at(0) / "frames.log"));
+  const auto frames = afsd::replay::read_candump_log(in, "frames.log");
+  ASSERT_EQ(frames.size(), 4u);
+  // candump's log keeps microseconds.
+  EXPECT_GE(frames[0].time_unix_ns, before_ns / 1000 * 1000);
+  EXPECT_LE(frames[0].time_unix_ns, after_ns);
+  EXPECT_EQ(frames[1].time_unix_ns, kReceivedNs / 1000 * 1000);
+  EXPECT_EQ(frames[2].time_unix_ns, kCycleNs);
+  EXPECT_EQ(frames[3].time_unix_ns, kCycleNs);
+}
+
 TEST_F(FlightRecorderTest, TheRingKeepsTheNewestFramesUpToItsCapacity) {
   settings_.window_s = 1.0;
   settings_.sync_rate_hz = 10.0;  // 1 s x (20 x 10 + 2000) + 1 = 2201 frames

@@ -68,11 +68,12 @@ inline std::vector<json> of_topic(const std::vector<json>& samples, const std::s
 
 // The shipped config's edits for a User-Mode Linux guest: the drives in afsd-sim-drive on vcan0.
 // The guest is one slow virtual CPU (every system call is a ptrace round trip) and can stall for
-// hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a 500 Hz plant and longer
-// heartbeat timeouts (the daemon's of the drives, the drives' of the daemon) keep the guest's load
-// and the test's verdicts apart.
+// hundreds of milliseconds on a busy host: a 100 Hz loop and SYNC, a plant that answers each frame
+// as it comes and steps at least every 10 ms (kGuestPlantPeriodUs) and longer heartbeat timeouts (the daemon's of the
+// drives, the drives' of the daemon) keep the guest's load and the test's verdicts apart.
 inline constexpr double kGuestHeartbeatTimeoutMs = 1000.0;
 inline constexpr double kGuestLoopPeriodMs = 10.0;
+inline constexpr int kGuestPlantPeriodUs = 10000;
 inline void set_guest_config(YAML::Node& config) {
   set_key(config, "can.interface", "vcan0");
   set_key(config, "canopen.heartbeat_consumer_timeout_ms", kGuestHeartbeatTimeoutMs);
@@ -120,7 +121,9 @@ class Daemon : public ::testing::Test {
   void TearDown() override {
     if (daemon_) {
       daemon_->signal(SIGTERM);
-      daemon_->wait();
+      // The stop sequence takes seconds; a daemon that has not ended in two minutes hangs.
+      daemon_->wait(std::chrono::seconds(120));
+      if (daemon_->timed_out()) ADD_FAILURE() << "afsd-feederd had not ended 120 s after SIGTERM: killed";
     }
     if (HasFailure()) {
       std::cerr << "---- daemon log ----\n" << read_text(dir_ / "daemon.err") << "--------------------\n";
@@ -151,7 +154,7 @@ class Daemon : public ::testing::Test {
       sim_drive_ = std::make_unique<BackgroundProcess>(
           std::vector<std::string>{"/usr/bin/chrt", "-f", "70", kBin + "/afsd-sim-drive", "--interface", "vcan0",
                                    "--config", config(), "--control", (dir_ / "sim.sock").string(), "--period-us",
-                                   "2000"},
+                                   std::to_string(kGuestPlantPeriodUs)},
           (dir_ / "sim.out").string(), (dir_ / "sim.err").string());
       sleep_s(0.2);
     }
@@ -206,7 +209,9 @@ class Daemon : public ::testing::Test {
   afsd::test::ProcessResult cmd(std::vector<std::string> args) {
     args.insert(args.begin(),
                 {kBin + "/afsd-cmd", "--config", config(), "--timeout-s", std::to_string(command_timeout_s_)});
-    return run_process(args);
+    // afsd-cmd waits at most --timeout-s for the daemon and again for its reply: one that runs far
+    // longer hangs, and the test fails with its logs kept instead of at CTest's timeout.
+    return run_process(args, std::chrono::seconds(2 * command_timeout_s_ + 60));
   }
 
   void ok(const std::vector<std::string>& args) {
@@ -288,7 +293,7 @@ class Daemon : public ::testing::Test {
   std::vector<json> samples_after(double settle_s) {
     sleep_s(settle_s);
     monitor_->signal(SIGINT);
-    EXPECT_EQ(monitor_->wait(), 0) << read_text(dir_ / "monitor.err");
+    EXPECT_EQ(monitor_->wait(std::chrono::seconds(120)), 0) << read_text(dir_ / "monitor.err");
     monitor_samples();
     return std::move(monitor_samples_);
   }

@@ -17,3 +17,7 @@ afsd_add_gtest(test_feederd_check LABEL integration
 target_compile_definitions(test_feederd_check PRIVATE AFSD_INSTALLED_CONFIG_DIR="${AFSD_INSTALLED_CONFIG_DIR}")
 target_include_directories(test_feederd_check PRIVATE ${CMAKE_SOURCE_DIR})
 add_dependencies(test_feederd_check afsd-feederd)
+
+# The test support's child processes: bounded waits (tests/support/process.hpp).
+afsd_add_gtest(test_process_support LABEL unit SOURCES test_process_support.cpp)
+target_include_directories(test_process_support PRIVATE ${CMAKE_SOURCE_DIR})

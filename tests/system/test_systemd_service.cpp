@@ -103,7 +103,7 @@ class SystemdService : public ::testing::Test {
     std::ofstream(unit_dir_ / "afsd-sim-drive.service")
         << "[Unit]\nDescription=Simulated ASD-A2 drives on vcan0 (tests/system)\n"
         << "[Service]\nExecStart=" << (bin_ / "afsd-sim-drive").string() << " --interface vcan0 --config "
-        << config_.string() << " --period-us 2000\n"
+        << config_.string() << " --period-us " << kGuestPlantPeriodUs << "\n"
         << "CPUSchedulingPolicy=fifo\nCPUSchedulingPriority=70\n";
     ASSERT_EQ(sh("systemctl daemon-reload").exit_code, 0);
     const auto r = sh("systemctl start afsd-sim-drive");
