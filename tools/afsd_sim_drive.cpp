@@ -18,7 +18,6 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <chrono>
@@ -197,9 +196,8 @@ int main(int argc, char** argv) {
       events.report(rig, now);
       if (control) running = control->serve(rig);
       if (now >= next_step) next_step = now + period;
-      const auto wait_ns = std::max<std::int64_t>(
-          0,
-          std::chrono::duration_cast<std::chrono::nanoseconds>(next_step - std::chrono::steady_clock::now()).count());
+      // From the step's own time: one clock read per step (each is a system call in the guest).
+      const auto wait_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(next_step - now).count();
       const timespec timeout{static_cast<time_t>(wait_ns / 1'000'000'000), static_cast<long>(wait_ns % 1'000'000'000)};
       if (::ppoll(waits.data(), waits.size(), &timeout, nullptr) < 0 && errno != EINTR) {
         throw std::runtime_error(std::string("ppoll: ") + std::strerror(errno));

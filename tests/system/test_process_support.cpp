@@ -12,9 +12,10 @@ using afsd::test::BackgroundProcess;
 using afsd::test::run_process;
 
 TEST(ProcessSupport, RunProcessPastItsBoundIsKilledAndSaysSo) {
-  const auto r = run_process({"/bin/sh", "-c", "echo started; exec sleep 600"}, std::chrono::seconds(1));
+  // The 1 s is the bound under test; sleep 600 outlasts it however slow the host. (What the child
+  // printed first is not asserted: a stalled host may not run it before the bound.)
+  const auto r = run_process({"/bin/sleep", "600"}, std::chrono::seconds(1));
   EXPECT_EQ(r.exit_code, -1);
-  EXPECT_EQ(r.out, "started\n");
   EXPECT_NE(r.err.find("killed after 1 s"), std::string::npos) << r.err;
 }
 
