@@ -349,5 +349,38 @@ TEST(JamSupervisor, CleanIntervalResetsTheTryCount) {
   EXPECT_EQ(jam.update(in, kDt).event, JamEvent::kDetected);
 }
 
+// The loop passes each cycle's measured dt (daemon/feeder_loop.cpp), also after the cycle timer
+// skipped missed periods: the hold counts time, not cycles. 20 cycles of 2 ms and one late cycle of
+// 70 ms are 110 ms above the 100 ms hold, a jam; 99 cycles of 1 ms (99 ms) are not.
+TEST(JamSupervisor, ALateCycleCountsTheTimeThatPassedTowardsTheHold) {
+  JamSupervisor late(parameters());
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(late.update(feeding(85.0), kDt).event, JamEvent::kNone) << i;
+  const JamOutputs out = late.update(feeding(85.0), 0.070);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_STREQ(out.cause, "torque above limit");
+
+  JamSupervisor fast(parameters());
+  for (int i = 0; i < 99; ++i) EXPECT_EQ(fast.update(feeding(85.0), 0.001).event, JamEvent::kNone) << i;
+}
+
+// Two late cycles of 0.6 s each are a clean interval of 1 s: the try count resets, so the next jam is
+// cleared again instead of locking out (max_tries 2 were used).
+TEST(JamSupervisor, LateCyclesCountTheirTimeTowardsTheCleanInterval) {
+  JamParameters c = parameters();
+  c.clean_interval_s = 1.0;
+  JamSupervisor jam(c);
+  int reverse_cycles = 0;
+  run_clearing(jam, false, &reverse_cycles);
+  run_clearing(jam, false, &reverse_cycles);
+  jam.update(feeding(40.0), 0.6);
+  jam.update(feeding(40.0), 0.6);
+  JamInputs in = feeding(40.0);
+  in.overload_alarm = true;
+  const JamOutputs out = jam.update(in, kDt);
+  EXPECT_EQ(out.event, JamEvent::kDetected);
+  EXPECT_FALSE(out.safe_stop);
+  EXPECT_EQ(out.tries, 1);
+}
+
 }  // namespace
 }  // namespace afsd::control

@@ -272,7 +272,7 @@ TEST(DemEngine, AParticleTurningNaNStopsTheRunWithItsIdNamed) {
   try {
     e.run(10);
     FAIL() << "the run went on with NaN particles";
-  } catch (const std::runtime_error& error) {
+  } catch (const NonFiniteStateError& error) {  // the documented error, by type (docs/fuzzing.md)
     const std::string what = error.what();
     EXPECT_NE(what.find("has a non-finite state"), std::string::npos) << what;
     EXPECT_TRUE(what.find("particle id 1 ") != std::string::npos || what.find("particle id 2 ") != std::string::npos)
