@@ -7,7 +7,9 @@
 #
 # Usage: bench/hil-busy.sh [build dir, default build]
 # env: RUNS=3, BUSY_CPU=(last core; the core the busy loop is pinned to), WORK=(temp dir; keeps the
-#      ctest logs)
+#      ctest logs), LOAD_PGID=(a running job's process group, e.g. a DEM sweep: it is the load instead
+#      of the busy loop, moved onto BUSY_CPU at nice 0 for the runs and given back its CPUs and nice
+#      value after, so its work goes on and is not lost)
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$ROOT/build}
@@ -19,14 +21,35 @@ command -v taskset > /dev/null || { echo "taskset (util-linux) is missing" >&2; 
 mkdir -p "$WORK"
 
 busy=
-stop_busy() { [ -n "$busy" ] && { kill "$busy" 2> /dev/null || true; wait "$busy" 2> /dev/null || true; }; }
+load_pids=()
+load_state=()  # "pid cpus nice" to give back
+stop_busy() {
+  [ -n "$busy" ] && { kill "$busy" 2> /dev/null || true; wait "$busy" 2> /dev/null || true; }
+  for entry in "${load_state[@]}"; do
+    read -r pid cpus nice <<< "$entry"
+    taskset -a -pc "$cpus" "$pid" > /dev/null 2>&1 || true
+    renice -n "$nice" -p "$pid" > /dev/null 2>&1 || true
+  done
+}
 trap stop_busy EXIT
-# A plain busy loop at normal priority on one core: it competes with the guest and the tests there
-# exactly as another program would.
-taskset -c "$BUSY_CPU" sh -c 'while :; do :; done' &
-busy=$!
+if [ -n "${LOAD_PGID:-}" ]; then
+  mapfile -t load_pids < <(pgrep -g "$LOAD_PGID")
+  [ ${#load_pids[@]} -gt 0 ] || { echo "no process in group $LOAD_PGID" >&2; exit 1; }
+  for pid in "${load_pids[@]}"; do
+    load_state+=("$pid $(taskset -pc "$pid" | sed 's/.*: //') $(ps -o ni= -p "$pid" | tr -d ' ')")
+    taskset -a -pc "$BUSY_CPU" "$pid" > /dev/null
+    renice -n 0 -p "$pid" > /dev/null
+  done
+  what="process group $LOAD_PGID (${#load_pids[@]} processes) at nice 0"
+else
+  # A plain busy loop at normal priority on one core: it competes with the guest and the tests
+  # there exactly as another program would.
+  taskset -c "$BUSY_CPU" sh -c 'while :; do :; done' &
+  busy=$!
+  what="busy loop (pid $busy)"
+fi
 
-echo "# machine: $(nproc) cores, busy loop on core $BUSY_CPU (pid $busy), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# machine: $(nproc) cores, $what on core $BUSY_CPU, load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# $RUNS runs of ctest -L hil in $BUILD; logs in $WORK"
 printf '%-4s %-6s %8s %6s  %s\n' run result wall_s tests failed
 failed_runs=0

@@ -11,7 +11,13 @@
 // (--control PATH): the commands of drivers/sim/sim_control.hpp.
 // Events (boot-up, NMT and CiA 402 state changes, alarms, a lost master heartbeat, standstill and
 // turning again, jam) go to stderr, one line each, after the CLOCK_MONOTONIC time in seconds:
-//   [1234.567890] screw: lost the master's heartbeat (silent 301.0 ms): reaction 0x6007 = 3
+//   [1234.567890] screw: lost the master's heartbeat (silent 301.0 ms, step 2.1 ms, at 1500 rpm,
+//                 quick stop 20000 rpm/s): reaction 0x6007 = 3
+//   [1234.643000] screw: standstill (step 1.9 ms)
+// Each event is found by one step; "step" is how far that step advanced (SimDrive::last_step_ms),
+// so a test can bound the consumer (silence <= timeout + step) and the ramp (<= rpm / deceleration
+// + the standstill step) exactly, however long a stalled guest made the steps. Speeds are the
+// motor's.
 #include <poll.h>
 #include <signal.h>
 #include <time.h>
@@ -80,8 +86,10 @@ class EventLog {
   void check(const char* name, const afsd::sim::SimDrive& d, Seen& seen) {
     if (d.master_heartbeat_losses() != seen.master_losses) {
       seen.master_losses = d.master_heartbeat_losses();
-      std::cerr << stamp_ << name << ": lost the master's heartbeat (silent " << d.master_silence_ms()
-                << " ms): reaction 0x6007 = " << d.abort_connection_option() << std::endl;
+      std::cerr << stamp_ << name << ": lost the master's heartbeat (silent " << d.master_silence_ms() << " ms, step "
+                << d.last_step_ms() << " ms, at " << d.motor_rpm() << " rpm, quick stop "
+                << d.config().quick_stop_deceleration_rpm_s
+                << " rpm/s): reaction 0x6007 = " << d.abort_connection_option() << std::endl;
     }
     if (d.nmt_state() != seen.nmt) {
       seen.nmt = d.nmt_state();
@@ -99,7 +107,8 @@ class EventLog {
     }
     if ((d.motor_rpm() != 0.0) != seen.turning) {
       seen.turning = d.motor_rpm() != 0.0;
-      std::cerr << stamp_ << name << (seen.turning ? ": turning" : ": standstill") << std::endl;
+      std::cerr << stamp_ << name << (seen.turning ? ": turning" : ": standstill") << " (step " << d.last_step_ms()
+                << " ms)" << std::endl;
     }
   }
   char stamp_[32] = "";

@@ -126,6 +126,7 @@ void SimDrive::step(TimePoint now) {
   }
   const double dt_s = std::chrono::duration<double>(now - last_step_).count();
   last_step_ = now;
+  last_step_ms_ = dt_s * 1e3;
   if (!booted_ && now >= boot_at_) {
     booted_ = true;
     nmt_ = NmtState::kPreOperational;

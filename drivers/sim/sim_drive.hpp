@@ -100,6 +100,10 @@ class SimDrive {
   // Times the master's heartbeat was lost, and how long it had been silent at the last one.
   std::uint64_t master_heartbeat_losses() const { return master_losses_; }
   double master_silence_ms() const { return master_silence_ms_; }
+  // How far the last step() advanced: the consumer and the ramps look once per step, so a lost
+  // heartbeat is found within its timeout plus that step, and a ramp ends within its time plus the
+  // step that reached the target (afsd-sim-drive logs it with those events).
+  double last_step_ms() const { return last_step_ms_; }
   std::int16_t abort_connection_option() const;  // 0x6007 as the master configured it
 
  private:
@@ -149,6 +153,7 @@ class SimDrive {
   bool booted_ = false;
   TimePoint boot_at_{};
   TimePoint last_step_{};
+  double last_step_ms_ = 0.0;
   TimePoint next_heartbeat_{};
   UploadTransfer upload_;
   std::array<can::Frame, 4> rpdo_buffer_{};

@@ -34,11 +34,6 @@ namespace alarm_code = afsd::daemon::alarm_code;
 
 const afsd::feeder::FeederModel kModelA = shipped_model("A");
 
-// A setpoint sample whose measured screw speed is within `tolerance_rpm` of `omega_rpm`.
-auto omega_measured_near(double omega_rpm, double tolerance_rpm = 1.0) {
-  return [=](const json& s) { return std::abs(s["omega_measured_rpm"].get<double>() - omega_rpm) < tolerance_rpm; };
-}
-
 TEST_F(Daemon, UDropPullsOmegaDownAndRfStaysInsideTheMargin) {
   start();
   start_monitor();
@@ -390,6 +385,43 @@ TEST_F(Daemon, SwappedDrivesByTheirSerialsAreNotEnabled) {
 
 #endif
 
+#ifdef AFSD_DAEMON_HIL
+// One line of afsd-sim-drive's event log: "[T] screw: standstill (step 1.9 ms)", T in CLOCK_MONOTONIC
+// seconds, each event found by one step of the drives (tools/afsd_sim_drive.cpp).
+struct SimEvent {
+  double t_s;
+  std::string text;
+  // The number after `label` in the text ("step " -> 1.9); NaN when it is not there.
+  double number_after(const std::string& label) const {
+    const auto at = text.find(label);
+    return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + label.size()));
+  }
+};
+
+std::vector<SimEvent> sim_events(const fs::path& log) {
+  std::vector<SimEvent> events;
+  std::istringstream in(read_text(log));
+  for (std::string line; std::getline(in, line);) {
+    const auto close = line.find("] ");
+    if (line.empty() || line[0] != '[' || close == std::string::npos) continue;
+    events.push_back({std::stod(line.substr(1, close - 1)), line.substr(close + 2)});
+  }
+  return events;
+}
+
+// The first event at or after `from_s` whose text starts with `prefix`.
+std::optional<SimEvent> first_event(const std::vector<SimEvent>& events, double from_s, const std::string& prefix) {
+  for (const auto& e : events) {
+    if (e.t_s >= from_s && e.text.rfind(prefix, 0) == 0) return e;
+  }
+  return std::nullopt;
+}
+
+double monotonic_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+#endif
+
 TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   // Slow drives, so the sequence spans many telemetry samples.
   set("simulation.acceleration_limit_rpm_s", 300.0);
@@ -398,6 +430,21 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   ok({"enable"});
   ok({"set", "--omega-rpm", "60", "--u-mm-s", "20"});
   ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(60.0), 20.0)) << "the screw never reached 60 rpm";
+#ifdef AFSD_DAEMON_HIL
+  // The order from afsd-sim-drive's own log, each event stamped by the drives' step that saw it:
+  // telemetry is best-effort, and a guest that stalls while the daemon exits loses its last samples.
+  const double sigterm_s = monotonic_s();
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+  const auto events = sim_events(dir_ / "sim.err");
+  const auto screw_standstill = first_event(events, sigterm_s, "screw: standstill");
+  const auto traverse_standstill = first_event(events, sigterm_s, "traverse: standstill");
+  ASSERT_TRUE(screw_standstill && traverse_standstill) << read_text(dir_ / "sim.err");
+  EXPECT_LE(screw_standstill->t_s, traverse_standstill->t_s) << read_text(dir_ / "sim.err");
+  const auto traverse_disabled = first_event(events, sigterm_s, "traverse: CiA 402 switch on disabled");
+  ASSERT_TRUE(traverse_disabled) << read_text(dir_ / "sim.err");
+  EXPECT_GE(traverse_disabled->t_s, traverse_standstill->t_s) << read_text(dir_ / "sim.err");
+#else
   const std::size_t before_stop = monitor_samples().size();
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->wait(), 0);
@@ -427,6 +474,7 @@ TEST_F(Daemon, SigtermStopsScrewFirstThenTraverseThenDisablesTheDrives) {
   ASSERT_GE(screw_stopped, 0);
   ASSERT_GE(traverse_stopped, 0);
   EXPECT_LE(screw_stopped, traverse_stopped);
+#endif
   const std::string log = read_text(dir_ / "daemon.err");
   EXPECT_NE(log.find("screw drive: operation enabled -> switch on disabled"), std::string::npos) << log;
   EXPECT_NE(log.find("stopped: drives disabled"), std::string::npos) << log;
@@ -513,40 +561,31 @@ TEST_F(Daemon, LockedMemoryHoldsNoFullSizeThreadStacks) {
 #ifdef AFSD_DAEMON_HIL
 using afsd::test::inject_error_frame;
 
-// One line of afsd-sim-drive's event log: "[T] screw: standstill", T in CLOCK_MONOTONIC seconds.
-struct SimEvent {
-  double t_s;
-  std::string text;
-};
-
-std::vector<SimEvent> sim_events(const fs::path& log) {
-  std::vector<SimEvent> events;
-  std::istringstream in(read_text(log));
-  for (std::string line; std::getline(in, line);) {
-    const auto close = line.find("] ");
-    if (line.empty() || line[0] != '[' || close == std::string::npos) continue;
-    events.push_back({std::stod(line.substr(1, close - 1)), line.substr(close + 2)});
-  }
-  return events;
-}
-
-// The first event at or after `from_s` whose text starts with `prefix`.
-std::optional<SimEvent> first_event(const std::vector<SimEvent>& events, double from_s, const std::string& prefix) {
-  for (const auto& e : events) {
-    if (e.t_s >= from_s && e.text.rfind(prefix, 0) == 0) return e;
-  }
-  return std::nullopt;
-}
-
-double monotonic_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 // What each drive did by itself once the daemon's heartbeat stopped at `from_s`.
 struct SelfStop {
   SimEvent lost, standstill, disabled;
   double silent_ms;  // as the drive measured it
 };
+
+// The drive's consumer looks once per step and its ramp integrates each step's measured length, so
+// the bounds are exact however long a stalled guest made the steps: the heartbeat is found within
+// the timeout plus the step that found it, and the quick stop reaches standstill within
+// speed / deceleration plus the step that reached it. 0.01 ms for the printed digits.
+void expect_self_stop_within_bounds(const SelfStop& stop, double consumer_timeout_ms, const char* drive) {
+  constexpr double kPrintedMs = 0.01;
+  const double found_step_ms = stop.lost.number_after("step ");
+  const double rpm = stop.lost.number_after(" at ");
+  const double deceleration_rpm_s = stop.lost.number_after("quick stop ");
+  const double standstill_step_ms = stop.standstill.number_after("step ");
+  ASSERT_FALSE(std::isnan(found_step_ms) || std::isnan(rpm) || std::isnan(deceleration_rpm_s) ||
+               std::isnan(standstill_step_ms))
+      << stop.lost.text << " / " << stop.standstill.text;
+  EXPECT_GE(stop.silent_ms, consumer_timeout_ms) << drive;
+  EXPECT_LE(stop.silent_ms, consumer_timeout_ms + found_step_ms + kPrintedMs) << drive << ": " << stop.lost.text;
+  const double ramp_ms = 1e3 * (stop.standstill.t_s - stop.lost.t_s);
+  EXPECT_LE(ramp_ms, 1e3 * std::abs(rpm) / deceleration_rpm_s + standstill_step_ms + kPrintedMs)
+      << drive << ": " << stop.lost.text << ", then " << stop.standstill.text;
+}
 
 class DaemonGone : public Daemon {
  protected:
@@ -589,9 +628,10 @@ class DaemonGone : public Daemon {
   }
 
   void expect_self_stop(const SelfStop& screw, const SelfStop& traverse, double gone_s, const char* how) {
-    // Each drive's consumer waited its own timeout (canopen.*_consumer_timeout_ms of the HIL config).
-    EXPECT_GE(screw.silent_ms, 1000.0);
-    EXPECT_GE(traverse.silent_ms, 1200.0);
+    // Each drive's consumer waited its own timeout (canopen.*_consumer_timeout_ms of the HIL config),
+    // and no longer than the step that found it; each ramp took no longer than its deceleration.
+    expect_self_stop_within_bounds(screw, 1000.0, "screw");
+    expect_self_stop_within_bounds(traverse, 1200.0, "traverse");
     EXPECT_LE(screw.standstill.t_s, traverse.standstill.t_s) << "the traverse stopped before the screw";
     EXPECT_TRUE(read_text(dir_ / "sim.err").find("screw: error code 0x8130") != std::string::npos);
     std::printf(

@@ -22,6 +22,7 @@
 #include "tests/support/daemon_fixture.hpp"
 #include "tests/support/deadline_skip.hpp"
 #include "tests/support/powders.hpp"
+#include "tests/support/stall_probe.hpp"
 
 namespace {
 
@@ -115,6 +116,9 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   // runs the point; the loop must keep its deadlines through both.
   const fs::path cache = dir_ / "empty-cache";
   set("dem.cache_dir", cache.string());
+  // The loop runs SCHED_FIFO at the config's rt_priority (80) as root: the probes one above it,
+  // four wakes per 2 ms period, a wake 0.5 ms late noted (bench/soak.sh's period and threshold).
+  StallProbes probes(81, 0.5e-3, 0.5e-3);
   start();
   start_monitor();
   const double busy_begin_ns = unix_now_ns();
@@ -129,6 +133,7 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   const double steal_idle_begin_s = stolen_s();
   const auto samples = samples_after(idle_s + 1.0);
   const double steal_idle_s = stolen_s() - steal_idle_begin_s;
+  probes.stop();
 
   const json r = of_topic(samples, "dem_result").front();
   EXPECT_EQ(r["case_id"].get<int>(), 1);
@@ -159,17 +164,21 @@ TEST_F(DemDaemon, ResultsArriveOnDdsWhileTheLoopKeepsEveryDeadline) {
   const double result_ns = r["time_unix_ns"].get<double>();
   const LoopWindow busy = loop_between(samples, busy_begin_ns, result_ns);
   const LoopWindow idle = loop_between(samples, result_ns, result_ns + idle_s * 1e9);
+  const double lost_busy_s = probes.lost_s(busy_begin_ns, result_ns);
+  const double lost_idle_s = probes.lost_s(result_ns, result_ns + idle_s * 1e9);
   std::cout << "loop while the DEM settled and ran (" << busy_s << " s): " << busy.cycles << " cycles at 500 Hz, "
-            << busy.overruns << " overruns; host stole " << steal_busy_s << " s of CPU\n"
+            << busy.overruns << " overruns; host stole " << steal_busy_s << " s of CPU, the probes lost "
+            << lost_busy_s * 1e3 << " ms\n"
             << "loop with the DEM idle afterwards: " << idle.cycles << " cycles, " << idle.overruns
-            << " overruns; host stole " << steal_idle_s << " s of CPU\n";
+            << " overruns; host stole " << steal_idle_s << " s of CPU, the probes lost " << lost_idle_s * 1e3 << " ms\n"
+            << (probes.running() ? "" : "no stall probes (SCHED_FIFO not permitted): steal alone judges\n");
   EXPECT_GT(busy.cycles, 0u);
   constexpr double kPeriodS = 2e-3;
-  const std::string skip = deadline_skip_reason(busy, idle, steal_busy_s, kPeriodS);
+  const std::string skip = deadline_skip_reason(busy, idle, steal_busy_s + lost_busy_s, kPeriodS);
   if (!skip.empty()) GTEST_SKIP() << skip;
   EXPECT_EQ(busy.overruns, 0u) << "while the DEM settled and ran, with none in " << idle.cycles
                                << " idle cycles after (host steal " << steal_busy_s << " s busy, " << steal_idle_s
-                               << " s idle)";
+                               << " s idle; probes lost " << lost_busy_s * 1e3 << " ms busy)";
 }
 
 TEST_F(DemDaemon, CalibrationReachesTheLoopAsANewModelVersion) {

@@ -128,6 +128,41 @@ TEST_F(Recorder, DumpCommandWritesARecordingAndTheEventLogNamesItsSender) {
   EXPECT_NE(bad.err.find("--since 'yesterday'"), std::string::npos) << bad.err;
 }
 
+// A drive trip (the traverse's AL001, EMCY 0x2310) is a fault and a safe stop, each a recording; a
+// SIGTERM after that alarm records again, and that recording reaches back to the safe stop.
+TEST_F(Recorder, ADriveFaultIsRecordedWithItsSafeStopAndSigtermAfterTheAlarmRecordsAgain) {
+  start();
+  start_monitor();
+  ok({"enable"});
+  ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
+  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
+  sim("alarm 2 0x2310");
+  std::optional<fs::path> fault, safe_stop;
+  ASSERT_TRUE(eventually(
+      [&] {
+        fault = recording_with("fault");
+        safe_stop = recording_with("safe_stop");
+        return fault && safe_stop;
+      },
+      60.0))
+      << "no fault and safe_stop recordings in " << state_dir();
+  EXPECT_FALSE(recording_with("sigterm_after_alarm")) << "recorded a SIGTERM that has not come";
+  for (const auto& recording : {*fault, *safe_stop}) {
+    const json header = json::parse(read_text(recording / "header.json"));
+    EXPECT_GT(header["frames"].get<int>(), 0) << recording;
+  }
+
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->wait(), 0);
+  const auto after_alarm = recording_with("sigterm_after_alarm");
+  ASSERT_TRUE(after_alarm) << "SIGTERM after an alarm wrote no recording in " << state_dir();
+  const json header = json::parse(read_text(*after_alarm / "header.json"));
+  EXPECT_NE(header["causes"].dump().find("sigterm_after_alarm"), std::string::npos) << header.dump();
+  EXPECT_NE(read_text(*after_alarm / "samples.csv").find(",safe_stop,"), std::string::npos)
+      << "the SIGTERM recording does not reach back to the safe stop";
+  daemon_.reset();
+}
+
 // Every command the daemon acknowledged is in the log after a SIGKILL, but for one the last fsync
 // interval (recorder.event_fsync_interval_ms) may still have held; counted, not timed.
 TEST_F(Recorder, EventLogSurvivesSigkillAndTheRestartReportsTheEnd) {

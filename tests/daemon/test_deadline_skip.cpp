@@ -27,7 +27,7 @@ TEST(DeadlineSkip, OverrunsWhenIdleTooSaySkip) {
 }
 
 TEST(DeadlineSkip, StealEnoughForEveryOverrunSaysSkip) {
-  EXPECT_NE(deadline_skip_reason({5000, 2}, {5000, 0}, 0.005, kPeriodS).find("the host stole 0.005 s of CPU"),
+  EXPECT_NE(deadline_skip_reason({5000, 2}, {5000, 0}, 0.005, kPeriodS).find("the host took 0.005 s of CPU"),
             std::string::npos);
   EXPECT_NE(deadline_skip_reason({5000, 2}, {5000, 0}, 1.0, kPeriodS), "");
 }

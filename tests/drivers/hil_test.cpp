@@ -57,9 +57,16 @@ class Hil : public ::testing::Test {
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     ASSERT_EQ(::posix_spawn(&sim_pid_, sim.c_str(), nullptr, nullptr, argv.data(), environ), 0);
-    // Set-up only: wait for the simulator's control socket to appear.
-    for (int i = 0; i < 500 && !std::filesystem::exists(control_path_); ++i) ::usleep(10000);
-    ASSERT_TRUE(std::filesystem::exists(control_path_)) << "afsd-sim-drive did not start";
+    // Wait for the simulator's control socket, or for the simulator to end: no fixed bound, since a
+    // stalled guest can outlast any (a hang is CTest's timeout).
+    while (!std::filesystem::exists(control_path_)) {
+      int status = 0;
+      if (::waitpid(sim_pid_, &status, WNOHANG) == sim_pid_) {
+        sim_pid_ = -1;  // reaped: TearDown must not signal the pid
+        FAIL() << "afsd-sim-drive ended before it opened " << control_path_ << " (wait status " << status << ")";
+      }
+      ::usleep(10000);
+    }
     bus_ = std::make_unique<can::SocketCanBus>(drivers::socketcan_options(can_config()));
     master_ = std::make_unique<canopen::Master>(*bus_, drivers::master_config(config_));
     screw_ = std::make_unique<RecordingDrive>(1, drivers::screw_profile(config_));
@@ -109,10 +116,6 @@ class Hil : public ::testing::Test {
       cycle();
     }
     return true;
-  }
-  void run_for(std::chrono::milliseconds d) {
-    const auto end = canopen::Clock::now() + d;
-    while (canopen::Clock::now() < end) cycle();
   }
   // Sends one fault command from a bound socket and waits for the simulated drives' "ok", which
   // they send once the command has taken effect: a stalled guest cannot let the test run ahead.
@@ -183,9 +186,8 @@ TEST_F(Hil, BootsAndConfiguresPdosOfTwoNodes) {
   const auto& name = sdo([&] { return master_->sdo_upload(1, 0x1008, 0); }, *screw_);
   ASSERT_TRUE(name.ok()) << canopen::sdo_abort_text(name.abort_code);
   EXPECT_EQ(screw_->sdo_data.back(), "ASDA-A2 (simulated screw)");
-  run_for(100ms);
-  EXPECT_GT(screw_->feedback().updates, 0u);
-  EXPECT_GT(traverse_->feedback().updates, 0u);
+  // The TPDOs the boot mapped arrive with the next SYNCs.
+  EXPECT_TRUE(run_until([&] { return screw_->feedback().updates > 0 && traverse_->feedback().updates > 0; }, 10s));
 }
 
 TEST_F(Hil, ReachesOperationEnabledAndTracksVelocity) {
@@ -200,9 +202,9 @@ TEST_F(Hil, ReachesOperationEnabledAndTracksVelocity) {
                std::abs(screw_->actual_output_rpm() - 40.0) < 0.1;
       },
       5s));
-  // Torque comes in TPDO2, which may land one poll after TPDO1 on a real bus: let a few SYNCs pass.
-  run_for(50ms);
-  EXPECT_GT(screw_->actual_torque_percent(), 5.0);
+  // Torque comes in TPDO2, which may land one poll after TPDO1 on a real bus: wait for it.
+  EXPECT_TRUE(run_until([&] { return screw_->actual_torque_percent() > 5.0; }, 5s))
+      << screw_->actual_torque_percent() << " %";
   screw_->set_target_output_rpm(20.0);
   ASSERT_TRUE(run_until([&] { return std::abs(screw_->actual_output_rpm() - 20.0) < 0.1; }, 5s));
   EXPECT_EQ(screw_->state(), ds402::State::kOperationEnabled);
@@ -210,7 +212,10 @@ TEST_F(Hil, ReachesOperationEnabledAndTracksVelocity) {
 
 TEST_F(Hil, LostHeartbeatDetectedWithinTimeoutPlusOnePeriod) {
   boot();
-  run_for(300ms);
+  // The boot ends on the traverse's first heartbeat in operational: wait for a regular one after it,
+  // so the timeout runs from a heartbeat of the steady state.
+  const auto boot_heartbeat = master_->last_heartbeat(2);
+  ASSERT_TRUE(run_until([&] { return master_->last_heartbeat(2) > boot_heartbeat; }, 10s));
   command("heartbeat 2 off");
   ASSERT_TRUE(run_until([&] { return traverse_->lost_at.has_value(); }, 10s));
   const auto latency = *traverse_->lost_at - *traverse_->lost_last_seen;
@@ -237,8 +242,10 @@ TEST_F(Hil, EmcyDecodedToDeltaAlarmName) {
   EXPECT_STREQ(alarm->id, "AL006");
   EXPECT_STREQ(alarm->name, "overload");
   EXPECT_TRUE(alarm->jam_signature);
-  ASSERT_TRUE(run_until([&] { return screw_->state() == ds402::State::kFault; }, 5s));
-  EXPECT_EQ(screw_->feedback().error_code, 0x3230);
+  // The statusword comes in TPDO1, 0x603F in TPDO2, each on its own: wait for both.
+  EXPECT_TRUE(
+      run_until([&] { return screw_->state() == ds402::State::kFault && screw_->feedback().error_code == 0x3230; }, 5s))
+      << ds402::to_string(screw_->state()) << ", error code 0x" << std::hex << screw_->feedback().error_code;
 }
 
 TEST_F(Hil, SdoTimeoutAndAbortHandling) {
@@ -247,8 +254,7 @@ TEST_F(Hil, SdoTimeoutAndAbortHandling) {
   const auto& r = sdo([&] { return master_->sdo_upload(1, 0x6041, 0); }, *screw_);
   EXPECT_EQ(r.abort_code, canopen::sdo_abort::kTimeout) << canopen::sdo_abort_text(r.abort_code);
   EXPECT_EQ(r.attempts, 1 + master_->config().sdo_retries);
-  command("sdo 1 on");
-  run_for(20ms);
+  command("sdo 1 on");  // answered once the drive serves SDOs again
   const auto& missing = sdo([&] { return master_->sdo_upload(1, 0x3000, 0); }, *screw_);
   EXPECT_EQ(missing.abort_code, canopen::sdo_abort::kNoObject);
   EXPECT_STREQ(canopen::sdo_abort_text(missing.abort_code), "object does not exist in the object dictionary");
@@ -260,12 +266,16 @@ TEST_F(Hil, SdoTimeoutAndAbortHandling) {
 TEST_F(Hil, RecoveryAfterFaultReset) {
   enable_both();
   command("alarm 2 0x8611");
-  ASSERT_TRUE(run_until([&] { return traverse_->state() == ds402::State::kFault; }, 10s));
-  ASSERT_NE(traverse_->alarm(), nullptr);
+  // The fault state (TPDO1) and the alarm's code (0x603F, TPDO2) arrive each on its own.
+  ASSERT_TRUE(
+      run_until([&] { return traverse_->state() == ds402::State::kFault && traverse_->alarm() != nullptr; }, 10s))
+      << ds402::to_string(traverse_->state());
   EXPECT_STREQ(traverse_->alarm()->id, "AL009");
   traverse_->fault_reset();
-  ASSERT_TRUE(run_until([&] { return traverse_->state() == ds402::State::kOperationEnabled; }, 5s));
-  EXPECT_EQ(traverse_->feedback().error_code, 0);
+  EXPECT_TRUE(run_until(
+      [&] { return traverse_->state() == ds402::State::kOperationEnabled && traverse_->feedback().error_code == 0; },
+      5s))
+      << ds402::to_string(traverse_->state()) << ", error code 0x" << std::hex << traverse_->feedback().error_code;
   traverse_->set_target_speed_mm_s(5.0);
   ASSERT_TRUE(run_until([&] { return std::abs(traverse_->actual_speed_mm_s() - 5.0) < 0.01; }, 5s));
 }
@@ -293,9 +303,9 @@ TEST_F(Hil, ErrorFramesDriveBusStatesAndBusOffRecovers) {
   inject_error_frame(CAN_ERR_BUSOFF, 0);
   ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kBusOff; }, 5s));
   const auto failures = master_->statistics().send_failures;
-  run_for(20ms);
-  EXPECT_GT(master_->statistics().send_failures, failures);  // nothing goes out while bus-off
-  inject_error_frame(CAN_ERR_RESTARTED, 0);                  // the kernel's message after restart-ms / ip link restart
+  // Nothing goes out while bus-off: the next SYNC fails to send.
+  EXPECT_TRUE(run_until([&] { return master_->statistics().send_failures > failures; }, 5s));
+  inject_error_frame(CAN_ERR_RESTARTED, 0);  // the kernel's message after restart-ms / ip link restart
   ASSERT_TRUE(run_until([&] { return master_->bus_state() == can::BusState::kErrorActive; }, 5s));
   EXPECT_EQ(bus_->statistics().recoveries, 1u);
   EXPECT_EQ(bus_->statistics().bus_off_events, 1u);

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -64,6 +65,11 @@ inline std::vector<json> of_topic(const std::vector<json>& samples, const std::s
     if (s["topic"] == topic) out.push_back(s);
   }
   return out;
+}
+
+// A setpoint sample whose measured screw speed is within `tolerance_rpm` of `omega_rpm`.
+inline auto omega_measured_near(double omega_rpm, double tolerance_rpm = 1.0) {
+  return [=](const json& s) { return std::abs(s["omega_measured_rpm"].get<double>() - omega_rpm) < tolerance_rpm; };
 }
 
 // The shipped config's edits for a User-Mode Linux guest: the drives in afsd-sim-drive on vcan0.

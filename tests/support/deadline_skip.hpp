@@ -2,8 +2,10 @@
 // loop deadlines. The machine is shared: when the host takes a vCPU away or other programs keep the
 // CPUs busy, the loop misses deadlines with no DEM at all (bench/dem-loop-deadlines.sh). So the busy
 // window's misses count against the DEM unless the idle window after it, as long, missed deadlines
-// too, or the host stole enough CPU time in the busy window to cause them all: a miss needs the
-// loop to lose most of a period, so S seconds stolen can cost up to S / period deadlines.
+// too, or the host took the CPUs away long enough in the busy window to cause them all: a miss needs
+// the loop to lose most of a period, so S seconds away can cost up to S / period deadlines. S is
+// /proc/stat's steal plus what the stall probes lost (tests/support/stall_probe.hpp): some VMs
+// take vCPUs away for milliseconds and report no steal.
 #pragma once
 
 #include <cstdint>
@@ -19,15 +21,15 @@ struct LoopWindow {
 };
 
 // Why the busy window's overruns say nothing about the DEM (the test skips); empty when they count.
-inline std::string deadline_skip_reason(const LoopWindow& busy, const LoopWindow& idle, double steal_busy_s,
+inline std::string deadline_skip_reason(const LoopWindow& busy, const LoopWindow& idle, double away_busy_s,
                                         double period_s) {
   std::ostringstream why;
   if (busy.overruns == 0) return "";
   if (idle.overruns > 0) {
     why << "the machine misses loop deadlines without the DEM too (" << idle.overruns << " in " << idle.cycles
         << " idle cycles): the DEM window's " << busy.overruns << " overruns say nothing";
-  } else if (static_cast<double>(busy.overruns) <= steal_busy_s / period_s) {
-    why << "the host stole " << steal_busy_s << " s of CPU while the DEM ran, enough for all of its " << busy.overruns
+  } else if (static_cast<double>(busy.overruns) <= away_busy_s / period_s) {
+    why << "the host took " << away_busy_s << " s of CPU while the DEM ran, enough for all of its " << busy.overruns
         << " overruns: they say nothing about the DEM";
   }
   return why.str();

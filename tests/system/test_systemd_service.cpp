@@ -338,6 +338,10 @@ TEST_F(SystemdService, StalledLoopStopsTheWatchdogPingsAndSystemdRestartsTheDaem
 TEST_F(SystemdService, SandboxGivesTheLoopFifoAndTheDemThreadItsCache) {
   YAML::Node dem = reduced_dem_section("thread", "");
   dem.remove("cache_dir");  // the daemon takes $CACHE_DIRECTORY
+  // One result is all this test needs: a point of 0.006 s (the reduced case's 0.03 s took minutes
+  // in the guest, most of this test's time in CI).
+  dem["duration_s"] = "0.006";
+  dem["transient_s"] = "0.002";
   set_key(config_yaml_, "dem", dem);
   // The reduced case's settled bed (the dem_settled_bed fixture's), where the unit's cache will be.
   fs::create_directories("/var/cache/afsd-feeder");
