@@ -97,7 +97,7 @@ class StallProbes {
   struct Probe {
     std::thread thread;
     std::atomic<bool> started{false};
-    bool fifo = false;                              // written before `started`
+    bool fifo = false;                            // written before `started`
     std::vector<std::pair<double, double>> late;  // (wake, CLOCK_REALTIME ns; lateness, s)
   };
 
@@ -121,8 +121,7 @@ class StallProbes {
     while (!stop_.load(std::memory_order_relaxed)) {
       due_ns += period_ns;
       const timespec due{static_cast<time_t>(due_ns / 1'000'000'000), static_cast<long>(due_ns % 1'000'000'000)};
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &due, nullptr) != 0) {
-      }
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &due, nullptr) != 0) {}
       const double late_s = static_cast<double>(ns(CLOCK_MONOTONIC) - due_ns) / 1e9;
       if (late_s > late_s_ && probe.late.size() < kMaxLateWakes) {
         probe.late.emplace_back(static_cast<double>(ns(CLOCK_REALTIME)), late_s);
