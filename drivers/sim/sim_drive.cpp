@@ -265,7 +265,7 @@ std::uint32_t SimDrive::check_write(const Entry& e, std::uint32_t value, std::ui
   }
   if (value > 8) return abort_code::kPdoTooLong;
   unsigned bits = 0;
-  for (std::uint8_t s = 1; s <= value; ++s) bits += get(e.index, s) & 0xFF;
+  for (std::uint32_t s = 1; s <= value; ++s) bits += get(e.index, static_cast<std::uint8_t>(s)) & 0xFF;
   return bits > 64 ? abort_code::kPdoTooLong : 0;
 }
 

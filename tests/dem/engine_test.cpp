@@ -1,8 +1,9 @@
 // Engine-level checks: conservation, a poured bed, reproducibility with threads, checkpoint/restart.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 #include <sstream>
 #include <vector>
 
@@ -108,6 +109,13 @@ TEST(DemEngine, PouredBedComesToRestAtAPhysicalPackingFraction) {
   EXPECT_GT(e->mean_coordination(), 3.0);
 }
 
+// Bit for bit, component by component (bit_cast: -0.0 differs from 0.0 and NaN equals itself).
+bool bitwise_equal(const Vec3& a, const Vec3& b) {
+  using Bits = std::uint64_t;
+  return std::bit_cast<Bits>(a.x) == std::bit_cast<Bits>(b.x) && std::bit_cast<Bits>(a.y) == std::bit_cast<Bits>(b.y) &&
+         std::bit_cast<Bits>(a.z) == std::bit_cast<Bits>(b.z);
+}
+
 void expect_bitwise_equal(const Engine& a, const Engine& b) {
   ASSERT_EQ(a.size(), b.size());
   ASSERT_EQ(a.step_count(), b.step_count());
@@ -115,11 +123,10 @@ void expect_bitwise_equal(const Engine& a, const Engine& b) {
     ASSERT_EQ(a.id(i), b.id(i));
     const Vec3 va[4] = {a.position_m(i), a.velocity_m_s(i), a.angular_velocity_rad_s(i), a.force_n(i)};
     const Vec3 vb[4] = {b.position_m(i), b.velocity_m_s(i), b.angular_velocity_rad_s(i), b.force_n(i)};
-    ASSERT_EQ(std::memcmp(va, vb, sizeof(va)), 0) << "particle " << i;
+    for (int k = 0; k < 4; ++k) ASSERT_TRUE(bitwise_equal(va[k], vb[k])) << "particle " << i << ", vector " << k;
   }
   for (std::size_t w = 0; w < a.wall_count(); ++w) {
-    const Vec3 fa = a.wall(w).force_n(), fb = b.wall(w).force_n();
-    ASSERT_EQ(std::memcmp(&fa, &fb, sizeof(Vec3)), 0);
+    ASSERT_TRUE(bitwise_equal(a.wall(w).force_n(), b.wall(w).force_n())) << "wall " << w;
   }
 }
 

@@ -54,6 +54,7 @@ class Hil : public ::testing::Test {
     std::vector<std::string> args = {sim,          "--interface", "vcan0", "--node",    "1:screw",    "--node",
                                      "2:traverse", "--config",    kConfig, "--control", control_path_};
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
     ASSERT_EQ(::posix_spawn(&sim_pid_, sim.c_str(), nullptr, nullptr, argv.data(), environ), 0);
