@@ -300,12 +300,7 @@ TEST_F(Daemon, DriveThatMissesTheDaemonsHeartbeatStopsByItselfAndIsBootedAgainOn
 // (only a fault reset can tell whether its cause is gone) and the drive runs again. bench/soak.sh found
 // the enable refused for ever instead, the drive's Fault state counted as a cause still present.
 TEST_F(Daemon, DriveFaultSafeStopsAndTheOperatorsEnableResetsIt) {
-  start();
-  start_monitor();
-  ok({"enable"});
-  ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
-  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
-  sim("alarm 2 0x2310");
+  feed_then_trip_the_traverse();
   ASSERT_TRUE(wait_for_sample(
       "setpoint",
       [](const json& s) {

@@ -131,12 +131,7 @@ TEST_F(Recorder, DumpCommandWritesARecordingAndTheEventLogNamesItsSender) {
 // A drive trip (the traverse's AL001, EMCY 0x2310) is a fault and a safe stop, each a recording; a
 // SIGTERM after that alarm records again, and that recording reaches back to the safe stop.
 TEST_F(Recorder, ADriveFaultIsRecordedWithItsSafeStopAndSigtermAfterTheAlarmRecordsAgain) {
-  start();
-  start_monitor();
-  ok({"enable"});
-  ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
-  ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
-  sim("alarm 2 0x2310");
+  feed_then_trip_the_traverse();
   std::optional<fs::path> fault, safe_stop;
   ASSERT_TRUE(eventually(
       [&] {

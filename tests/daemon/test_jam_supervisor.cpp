@@ -336,17 +336,28 @@ TEST(JamSupervisor, AnInterruptedClearingLocksOutAndAnInterruptWhileMonitoringCh
   EXPECT_FALSE(clearing.update(feeding(0.0, 0.0), kDt).safe_stop);
 }
 
-TEST(JamSupervisor, CleanIntervalResetsTheTryCount) {
+// A supervisor with a clean interval of 1 s that has cleared two jams: max_tries (2) are used, so
+// the next jam locks out unless a clean interval came first.
+JamSupervisor after_two_clearings() {
   JamParameters c = parameters();
   c.clean_interval_s = 1.0;
   JamSupervisor jam(c);
   int reverse_cycles = 0;
   run_clearing(jam, false, &reverse_cycles);
   run_clearing(jam, false, &reverse_cycles);
-  for (int i = 0; i < 600; ++i) jam.update(feeding(40.0), kDt);  // 1.2 s clean
+  return jam;
+}
+
+JamInputs overload_while_feeding() {
   JamInputs in = feeding(40.0);
   in.overload_alarm = true;
-  EXPECT_EQ(jam.update(in, kDt).event, JamEvent::kDetected);
+  return in;
+}
+
+TEST(JamSupervisor, CleanIntervalResetsTheTryCount) {
+  JamSupervisor jam = after_two_clearings();
+  for (int i = 0; i < 600; ++i) jam.update(feeding(40.0), kDt);  // 1.2 s clean
+  EXPECT_EQ(jam.update(overload_while_feeding(), kDt).event, JamEvent::kDetected);
 }
 
 // The loop passes each cycle's measured dt (daemon/feeder_loop.cpp), also after the cycle timer
@@ -366,17 +377,10 @@ TEST(JamSupervisor, ALateCycleCountsTheTimeThatPassedTowardsTheHold) {
 // Two late cycles of 0.6 s each are a clean interval of 1 s: the try count resets, so the next jam is
 // cleared again instead of locking out (max_tries 2 were used).
 TEST(JamSupervisor, LateCyclesCountTheirTimeTowardsTheCleanInterval) {
-  JamParameters c = parameters();
-  c.clean_interval_s = 1.0;
-  JamSupervisor jam(c);
-  int reverse_cycles = 0;
-  run_clearing(jam, false, &reverse_cycles);
-  run_clearing(jam, false, &reverse_cycles);
+  JamSupervisor jam = after_two_clearings();
   jam.update(feeding(40.0), 0.6);
   jam.update(feeding(40.0), 0.6);
-  JamInputs in = feeding(40.0);
-  in.overload_alarm = true;
-  const JamOutputs out = jam.update(in, kDt);
+  const JamOutputs out = jam.update(overload_while_feeding(), kDt);
   EXPECT_EQ(out.event, JamEvent::kDetected);
   EXPECT_FALSE(out.safe_stop);
   EXPECT_EQ(out.tries, 1);

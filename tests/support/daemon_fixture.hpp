@@ -315,6 +315,17 @@ class Daemon : public ::testing::Test {
     ::close(fd);
   }
 
+  // Starts the daemon and the monitor, feeds at 40 rpm and 10 mm/s, and trips the traverse drive
+  // with AL001 (EMCY 0x2310) once the screw turns at speed: a drive fault the loop must safe-stop on.
+  void feed_then_trip_the_traverse() {
+    start();
+    start_monitor();
+    ok({"enable"});
+    ok({"set", "--omega-rpm", "40", "--u-mm-s", "10"});
+    ASSERT_TRUE(wait_for_sample("setpoint", omega_measured_near(40.0), 20.0)) << "the screw never reached 40 rpm";
+    sim("alarm 2 0x2310");
+  }
+
   // Booting two drives over SDO in User-Mode Linux takes seconds; an upper bound, not a wait.
   static constexpr double kReadyTimeoutS = 120.0;
 
