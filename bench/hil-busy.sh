@@ -21,26 +21,28 @@ command -v taskset > /dev/null || { echo "taskset (util-linux) is missing" >&2; 
 mkdir -p "$WORK"
 
 busy=
-load_pids=()
-load_state=()  # "pid cpus nice" to give back
+load_cpus=
+load_nice=
+# Moves every process of group $LOAD_PGID (also those it started since) to CPUs $1 at nice $2.
+place_load() {
+  local pid
+  for pid in $(pgrep -g "$LOAD_PGID"); do
+    taskset -a -pc "$1" "$pid" > /dev/null 2>&1 || true
+    renice -n "$2" -p "$pid" > /dev/null 2>&1 || true
+  done
+}
 stop_busy() {
   [ -n "$busy" ] && { kill "$busy" 2> /dev/null || true; wait "$busy" 2> /dev/null || true; }
-  for entry in "${load_state[@]}"; do
-    read -r pid cpus nice <<< "$entry"
-    taskset -a -pc "$cpus" "$pid" > /dev/null 2>&1 || true
-    renice -n "$nice" -p "$pid" > /dev/null 2>&1 || true
-  done
+  [ -n "$load_cpus" ] && place_load "$load_cpus" "$load_nice"
 }
 trap stop_busy EXIT
 if [ -n "${LOAD_PGID:-}" ]; then
-  mapfile -t load_pids < <(pgrep -g "$LOAD_PGID")
-  [ ${#load_pids[@]} -gt 0 ] || { echo "no process in group $LOAD_PGID" >&2; exit 1; }
-  for pid in "${load_pids[@]}"; do
-    load_state+=("$pid $(taskset -pc "$pid" | sed 's/.*: //') $(ps -o ni= -p "$pid" | tr -d ' ')")
-    taskset -a -pc "$BUSY_CPU" "$pid" > /dev/null
-    renice -n 0 -p "$pid" > /dev/null
-  done
-  what="process group $LOAD_PGID (${#load_pids[@]} processes) at nice 0"
+  leader=$(pgrep -g "$LOAD_PGID" | head -n1)
+  [ -n "$leader" ] || { echo "no process in group $LOAD_PGID" >&2; exit 1; }
+  load_cpus=$(taskset -pc "$leader" | sed 's/.*: //')
+  load_nice=$(ps -o ni= -p "$leader" | tr -d ' ')
+  place_load "$BUSY_CPU" 0
+  what="process group $LOAD_PGID ($(pgrep -g "$LOAD_PGID" | wc -l) processes, were on CPUs $load_cpus at nice $load_nice) at nice 0"
 else
   # A plain busy loop at normal priority on one core: it competes with the guest and the tests
   # there exactly as another program would.
@@ -57,6 +59,7 @@ for run in $(seq "$RUNS"); do
   log=$WORK/run$run.log
   t0=$(date +%s.%N)
   rc=0
+  [ -n "$load_cpus" ] && place_load "$BUSY_CPU" 0  # a process the job started since
   ctest --test-dir "$BUILD" -L hil --output-on-failure > "$log" 2>&1 || rc=$?
   t1=$(date +%s.%N)
   total=$(grep -o 'tests passed, [0-9]* tests failed out of [0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")

@@ -49,7 +49,12 @@ class Hil : public ::testing::Test {
     // Every system call in the guest is a ptrace round trip (tens of microseconds): a simulated
     // drive's SDO answer can take longer than the rig's 100 ms.
     config_.canopen.sdo_timeout_ms = 500;
-    control_path_ = "/tmp/afsd-sim-drive-" + std::to_string(::getpid()) + ".sock";
+    // mkdtemp, not the process ID: User-Mode Linux guests see the host's /tmp, and every guest gives
+    // its test the same few process IDs.
+    std::string dir = (std::filesystem::temp_directory_path() / "afsd-hil-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(dir.data()), nullptr) << dir;
+    socket_dir_ = dir;
+    control_path_ = dir + "/sim-drive.sock";
     const std::string sim = std::string(AFSD_BIN_DIR) + "/afsd-sim-drive";
     std::vector<std::string> args = {sim,          "--interface", "vcan0", "--node",    "1:screw",    "--node",
                                      "2:traverse", "--config",    kConfig, "--control", control_path_};
@@ -81,6 +86,10 @@ class Hil : public ::testing::Test {
       ::kill(sim_pid_, SIGTERM);
       int status = 0;
       ::waitpid(sim_pid_, &status, 0);
+    }
+    if (!socket_dir_.empty()) {
+      std::error_code ignored;
+      std::filesystem::remove_all(socket_dir_, ignored);
     }
     // Print the statistics next to the candump trace the harness appends.
     if (master_) {
@@ -168,6 +177,7 @@ class Hil : public ::testing::Test {
   }
 
   config::FeederConfig config_;
+  std::string socket_dir_;  // the control socket and its reply socket
   std::string control_path_;
   pid_t sim_pid_ = -1;
   std::unique_ptr<can::SocketCanBus> bus_;
