@@ -84,13 +84,6 @@ class StallProbes {
     return lost;
   }
 
-  // Late wakes noted, all probes together.
-  std::size_t late_wakes() const {
-    std::size_t n = 0;
-    for (const auto& probe : probes_) n += probe->late.size();
-    return n;
-  }
-
  private:
   static constexpr std::size_t kMaxLateWakes = 100'000;  // per probe; reserved, so noting never allocates
 
