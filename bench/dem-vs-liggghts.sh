@@ -95,13 +95,17 @@ echo
 echo "settled bed, $PARTICLES particles, $STEPS timed steps (particle-steps/s)"
 printf '  %-36s %12.4g\n' "LIGGGHTS 3.8, 1 thread" "$lig"
 if [ "$have_lammps" = 1 ]; then
-  printf '  %-36s %12.4g\n' "LAMMPS, 1 process" "$(loop_rate "$WORK/lammps.log")"
+  lmp=$(loop_rate "$WORK/lammps.log")
+  printf '  %-36s %12.4g\n' "LAMMPS, 1 process" "$lmp"
 fi
 printf '  %-36s %12.4g\n' "afsd-dem, 1 thread (first run)" "$ours_full"
 printf '  %-36s %12.4g   (median of %s)\n' "afsd-dem, 1 thread" "$o1" "$REPEAT"
 printf '  %-36s %12.4g   (median of %s)\n' "afsd-dem, 2 threads" "$o2" "$REPEAT"
-printf '  %-36s %12.2f   (target >= 3)\n' "ratio afsd-dem 1 thread / LIGGGHTS" "$(python3 -c "print($o1 / $lig)")"
-printf '  %-36s %12.2f   (target >= 1.7)\n' "speed-up afsd-dem 2 / 1 threads" "$(python3 -c "print($o2 / $o1)")"
+printf '  %-36s %12.2f\n' "ratio afsd-dem 1 thread / LIGGGHTS" "$(python3 -c "print($o1 / $lig)")"
+if [ "$have_lammps" = 1 ]; then
+  printf '  %-36s %12.2f   (target >= 3)\n' "ratio afsd-dem 1 thread / LAMMPS" "$(python3 -c "print($o1 / $lmp)")"
+fi
+printf '  %-36s %12.2f   (target >= 1.9)\n' "speed-up afsd-dem 2 / 1 threads" "$(python3 -c "print($o2 / $o1)")"
 echo "bed: packing fraction $(field "$WORK/ours-full.json" packing_fraction), mean coordination $(field "$WORK/ours-full.json" mean_coordination)"
 echo "memory: afsd-dem $mem_ours B/particle in engine storage, max RSS $rss_ours kB; LIGGGHTS max RSS $rss_lig kB"
 if [ "$have_lammps" = 1 ]; then echo "memory: LAMMPS max RSS $(max_rss_kb "$WORK/lammps.time") kB"; fi

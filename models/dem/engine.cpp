@@ -19,6 +19,7 @@ constexpr std::size_t kMaxWallContactsPerParticle = 64;
 // List entries per batch of the force loop: its packed arrays (18 kB) stay in the L1 cache with the
 // particle data they gather (measured: 256 entries, 36 kB, was 12 % slower).
 constexpr std::uint32_t kBatch = 128;
+constexpr std::uint32_t kNoWall = ~std::uint32_t{0};
 
 template <class T>
 void permute(std::vector<T>& v, const std::vector<std::uint32_t>& old_of_new) {
@@ -70,6 +71,7 @@ std::size_t Engine::add_wall(Wall wall) {
     throw std::invalid_argument("wall '" + wall.name() + "': material index out of range");
   }
   double reach_m = 0.0;
+  std::vector<TrianglePlane> planes;
   if (const auto* mesh = std::get_if<TriangleMesh>(&wall.geometry())) {
     const auto& mo = wall.motion();
     for (const auto& v : mesh->vertices_m) {
@@ -90,12 +92,15 @@ std::size_t Engine::add_wall(Wall wall) {
                                     std::to_string(mesh->triangles.size()) +
                                     " has zero area (its corners are on one line): repair the mesh");
       }
+      const Vec3 normal = cross(b - a, c - a) * (1.0 / norm(cross(b - a, c - a)));
+      planes.push_back({normal, dot(normal, a)});
     }
   }
   // Planes and cylinders are taken to turn about their own normal or axis, which leaves the surface
   // where it is (only its velocity matters), so only their translation counts as displacement.
   walls_.push_back(std::move(wall));
   wall_reach_m_.push_back(reach_m);
+  triangle_planes_.push_back(std::move(planes));
   for (auto& s : scratch_) {
     s.wall_force.assign(walls_.size(), {});
     s.wall_torque.assign(walls_.size(), {});
@@ -308,11 +313,16 @@ void Engine::reduce_wall_loads() {
   }
 }
 
-bool Engine::wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, double& overlap, Vec3& point,
-                          bool& face) const {
+// Not inlined, so that it rounds the same in every clone of the force loop (those may fuse the
+// multiply-adds) as in the rebuild's candidate test: results do not depend on the CPU's level here.
+__attribute__((noinline)) Vec3 Engine::reference_position(std::size_t i, std::uint32_t wall) const {
+  return walls_[wall].to_reference({x_[i], y_[i], z_[i]});
+}
+
+bool Engine::wall_contact(std::size_t i, const WallEntry& e, const Vec3& p_ref, Vec3& normal, double& overlap,
+                          Vec3& point, bool& face) const {
   const Wall& w = walls_[e.wall];
   const Vec3 p{x_[i], y_[i], z_[i]};
-  const Vec3 p_ref = w.to_reference(p);
   const double r = r_[i];
   Vec3 d;  // from the closest wall point to the centre, reference frame
   face = true;
@@ -516,11 +526,21 @@ void Engine::compute_forces(int thread) {
     // mesh that duplicate a face contact (flat tessellation) or each other (shared edge) count once.
     std::size_t np = 0;
     bool any_edge = false;
+    std::uint32_t ref_wall = kNoWall;  // the wall p_ref is in (a particle's candidates come wall by wall)
+    Vec3 p_ref;
     for (std::uint32_t k = wc_offset_[i]; k < wc_offset_[i + 1]; ++k) {
       Vec3 n, point;
       double overlap = 0.0;
       bool face = true;
-      if (!wall_contact(i, wc_entry_[k], n, overlap, point, face)) {
+      if (wc_entry_[k].wall != ref_wall) {
+        ref_wall = wc_entry_[k].wall;
+        p_ref = reference_position(i, ref_wall);
+      }
+      // A triangle is at least its plane's distance away: most candidates end here, before the
+      // closest-point search. The margin (far above rounding) keeps every contact wall_contact finds.
+      const TrianglePlane& plane = wc_plane_[k];
+      const bool near_plane = std::abs(dot(p_ref, plane.normal) - plane.offset_m) < pr[i] * (1.0 + 1e-9);
+      if (!near_plane || !wall_contact(i, wc_entry_[k], p_ref, n, overlap, point, face)) {
         if (wc_active_[k]) {
           wc_hist_[k] = ContactHistory{};
           wc_active_[k] = 0;
@@ -885,6 +905,11 @@ void Engine::index_lists() {
   for (std::size_t i = 0; i < n; ++i) {
     if (mat_[i] != list_material_) list_material_ = -1;
   }
+  wc_plane_.resize(wc_entry_.size());
+  for (std::size_t k = 0; k < wc_entry_.size(); ++k) {
+    const auto& planes = triangle_planes_[wc_entry_[k].wall];
+    wc_plane_[k] = planes.empty() ? TrianglePlane{} : planes[wc_entry_[k].primitive];  // zero: passes all
+  }
   const double total = static_cast<double>(nb_offset_[n]) + 2.0 * wc_offset_[n] + static_cast<double>(n);
   row_begin_.assign(nt + 1, n);
   row_begin_[0] = 0;
@@ -934,7 +959,7 @@ std::vector<double> Engine::max_contact_normal_force_n() const {
       double overlap = 0.0;
       bool face = true;
       // A shared mesh edge may report one contact twice; the largest force is the same either way.
-      if (!wall_contact(i, wc_entry_[k], n, overlap, point, face)) continue;
+      if (!wall_contact(i, wc_entry_[k], reference_position(i, wc_entry_[k].wall), n, overlap, point, face)) continue;
       const double fn = hertz(coefficients(mat_[i], walls_[wc_entry_[k].wall].material()).e_star_pa, r_[i], overlap);
       f[i] = std::max(f[i], fn);
     }
@@ -953,7 +978,8 @@ std::size_t Engine::memory_bytes() const {
            nb_hist_.capacity() * sizeof(ContactHistory) + nb_active_.capacity() +
            nb_const_.capacity() * sizeof(PairConstants);
   bytes += wc_offset_.capacity() * sizeof(std::uint32_t) + wc_entry_.capacity() * sizeof(WallEntry) +
-           wc_hist_.capacity() * sizeof(ContactHistory) + wc_active_.capacity();
+           wc_hist_.capacity() * sizeof(ContactHistory) + wc_active_.capacity() +
+           wc_plane_.capacity() * sizeof(TrianglePlane);
   for (const auto& s : scratch_) bytes += 6 * s.fx.capacity() * sizeof(double);
   return bytes;
 }

@@ -183,7 +183,11 @@ class Engine {
   void integrate(int thread);
   void compute_forces(int thread);
   void reduce_wall_loads();
-  bool wall_contact(std::size_t i, const WallEntry& e, Vec3& normal, double& overlap, Vec3& point, bool& face) const;
+  Vec3 reference_position(std::size_t i, std::uint32_t wall) const;  // i's centre in wall's reference frame
+  // Particle i against candidate e; p_ref is i's centre in e's wall's reference frame (the caller
+  // keeps it across a particle's candidates on one wall).
+  bool wall_contact(std::size_t i, const WallEntry& e, const Vec3& p_ref, Vec3& normal, double& overlap, Vec3& point,
+                    bool& face) const;
   std::pair<std::size_t, std::size_t> chunk(int thread) const;
 
   EngineConfig config_;
@@ -195,6 +199,14 @@ class Engine {
   std::unique_ptr<ThreadPool> pool_;
   std::vector<Wall> walls_;
   std::vector<double> wall_reach_m_;  // radius from the rotation axis that bounds a wall's moving points
+  // Each mesh triangle's plane in its wall's reference frame, by wall and triangle (none for planes
+  // and cylinders): a candidate whose plane is farther from the centre than the radius cannot touch,
+  // which spares most candidates the closest-point search.
+  struct TrianglePlane {
+    Vec3 normal;      // unit
+    double offset_m;  // normal . any corner
+  };
+  std::vector<std::vector<TrianglePlane>> triangle_planes_;
 
   // Particles, structure of arrays.
   std::vector<double> x_, y_, z_, vx_, vy_, vz_, wx_, wy_, wz_, fx_, fy_, fz_, tx_, ty_, tz_;
@@ -220,6 +232,7 @@ class Engine {
   // Wall candidates per particle, with history.
   std::vector<std::uint32_t> wc_offset_{0};
   std::vector<WallEntry> wc_entry_;
+  std::vector<TrianglePlane> wc_plane_;  // each entry's triangle plane (index_lists)
   std::vector<ContactHistory> wc_hist_;
   std::vector<std::uint8_t> wc_active_;
 
