@@ -319,10 +319,11 @@ __attribute__((noinline)) Vec3 Engine::reference_position(std::size_t i, std::ui
   return walls_[wall].to_reference({x_[i], y_[i], z_[i]});
 }
 
-bool Engine::wall_contact(std::size_t i, const WallEntry& e, const Vec3& p_ref, Vec3& normal, double& overlap,
+bool Engine::wall_contact(std::size_t i, const WallEntry& e, const Vec3* known_p_ref, Vec3& normal, double& overlap,
                           Vec3& point, bool& face) const {
   const Wall& w = walls_[e.wall];
   const Vec3 p{x_[i], y_[i], z_[i]};
+  const Vec3 p_ref = known_p_ref != nullptr ? *known_p_ref : w.to_reference(p);
   const double r = r_[i];
   Vec3 d;  // from the closest wall point to the centre, reference frame
   face = true;
@@ -526,21 +527,26 @@ void Engine::compute_forces(int thread) {
     // mesh that duplicate a face contact (flat tessellation) or each other (shared edge) count once.
     std::size_t np = 0;
     bool any_edge = false;
-    std::uint32_t ref_wall = kNoWall;  // the wall p_ref is in (a particle's candidates come wall by wall)
+    std::uint32_t ref_wall = kNoWall;  // the mesh p_ref is in (a particle's candidates come wall by wall)
     Vec3 p_ref;
     for (std::uint32_t k = wc_offset_[i]; k < wc_offset_[i + 1]; ++k) {
       Vec3 n, point;
       double overlap = 0.0;
       bool face = true;
-      if (wc_entry_[k].wall != ref_wall) {
-        ref_wall = wc_entry_[k].wall;
-        p_ref = reference_position(i, ref_wall);
+      const Vec3* known_p_ref = nullptr;  // planes and cylinders: one candidate each, wall_contact computes it
+      bool near_plane = true;
+      if (const std::uint32_t w = wc_entry_[k].wall; !triangle_planes_[w].empty()) {
+        if (w != ref_wall) {
+          ref_wall = w;
+          p_ref = reference_position(i, w);
+        }
+        known_p_ref = &p_ref;
+        // A triangle is at least its plane's distance away: most candidates end here, before the
+        // closest-point search. The margin (far above rounding) keeps every contact wall_contact finds.
+        const TrianglePlane& plane = wc_plane_[k];
+        near_plane = std::abs(dot(p_ref, plane.normal) - plane.offset_m) < pr[i] * (1.0 + 1e-9);
       }
-      // A triangle is at least its plane's distance away: most candidates end here, before the
-      // closest-point search. The margin (far above rounding) keeps every contact wall_contact finds.
-      const TrianglePlane& plane = wc_plane_[k];
-      const bool near_plane = std::abs(dot(p_ref, plane.normal) - plane.offset_m) < pr[i] * (1.0 + 1e-9);
-      if (!near_plane || !wall_contact(i, wc_entry_[k], p_ref, n, overlap, point, face)) {
+      if (!near_plane || !wall_contact(i, wc_entry_[k], known_p_ref, n, overlap, point, face)) {
         if (wc_active_[k]) {
           wc_hist_[k] = ContactHistory{};
           wc_active_[k] = 0;
@@ -908,7 +914,7 @@ void Engine::index_lists() {
   wc_plane_.resize(wc_entry_.size());
   for (std::size_t k = 0; k < wc_entry_.size(); ++k) {
     const auto& planes = triangle_planes_[wc_entry_[k].wall];
-    wc_plane_[k] = planes.empty() ? TrianglePlane{} : planes[wc_entry_[k].primitive];  // zero: passes all
+    wc_plane_[k] = planes.empty() ? TrianglePlane{} : planes[wc_entry_[k].primitive];  // unused for planes, cylinders
   }
   const double total = static_cast<double>(nb_offset_[n]) + 2.0 * wc_offset_[n] + static_cast<double>(n);
   row_begin_.assign(nt + 1, n);
@@ -959,7 +965,7 @@ std::vector<double> Engine::max_contact_normal_force_n() const {
       double overlap = 0.0;
       bool face = true;
       // A shared mesh edge may report one contact twice; the largest force is the same either way.
-      if (!wall_contact(i, wc_entry_[k], reference_position(i, wc_entry_[k].wall), n, overlap, point, face)) continue;
+      if (!wall_contact(i, wc_entry_[k], nullptr, n, overlap, point, face)) continue;
       const double fn = hertz(coefficients(mat_[i], walls_[wc_entry_[k].wall].material()).e_star_pa, r_[i], overlap);
       f[i] = std::max(f[i], fn);
     }

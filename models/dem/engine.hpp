@@ -184,10 +184,10 @@ class Engine {
   void compute_forces(int thread);
   void reduce_wall_loads();
   Vec3 reference_position(std::size_t i, std::uint32_t wall) const;  // i's centre in wall's reference frame
-  // Particle i against candidate e; p_ref is i's centre in e's wall's reference frame (the caller
-  // keeps it across a particle's candidates on one wall).
-  bool wall_contact(std::size_t i, const WallEntry& e, const Vec3& p_ref, Vec3& normal, double& overlap, Vec3& point,
-                    bool& face) const;
+  // Particle i against candidate e; known_p_ref is i's centre in e's wall's reference frame where the
+  // caller keeps it across a particle's candidates on one mesh, else null (computed here).
+  bool wall_contact(std::size_t i, const WallEntry& e, const Vec3* known_p_ref, Vec3& normal, double& overlap,
+                    Vec3& point, bool& face) const;
   std::pair<std::size_t, std::size_t> chunk(int thread) const;
 
   EngineConfig config_;
