@@ -37,21 +37,23 @@ for spec in "$@"; do
 done
 echo "# machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg); U $U_MM_S mm/s, $OMEGA_RPM rpm, gap $GAP_MM mm," \
   "$DURATION_S s fixed, $THREADS thread(s), $REPEAT round(s); work dir $WORK"
-fixed_flag() {  # an older afsd-dem has no --fixed-duration (it always ran the whole duration)
-  "${bins[$1]}" feeder --help | grep -q -- --fixed-duration && echo --fixed-duration
-  return 0
+# One run of build K's afsd-dem feeder at the point's gap, with the arguments every run shares; an
+# older afsd-dem has no --fixed-duration (it always ran the whole duration).
+feeder() {
+  local k=$1
+  shift
+  local fixed=()
+  "${bins[$k]}" feeder --help | grep -q -- --fixed-duration && fixed=(--fixed-duration)
+  "${bins[$k]}" feeder --config "${configs[$k]}" --cache-dir "$WORK/cache" --gap-mm "$GAP_MM" "${fixed[@]}" \
+    --threads "$THREADS" --json "$@"
 }
 for k in "${!labels[@]}"; do  # settle each case's bed first (not timed)
-  # shellcheck disable=SC2046
-  "${bins[$k]}" feeder --config "${configs[$k]}" --cache-dir "$WORK/cache" --gap-mm "$GAP_MM" --duration-s 0.001 \
-    --transient-s 0 $(fixed_flag "$k") --threads "$THREADS" --json > /dev/null
+  feeder "$k" --duration-s 0.001 --transient-s 0 > /dev/null
 done
 for r in $(seq 1 "$REPEAT"); do
   for k in "${!labels[@]}"; do
     name="${labels[$k]}-r$r"
-    read -r -a fixed <<< "$(fixed_flag "$k")"
-    "${bins[$k]}" feeder --config "${configs[$k]}" --cache-dir "$WORK/cache" --gap-mm "$GAP_MM" --u-mm-s "$U_MM_S" \
-      --omega-rpm "$OMEGA_RPM" --duration-s "$DURATION_S" --transient-s "$TRANSIENT_S" "${fixed[@]}" --threads "$THREADS" --json \
+    feeder "$k" --u-mm-s "$U_MM_S" --omega-rpm "$OMEGA_RPM" --duration-s "$DURATION_S" --transient-s "$TRANSIENT_S" \
       --csv "$WORK/$name.csv" > "$WORK/$name.json"
     echo "#   round $r ${labels[$k]}: $(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(f\"{j['wall_s']:.1f} s wall, {j['particle_steps_per_s']:.4g} particle-steps/s\")" "$WORK/$name.json")"
   done

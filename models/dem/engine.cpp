@@ -87,12 +87,14 @@ std::size_t Engine::add_wall(Wall wall) {
       // touching it turns NaN. Zero to rounding: the area against the longest edge squared.
       const Vec3 &a = mesh->vertices_m[t[0]], &b = mesh->vertices_m[t[1]], &c = mesh->vertices_m[t[2]];
       const double edge2 = std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)});
-      if (!(norm(cross(b - a, c - a)) > 1e-12 * edge2)) {
+      const Vec3 area_normal = cross(b - a, c - a);  // twice the area, along the normal
+      const double twice_area = norm(area_normal);
+      if (!(twice_area > 1e-12 * edge2)) {
         throw std::invalid_argument("wall '" + wall.name() + "': triangle " + std::to_string(n + 1) + " of " +
                                     std::to_string(mesh->triangles.size()) +
                                     " has zero area (its corners are on one line): repair the mesh");
       }
-      const Vec3 normal = cross(b - a, c - a) * (1.0 / norm(cross(b - a, c - a)));
+      const Vec3 normal = area_normal * (1.0 / twice_area);
       planes.push_back({normal, dot(normal, a)});
     }
   }
